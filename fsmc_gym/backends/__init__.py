@@ -1,0 +1,22 @@
+"""Simulation backends of the true arm, all keeping the contract of :mod:`fsmc_gym.backends.base`."""
+
+from __future__ import annotations
+
+from fsmc_gym.backends.analytic import AnalyticBackend
+from fsmc_gym.backends.base import Backend
+
+BACKENDS = ("analytic", "pymunk")
+
+
+def make_backend(name: str, substeps: int | None = None) -> Backend:
+    """Build the backend called ``name`` (``"analytic"`` or ``"pymunk"``)."""
+    if name == "analytic":
+        return AnalyticBackend(substeps=1 if substeps is None else substeps)
+    if name == "pymunk":
+        from fsmc_gym.backends.pymunk_backend import PymunkBackend
+
+        return PymunkBackend() if substeps is None else PymunkBackend(substeps=substeps)
+    raise ValueError(f"unknown backend {name!r}; choose one of {', '.join(BACKENDS)}")
+
+
+__all__ = ["AnalyticBackend", "Backend", "BACKENDS", "make_backend"]

@@ -1,0 +1,149 @@
+"""Task-space disturbance processes ``T_dx(t)`` [N] (paper eq. 12, Table 1; DESIGN erratum E6).
+
+Each process is a deterministic function of time once :meth:`reset` has drawn its random parts
+from the env's generator, so it is coherent in time (one phase per episode) and can be evaluated
+at any Runge-Kutta stage time. ``__call__(t)`` returns ``(fx, fy)`` as plain floats (the single env's
+hot path); :meth:`evaluate` is the batched form over an array of times.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class Sinusoid:
+    """``T_dx = amplitude * sin(omega t + phase)`` per axis: the paper's ``4 sin t`` (Table 1).
+
+    ``random_phase=True`` draws one phase per axis per episode, uniform on ``[0, 2 pi)``.
+    """
+
+    def __init__(self, amplitude=(4.0, 4.0), omega: float = 1.0, phase=(0.0, 0.0),
+                 random_phase: bool = False) -> None:
+        self.amplitude = tuple(float(a) for a in amplitude)
+        self.omega = float(omega)
+        self.base_phase = tuple(float(p) for p in phase)
+        self.random_phase = bool(random_phase)
+        self.phase = self.base_phase
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.phase = tuple(rng.uniform(0, 2 * np.pi, 2)) if self.random_phase else self.base_phase
+
+    def __call__(self, t: float):
+        w = self.omega
+        return (self.amplitude[0] * math.sin(w * t + self.phase[0]),
+                self.amplitude[1] * math.sin(w * t + self.phase[1]))
+
+    def evaluate(self, t) -> np.ndarray:
+        t = np.asarray(t, dtype=float)[..., None]
+        return np.asarray(self.amplitude) * np.sin(self.omega * t + np.asarray(self.phase))
+
+
+class Step:
+    """``T_dx = magnitude`` for ``t >= time``, zero before."""
+
+    def __init__(self, magnitude=(20.0, 20.0), time: float = 5.0) -> None:
+        self.magnitude = tuple(float(m) for m in magnitude)
+        self.time = float(time)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        pass
+
+    def __call__(self, t: float):
+        return self.magnitude if t >= self.time else (0.0, 0.0)
+
+    def evaluate(self, t) -> np.ndarray:
+        on = (np.asarray(t, dtype=float) >= self.time)[..., None]
+        return on * np.asarray(self.magnitude)
+
+
+class Impulse:
+    """A rectangular pulse of ``magnitude`` over ``[time, time + width)``."""
+
+    def __init__(self, magnitude=(200.0, 200.0), time: float = 5.0, width: float = 0.01) -> None:
+        self.magnitude = tuple(float(m) for m in magnitude)
+        self.time = float(time)
+        self.width = float(width)
+        if self.width <= 0:
+            raise ValueError(f"impulse width must be positive, got {width!r}")
+
+    def reset(self, rng: np.random.Generator) -> None:
+        pass
+
+    def __call__(self, t: float):
+        return self.magnitude if self.time <= t < self.time + self.width else (0.0, 0.0)
+
+    def evaluate(self, t) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        on = ((t >= self.time) & (t < self.time + self.width))[..., None]
+        return on * np.asarray(self.magnitude)
+
+
+class BandLimitedNoise:
+    """Band-limited noise: a sum of ``n_components`` sinusoids per axis with frequencies drawn
+    uniformly in ``(0, cutoff_hz]`` and random phases, scaled to standard deviation ``std`` [N]."""
+
+    def __init__(self, std=(4.0, 4.0), cutoff_hz: float = 5.0, n_components: int = 16) -> None:
+        self.std = tuple(float(s) for s in std)
+        self.cutoff_hz = float(cutoff_hz)
+        self.n_components = int(n_components)
+        if self.cutoff_hz <= 0 or self.n_components < 1:
+            raise ValueError("band-limited noise needs cutoff_hz > 0 and n_components >= 1")
+        self._omega = np.zeros((2, self.n_components))
+        self._phase = np.zeros((2, self.n_components))
+        self._amp = np.zeros((2, 1))
+        self._lists: tuple = ()
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._omega = 2 * np.pi * rng.uniform(0, self.cutoff_hz, (2, self.n_components))
+        self._phase = rng.uniform(0, 2 * np.pi, (2, self.n_components))
+        # sum of n unit sinusoids has variance n / 2
+        self._amp = np.asarray(self.std)[:, None] * math.sqrt(2.0 / self.n_components)
+        self._lists = tuple((self._omega[i].tolist(), self._phase[i].tolist(), float(self._amp[i, 0]))
+                            for i in range(2))
+
+    def __call__(self, t: float):
+        out = []
+        for omega, phase, amp in self._lists:
+            out.append(amp * sum(math.sin(w * t + p) for w, p in zip(omega, phase)))
+        return out[0], out[1]
+
+    def evaluate(self, t) -> np.ndarray:
+        t = np.asarray(t, dtype=float)[..., None, None]
+        return np.sum(self._amp * np.sin(self._omega * t + self._phase), -1)
+
+
+class NoDisturbance:
+    """``T_dx = 0``."""
+
+    def reset(self, rng: np.random.Generator) -> None:
+        pass
+
+    def __call__(self, t: float):
+        return (0.0, 0.0)
+
+    def evaluate(self, t) -> np.ndarray:
+        return np.zeros(np.shape(t) + (2,))
+
+
+DISTURBANCES = {"sinusoid": Sinusoid, "step": Step, "impulse": Impulse,
+                "band_limited_noise": BandLimitedNoise, "none": NoDisturbance}
+
+
+def make_disturbance(spec: dict):
+    """Build a disturbance from ``{"type": name, **arguments}``; bad names or keys raise ValueError."""
+    spec = dict(spec)
+    kind = spec.pop("type", "sinusoid")
+    if kind not in DISTURBANCES:
+        raise ValueError(f"disturbance.type {kind!r} is unknown; choose one of {', '.join(DISTURBANCES)}")
+    import inspect
+
+    known = set(inspect.signature(DISTURBANCES[kind]).parameters)
+    unknown = set(spec) - known
+    if unknown:
+        raise ValueError(f"disturbance ({kind}) has unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
+    for key, value in spec.items():
+        if isinstance(value, (list, tuple)) and len(value) != 2:
+            raise ValueError(f"disturbance.{key} must be two numbers [x, y], got {value!r}")
+    return DISTURBANCES[kind](**spec)

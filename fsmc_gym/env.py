@@ -1,0 +1,266 @@
+"""``TaskSpaceTwoLink-v0``: task-space tracking with an uncertain two-link planar arm."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from fsmc_gym.backends import make_backend
+from fsmc_gym.model import inverse_kinematics, kinematics_scalar
+from fsmc_gym.observation import OBS_SIZE
+from fsmc_gym.scenario import Scenario, load_scenario
+
+RESET_OPTIONS = frozenset({"true_arm"})
+
+
+class TaskSpaceTwoLinkEnv(gym.Env):
+    r"""Track a reference path with the end effector of an uncertain two-link planar arm.
+
+    ## Description
+
+    The arm of the paper (Table 1): two links with point masses at their distal ends, joint
+    torques as inputs, a task-space disturbance ``T_dx = [4 sin t, 4 sin t]`` N (DESIGN E6), and a
+    nominal model that differs from the true one (lengths +10 %, masses -5 % / -6 %). The agent
+    must make the end effector ``X`` follow ``X_d(t)`` (a 0.2 m circle at 1 rad/s in the paper
+    scenario) with small error and without chattering torques. The true arm is simulated by the
+    ``analytic`` backend (exact dynamics, RK4, paper eq. 1-4) or by ``pymunk``.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``: normalized joint torques; the applied torque is
+    ``u_i = clip(a_i, -1, 1) * torque_limit_i`` [N m], held over the control period (zero-order
+    hold). Actions outside ``[-1, 1]`` are clipped and counted in ``info["action_clipped"]``.
+
+    ## Observation Space
+
+    ``Box(-inf, inf, (21,), float64)``; unpack it by name with :func:`fsmc_gym.unpack`:
+
+    | index | name      | unit   | meaning                                         |
+    |-------|-----------|--------|-------------------------------------------------|
+    | 0-1   | q         | rad    | joint angles (q2 relative to link 1)            |
+    | 2-3   | dq        | rad/s  | joint velocities                                |
+    | 4-5   | x         | m      | measured end-effector position X                |
+    | 6-7   | dx        | m/s    | measured end-effector velocity X'               |
+    | 8-9   | e         | m      | tracking error e = X - X_d                      |
+    | 10-11 | de        | m/s    | e' = X' - X_d'                                  |
+    | 12-13 | x_ref     | m      | X_d(t)                                          |
+    | 14-15 | dx_ref    | m/s    | X_d'(t)                                         |
+    | 16-17 | ddx_ref   | m/s^2  | X_d''(t)                                        |
+    | 18-19 | torque    | N m    | torque applied over the previous period         |
+    | 20    | t         | s      | time since reset                                |
+
+    ``x`` and ``dx`` (and so ``e``, ``de``) carry the scenario's ``observation_noise``; ``info``
+    holds the noise-free values.
+
+    ## Rewards
+
+    With ``e`` the true tracking error and ``du = u_k - u_{k-1}`` the torque change of the step::
+
+        tracking   = exp(-|e| / error_scale)                    in (0, 1]
+        chattering = tanh(|du| / torque_rate_scale)             in [0, 1)
+        reward     = tracking_weight * tracking - chattering_weight * chattering
+                     - termination_penalty * [terminated]
+
+    Defaults (``scenario.reward``): weights 1 and 0.1, ``error_scale`` 5 mm, ``torque_rate_scale``
+    10 N m per step, ``termination_penalty`` 10. Both terms are in ``info["reward_terms"]``.
+
+    ## Starting State
+
+    End effector at ``X_d(0) + initial_offset`` (paper: +1 cm, -1 cm) by inverse kinematics of the
+    true arm with ``q2`` in ``(0, pi)`` (``elbow_up``); zero joint velocity; previous torque zero.
+    With ``randomize`` set, the true arm is drawn from ``env.np_random`` at each reset.
+
+    ## Episode End
+
+    Terminated, with ``info["termination_reason"]``, when the state stops being finite
+    (``"state_not_finite"``; the observation keeps the last finite state), when ``|sin q2|`` falls
+    below ``termination.min_abs_sin_q2`` (``"near_singularity"``) or when the end effector is more
+    than ``termination.max_error`` from the reference (``"left_workspace"``). Truncated at the
+    horizon: ``max_episode_steps = horizon / control_period`` (10 000 in the paper scenario).
+
+    ## Arguments
+
+    ``gym.make("TaskSpaceTwoLink-v0", scenario=None, backend="analytic", render_mode=None, **overrides)``
+
+    * ``scenario``: a :class:`~fsmc_gym.Scenario`, a YAML path, a name in ``configs/scenarios`` or a
+      dict; default the paper scenario. Keyword ``overrides`` replace top-level scenario keys.
+    * ``backend``: ``"analytic"`` or ``"pymunk"``.
+    * ``render_mode``: ``"rgb_array"`` or ``"human"`` (needs pygame).
+
+    ``reset(seed=..., options={"true_arm": ArmParams})`` may pin the true arm of one episode.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+
+    def __init__(self, scenario: Scenario | str | dict | None = None, backend: str = "analytic",
+                 render_mode: str | None = None, **overrides: Any) -> None:
+        self.scenario = load_scenario(scenario, **overrides)
+        sc = self.scenario
+        self.backend = make_backend(backend, sc.substeps)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
+        self.render_mode = render_mode
+        self.reference = sc.make_reference()
+        self.disturbance = sc.make_disturbance()
+        self.dt = float(sc.control_period)
+        self.max_episode_steps = sc.max_episode_steps
+        self.torque_limit = np.asarray(sc.torque_limit, dtype=float)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
+        self._umax = tuple(float(v) for v in sc.torque_limit)
+        rw, term = sc.reward, sc.termination
+        self._reward_consts = (rw.tracking_weight, rw.chattering_weight, 1.0 / rw.error_scale,
+                               1.0 / rw.torque_rate_scale, rw.termination_penalty)
+        self._term_consts = (term.min_abs_sin_q2, term.max_error)
+        self._noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
+        self.true_arm = sc.true_arm
+        self._pf = self.true_arm.floats()
+        self._t = 0.0
+        self._steps = 0
+        self._u = (0.0, 0.0)
+        self._clip_count = 0
+        self._obs = np.zeros(OBS_SIZE)
+        self._renderer = None
+        self._trace: deque = deque(maxlen=4000)
+
+    # ---------------------------------------------------------------- episode
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - RESET_OPTIONS
+        if unknown:
+            raise ValueError(f"reset: unknown option(s) {sorted(unknown)}; known: {sorted(RESET_OPTIONS)}")
+        sc = self.scenario
+        self.true_arm = options.get("true_arm") or sc.sample_true_arm(self.np_random)
+        self._pf = self.true_arm.floats()
+        self.disturbance.reset(self.np_random)
+        x0 = np.asarray(self.reference.at(0.0)[:2]) + np.asarray(sc.initial_offset)
+        q0 = inverse_kinematics(self.true_arm, x0, elbow_up=sc.elbow_up)
+        self.backend.reset(self.true_arm, (float(q0[0]), float(q0[1]), 0.0, 0.0))
+        self._t, self._steps, self._u, self._clip_count = 0.0, 0, (0.0, 0.0), 0
+        self._trace.clear()
+        obs = self._observe(self.backend.state)
+        info = self._info(self._obs, self.backend.state, 0.0, 0.0, False, (0.0, 0.0))
+        if self.render_mode == "human":
+            self.render()
+        return obs, info
+
+    def step(self, action):
+        a0, a1 = self._validate_action(action)
+        clipped = not (-1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0)
+        if clipped:
+            self._clip_count += 1
+            a0, a1 = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
+        u = (a0 * self._umax[0], a1 * self._umax[1])
+        prev_state, prev_u = self.backend.state, self._u
+        state = self.backend.advance(u, self._t, self.dt, self.disturbance)
+        self._t = (self._steps + 1) * self.dt
+        self._steps += 1
+        self._u = u
+        reason = None
+        if not all(math.isfinite(v) for v in state):
+            reason, state = "state_not_finite", prev_state
+            self.backend.reset(self.true_arm, prev_state)
+        obs = self._observe(state)
+        w_track, w_chat, inv_e, inv_du, penalty = self._reward_consts
+        ex, ey = self._true_error
+        err = math.hypot(ex, ey)
+        if reason is None:
+            if abs(math.sin(state[1])) < self._term_consts[0]:
+                reason = "near_singularity"
+            elif err > self._term_consts[1]:
+                reason = "left_workspace"
+        tracking = math.exp(-err * inv_e)
+        chattering = math.tanh(math.hypot(u[0] - prev_u[0], u[1] - prev_u[1]) * inv_du)
+        terminated = reason is not None
+        reward = w_track * tracking - w_chat * chattering - (penalty if terminated else 0.0)
+        truncated = self._steps >= self.max_episode_steps and not terminated
+        info = self._info(obs, state, tracking, chattering, clipped, self._last_force)
+        if terminated:
+            info["termination_reason"] = reason
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, truncated, info
+
+    # -------------------------------------------------------------- internals
+    def _validate_action(self, action) -> tuple[float, float]:
+        """Two finite numbers, or ``ValueError`` before any state changes (bad input loses nothing)."""
+        if isinstance(action, np.ndarray) and action.shape == (2,) and action.dtype.kind == "f":
+            a0, a1 = float(action[0]), float(action[1])
+        else:
+            try:
+                arr = np.asarray(action)
+            except Exception as exc:  # ragged sequences and the like
+                raise ValueError(f"action {action!r} is not a numeric array of shape (2,): {exc}") from None
+            if arr.dtype.kind not in "fiu" or arr.dtype == object:
+                raise ValueError(f"action {action!r} is not numeric (dtype {arr.dtype}); expected 2 floats in [-1, 1]")
+            if arr.shape != (2,):
+                raise ValueError(f"action has shape {arr.shape}, expected (2,)")
+            a0, a1 = float(arr[0]), float(arr[1])
+        if not (math.isfinite(a0) and math.isfinite(a1)):
+            raise ValueError(f"action {[a0, a1]} is not finite; the env's state is unchanged")
+        return a0, a1
+
+    def _observe(self, state) -> np.ndarray:
+        q1, q2, dq1, dq2 = state
+        x, y, vx, vy = kinematics_scalar(self._pf, q1, q2, dq1, dq2)
+        rx, ry, rvx, rvy, rax, ray = self.reference.at(self._t)
+        self._true_error = (x - rx, y - ry)
+        self._true_task = (x, y, vx, vy)
+        self._last_force = self.disturbance(self._t)
+        nx, ndx = self._noise
+        if nx or ndx:
+            n = self.np_random.normal(size=4)
+            x, y, vx, vy = x + nx * n[0], y + nx * n[1], vx + ndx * n[2], vy + ndx * n[3]
+        if self.render_mode is not None:
+            self._trace.append(self._true_task[:2])
+        self._obs = np.array((q1, q2, dq1, dq2, x, y, vx, vy, x - rx, y - ry, vx - rvx, vy - rvy,
+                              rx, ry, rvx, rvy, rax, ray, self._u[0], self._u[1], self._t))
+        return self._obs.copy()
+
+    def _info(self, obs: np.ndarray, state, tracking: float, chattering: float, clipped: bool,
+              force) -> dict:
+        x, y, vx, vy = self._true_task
+        return {
+            "t": self._t,
+            "q": obs[0:2].copy(),
+            "dq": obs[2:4].copy(),
+            "x": np.array((x, y)),
+            "dx": np.array((vx, vy)),
+            "x_ref": obs[12:14].copy(),
+            "dx_ref": obs[14:16].copy(),
+            "ddx_ref": obs[16:18].copy(),
+            "torque": obs[18:20].copy(),
+            "disturbance": np.array(force, dtype=float),
+            "reward_terms": {"tracking": tracking, "chattering": chattering},
+            "action_clipped": clipped,
+            "clip_count": self._clip_count,
+        }
+
+    # -------------------------------------------------------------- rendering
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            from fsmc_gym.rendering import ArmRenderer
+
+            t = np.linspace(0.0, self.scenario.horizon, 1000)
+            path = self.reference.evaluate(t)[0]
+            self._renderer = ArmRenderer(self.render_mode, float(self.true_arm.L1), float(self.true_arm.L2), path)
+        trace = np.asarray(self._trace) if self._trace else np.zeros((0, 2))
+        return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14])
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
