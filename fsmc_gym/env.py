@@ -12,7 +12,7 @@ from gymnasium import spaces
 
 from fsmc_gym.backends import make_backend
 from fsmc_gym.model import inverse_kinematics, kinematics_scalar
-from fsmc_gym.observation import OBS_SIZE
+from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.scenario import Scenario, load_scenario
 
 RESET_OPTIONS = frozenset({"true_arm"})
@@ -38,7 +38,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-inf, inf, (21,), float64)``; unpack it by name with :func:`fsmc_gym.unpack`:
+    ``Box(low, high, (21,), float64)`` with finite bounds wide enough for any state reached before the
+    episode ends (torque: the torque limit; t: [0, horizon]); unpack it by name with
+    :func:`fsmc_gym.unpack`:
 
     | index | name      | unit   | meaning                                         |
     |-------|-----------|--------|-------------------------------------------------|
@@ -115,7 +117,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.max_episode_steps = sc.max_episode_steps
         self.torque_limit = np.asarray(sc.torque_limit, dtype=float)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64)
+        self.observation_space = self._observation_space()
         self._umax = tuple(float(v) for v in sc.torque_limit)
         rw, term = sc.reward, sc.termination
         self._reward_consts = (rw.tracking_weight, rw.chattering_weight, 1.0 / rw.error_scale,
@@ -131,6 +133,21 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self._obs = np.zeros(OBS_SIZE)
         self._renderer = None
         self._trace: deque = deque(maxlen=4000)
+
+    def _observation_space(self) -> spaces.Box:
+        """Finite bounds wide enough for any state the episode can reach before it ends."""
+        sc = self.scenario
+        reach = 2.0 * float(np.max(sc.true_arm.L1) + np.max(sc.true_arm.L2)) * (1 + max(sc.randomize.values(), default=0))
+        bounds = {"q": 1e4, "dq": 1e4, "x": reach, "dx": 1e4, "e": 2 * reach, "de": 1e4,
+                  "x_ref": reach, "dx_ref": 1e4, "ddx_ref": 1e4}
+        high = np.empty(OBS_SIZE)
+        for name, bound in bounds.items():
+            high[OBS_SLICES[name]] = bound
+        high[OBS_SLICES["torque"]] = self.torque_limit
+        high[OBS_SLICES["t"]] = sc.horizon + sc.control_period
+        low = -high
+        low[OBS_SLICES["t"]] = 0.0
+        return spaces.Box(low, high, dtype=np.float64)
 
     # ---------------------------------------------------------------- episode
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -162,7 +179,10 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             a0, a1 = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
         u = (a0 * self._umax[0], a1 * self._umax[1])
         prev_state, prev_u = self.backend.state, self._u
-        state = self.backend.advance(u, self._t, self.dt, self.disturbance)
+        try:
+            state = self.backend.advance(u, self._t, self.dt, self.disturbance)
+        except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
+            state = (math.nan,) * 4
         self._t = (self._steps + 1) * self.dt
         self._steps += 1
         self._u = u

@@ -83,7 +83,7 @@ class Scenario:
     reward: RewardConfig = field(default_factory=RewardConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     settle_time: float = 1.0
-    source: str = "<defaults>"
+    source: str = field(default="<defaults>", compare=False)
 
     def __post_init__(self) -> None:
         self._validate()
@@ -151,6 +151,7 @@ class Scenario:
                 default = getattr(defaults, key)
                 if value.get("type", default.get("type")) == default.get("type"):
                     value = {**default, **value}  # same kind: merge over the defaults
+                value = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
             kwargs[key] = value
         try:
             return cls(**kwargs)
@@ -197,8 +198,8 @@ class Scenario:
         positive("horizon", self.horizon)
         if self.horizon < self.control_period:
             raise ScenarioError(f"{src}: horizon {self.horizon} is shorter than control_period")
-        if not isinstance(self.settle_time, (int, float)) or not 0 <= self.settle_time < self.horizon:
-            raise ScenarioError(f"{src}: settle_time must lie in [0, horizon), got {self.settle_time!r}")
+        if not isinstance(self.settle_time, (int, float)) or not 0 <= self.settle_time:
+            raise ScenarioError(f"{src}: settle_time must be a number >= 0, got {self.settle_time!r}")
         if self.substeps is not None and (not isinstance(self.substeps, int) or self.substeps < 1):
             raise ScenarioError(f"{src}: substeps must be a positive integer or null, got {self.substeps!r}")
         if not isinstance(self.elbow_up, bool):

@@ -1,0 +1,47 @@
+# The paper scenario (DESIGN.md section 2): the default of TaskSpaceTwoLink-v0.
+# Units: m, kg, s, rad, N, N m.
+name: paper
+true_arm:            # Table 1, actual values; point masses at the distal ends
+  L1: 1.0
+  m1: 10.0
+  L2: 0.8
+  m2: 8.0
+  g: 9.8
+  I1: 0.002          # each mass a disc of 2 cm radius (0.5 m r^2): pymunk needs a positive moment,
+  I2: 0.0016         # and both backends simulate the same arm; 2e-4 of m L^2
+nominal_arm:         # Table 1, estimates: what controllers know (point masses, no inertia)
+  L1: 1.1
+  m1: 9.5
+  L2: 0.9
+  m2: 7.5
+  g: 9.8
+  I1: 0.0
+  I2: 0.0
+randomize: {}
+reference:           # not given by the paper (E8): a circle at 1 rad/s
+  type: circle
+  center: [1.0, 0.8]
+  radius: 0.2
+  omega: 1.0
+disturbance:         # Table 1, T_dx = T_dy = 4 sin t, a task-space force (E6)
+  type: sinusoid
+  amplitude: [4.0, 4.0]
+  omega: 1.0
+initial_offset: [0.01, -0.01]
+elbow_up: true
+control_period: 0.001
+horizon: 10.0
+substeps: null       # backend default: 1 RK4 step per period (analytic)
+torque_limit: [1500.0, 1500.0]
+force_bound: [3000.0, 3000.0]
+observation_noise: {x: 0.0, dx: 0.0}
+reward:
+  tracking_weight: 1.0
+  chattering_weight: 0.1
+  error_scale: 0.005
+  torque_rate_scale: 10.0
+  termination_penalty: 10.0
+termination:
+  min_abs_sin_q2: 0.05
+  max_error: 0.25
+settle_time: 1.0

@@ -1,0 +1,229 @@
+"""TaskSpaceTwoLink-v0 through gym.make: API conformance, determinism, bad input, episode end."""
+
+import math
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fsmc_gym
+from fsmc_gym import OBS_SIZE, unpack
+from fsmc_gym.model import ArmParams
+
+BACKENDS = ["analytic", "pymunk"]
+INFO_KEYS = {"t", "q", "dq", "x", "dx", "x_ref", "dx_ref", "ddx_ref", "torque", "reward_terms"}
+
+
+def hold(env, obs):
+    """A crude joint PD that holds the arm near its start (keeps episodes alive without agents)."""
+    o = unpack(obs)
+    return np.clip((-300.0 * (o["q"] - hold.q0) - 40.0 * o["dq"]) / 1500.0 + hold.g, -1, 1)
+
+
+def _start(env, seed=0):
+    obs, info = env.reset(seed=seed)
+    from fsmc_gym.model import gravity_terms
+
+    hold.q0 = obs[0:2].copy()
+    hold.g = gravity_terms(env.unwrapped.true_arm, hold.q0) / 1500.0
+    return obs, info
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_gymnasium_check_env_passes_without_warning(backend):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("TaskSpaceTwoLink-v0", backend=backend).unwrapped
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_sb3_check_env_passes_without_warning(backend):
+    from stable_baselines3.common.env_checker import check_env
+
+    env = gym.make("TaskSpaceTwoLink-v0", backend=backend)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, warn=True)
+
+
+def test_registration_without_prior_import():
+    code = "import gymnasium as gym; e = gym.make('fsmc_gym:TaskSpaceTwoLink-v0'); print(e.reset(seed=1)[0].shape)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == f"({OBS_SIZE},)"
+
+
+def test_observation_slices_and_info_agree():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    obs, info = env.reset(seed=0)
+    assert INFO_KEYS <= set(info)
+    obs, *_, info = env.step(np.array([0.1, -0.1], np.float32))
+    o = unpack(obs)
+    assert np.allclose(o["e"], o["x"] - o["x_ref"]) and np.allclose(o["de"], o["dx"] - o["dx_ref"])
+    assert np.allclose(o["x"], info["x"]) and np.allclose(o["q"], info["q"])
+    assert np.allclose(info["torque"], [150.0, -150.0]) and np.allclose(o["torque"], info["torque"])
+    assert o["t"][0] == pytest.approx(0.001) == info["t"]
+    x_ref = [1.0 + 0.2 * math.cos(0.001), 0.8 + 0.2 * math.sin(0.001)]
+    assert np.allclose(o["x_ref"], x_ref)
+
+
+def test_initial_state_is_the_paper_scenario():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    obs, info = env.reset(seed=3)
+    assert np.allclose(info["x"], [1.21, 0.79], atol=1e-12)
+    assert 0 < info["q"][1] < math.pi and np.all(info["dq"] == 0)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_same_seed_same_episode(backend):
+    def episode(seed):
+        env = gym.make("TaskSpaceTwoLink-v0", backend=backend, scenario="randomized", horizon=0.2)
+        obs, _ = _start(env, seed)
+        out = [obs]
+        done = False
+        while not done:
+            obs, r, term, trunc, _ = env.step(hold(env, obs))
+            out.append(np.append(obs, r))
+            done = term or trunc
+        return np.concatenate(out)
+
+    a, b, c = episode(5), episode(5), episode(6)
+    assert np.array_equal(a, b)
+    assert not np.allclose(a[: len(c)], c[: len(a)])
+
+
+def test_randomized_arms_stay_within_their_box_and_differ():
+    env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized")
+    arms = []
+    for seed in range(20):
+        env.reset(seed=seed)
+        arms.append(env.unwrapped.true_arm)
+    m1 = np.array([a.m1 for a in arms])
+    L2 = np.array([a.L2 for a in arms])
+    assert np.all((m1 >= 8.0) & (m1 <= 12.0)) and np.all((L2 >= 0.72) & (L2 <= 0.88))
+    assert m1.std() > 0.5
+    assert env.unwrapped.scenario.nominal_arm == ArmParams(1.1, 0.9, 9.5, 7.5, 9.8)
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.array([np.nan, 0.0]), "not finite"),
+    (np.array([0.0, np.inf], np.float32), "not finite"),
+    (np.zeros(3), "shape"),
+    (np.zeros((1, 2)), "shape"),
+    (["a", "b"], "not numeric"),
+    ([[0.0], [1.0, 2.0]], "not a numeric array"),
+    (None, "not numeric"),
+])
+def test_bad_action_raises_and_loses_nothing(bad, message):
+    def run(with_bad):
+        env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized")
+        env.reset(seed=11)
+        env.step(np.array([0.1, 0.2], np.float32))
+        if with_bad:
+            with pytest.raises(ValueError, match=message):
+                env.step(bad)
+        return env.step(np.array([0.3, -0.1], np.float32))
+
+    good, after_bad = run(False), run(True)
+    assert np.array_equal(good[0], after_bad[0]) and good[1] == after_bad[1]
+    assert good[4]["clip_count"] == after_bad[4]["clip_count"]
+
+
+def test_reset_rejects_unknown_option():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    with pytest.raises(ValueError, match="unknown option"):
+        env.reset(options={"tru_arm": 1})
+
+
+def test_clipping_is_counted_and_applied():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([2.0, -0.5], np.float32))
+    assert info["action_clipped"] and info["clip_count"] == 1
+    assert np.allclose(info["torque"], [1500.0, -750.0])
+    _, _, _, _, info = env.step(np.array([0.5, -0.5], np.float32))
+    assert not info["action_clipped"] and info["clip_count"] == 1
+
+
+def test_reward_terms_follow_the_documented_formulas():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    env.reset(seed=0)
+    env.step(np.array([0.1, 0.1], np.float32))
+    _, reward, _, _, info = env.step(np.array([0.1, 0.2], np.float32))
+    e = np.linalg.norm(info["x"] - info["x_ref"])
+    tracking = math.exp(-e / 0.005)
+    chattering = math.tanh(150.0 / 10.0)
+    assert info["reward_terms"]["tracking"] == pytest.approx(tracking)
+    assert info["reward_terms"]["chattering"] == pytest.approx(chattering)
+    assert reward == pytest.approx(tracking - 0.1 * chattering)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_falling_arm_terminates_cleanly(backend):
+    env = gym.make("TaskSpaceTwoLink-v0", backend=backend)
+    obs, _ = env.reset(seed=0)
+    for k in range(5000):
+        obs, reward, term, trunc, info = env.step(np.zeros(2, np.float32))
+        assert np.all(np.isfinite(obs))
+        if term:
+            break
+    assert term and not trunc
+    assert info["termination_reason"] in {"left_workspace", "near_singularity"}
+    assert reward < -5  # the termination penalty
+
+
+def test_non_finite_state_terminates_without_nan_in_observation():
+    env = gym.make("TaskSpaceTwoLink-v0", torque_limit=[1e308, 1e308])
+    obs, _ = env.reset(seed=0)
+    obs, reward, term, trunc, info = env.step(np.array([1.0, -1.0], np.float32))
+    assert term and info["termination_reason"] == "state_not_finite"
+    assert np.all(np.isfinite(obs)) and math.isfinite(reward)
+
+
+def test_truncates_at_the_horizon():
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.05)
+    obs, _ = _start(env)
+    n = 0
+    while True:
+        obs, _, term, trunc, info = env.step(hold(env, obs))
+        n += 1
+        if term or trunc:
+            break
+    assert trunc and not term and n == 50 == env.unwrapped.max_episode_steps
+    assert info["t"] == pytest.approx(0.05)
+
+
+def test_observation_noise_reaches_only_the_observation():
+    env = gym.make("TaskSpaceTwoLink-v0", scenario="measurement_noise")
+    obs, info = env.reset(seed=0)
+    o = unpack(obs)
+    assert not np.allclose(o["x"], info["x"]) and np.allclose(o["x"], info["x"], atol=1e-3)
+    assert np.allclose(o["e"], o["x"] - o["x_ref"])
+
+
+def test_pinned_true_arm_option():
+    arm = ArmParams(1.05, 0.82, 11.0, 7.0, 9.8, I1=0.002, I2=0.002)
+    env = gym.make("TaskSpaceTwoLink-v0")
+    _, info = env.reset(seed=0, options={"true_arm": arm})
+    assert env.unwrapped.true_arm == arm and np.allclose(info["x"], [1.21, 0.79])
+
+
+@pytest.mark.parametrize("mode", ["rgb_array", "human"])
+def test_render_modes(mode, monkeypatch):
+    pytest.importorskip("pygame")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = gym.make("TaskSpaceTwoLink-v0", render_mode=mode)
+    obs, _ = _start(env)
+    for _ in range(5):
+        obs, *_ = env.step(hold(env, obs))
+    frame = env.render()
+    if mode == "rgb_array":
+        assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.std() > 0
+    else:
+        assert frame is None
+    env.close()

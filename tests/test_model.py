@@ -1,0 +1,160 @@
+"""Physics invariants of fsmc_gym.model, against independent oracles (DESIGN section 1)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fsmc_gym import model
+from fsmc_gym.backends.analytic import AnalyticBackend
+from fsmc_gym.disturbances import NoDisturbance
+from fsmc_gym.model import ArmParams
+
+PAPER = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8)
+
+angle = st.floats(-math.pi, math.pi)
+rate = st.floats(-5.0, 5.0)
+positive = st.floats(0.2, 3.0)
+
+
+@st.composite
+def arms(draw, general=True):
+    L1, L2, m1, m2 = (draw(positive) for _ in range(4))
+    if not general:
+        return ArmParams(L1, L2, m1, m2, 9.8)
+    return ArmParams(L1, L2, m1, m2, 9.8, I1=draw(st.floats(0, 1)), I2=draw(st.floats(0, 1)),
+                     lc1=L1 * draw(st.floats(0.1, 1.0)), lc2=L2 * draw(st.floats(0.1, 1.0)))
+
+
+@st.composite
+def nonsingular_q(draw):
+    q1 = draw(angle)
+    q2 = draw(st.floats(0.2, math.pi - 0.2)) * draw(st.sampled_from([-1, 1]))
+    return np.array([q1, q2])
+
+
+@settings(max_examples=200, deadline=None)
+@given(arms(), nonsingular_q())
+def test_mass_matrix_symmetric_positive_definite(p, q):
+    m = model.mass_matrix(p, q)
+    assert np.allclose(m, m.T)
+    assert np.all(np.linalg.eigvalsh(m) > 0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(arms(), nonsingular_q(), rate, rate)
+def test_mdot_minus_2c_is_skew_symmetric(p, q, dq1, dq2):
+    dq = np.array([dq1, dq2])
+    h = 1e-6  # central difference of M along q'
+    m_dot = (model.mass_matrix(p, q + h * dq) - model.mass_matrix(p, q - h * dq)) / (2 * h)
+    n = m_dot - 2 * model.coriolis_matrix(p, q, dq)
+    assert np.allclose(n + n.T, 0, atol=1e-6 * (1 + np.abs(m_dot).max()))
+    assert np.allclose(model.coriolis_matrix(p, q, dq) @ dq, model.velocity_terms(p, q, dq))
+
+
+@settings(max_examples=200, deadline=None)
+@given(arms(), nonsingular_q(), rate, rate, st.floats(-50, 50), st.floats(-50, 50))
+def test_task_space_identity(p, q, dq1, dq2, u1, u2):
+    """u = J^T (Mx X'' + Hx) with X'' = J q'' + J' q' (paper eq. 6-13)."""
+    dq = np.array([dq1, dq2])
+    u = np.array([u1, u2])
+    tdx = np.array([4.0, -3.0])
+    ddq = model.joint_acceleration(p, q, dq, u, disturbance=tdx)
+    ddx = model.jacobian(p, q) @ ddq + model.jacobian_dot_qdot(p, q, dq)
+    f = model.task_mass_matrix(p, q) @ ddx + model.task_bias(p, q, dq, disturbance=tdx)
+    assert np.allclose(model.jacobian(p, q).T @ f, u, atol=1e-7 * (1 + np.abs(u).max()))
+
+
+@settings(max_examples=200, deadline=None)
+@given(arms(general=False), nonsingular_q(), rate, rate)
+def test_closed_forms_of_design_section_1(p, q, dq1, dq2):
+    """Base-frame Mx0, Vx0, Gx0 of DESIGN section 1 for point masses, as independent oracles."""
+    m1, m2, L1, L2, g = p.m1, p.m2, p.L1, p.L2, p.g
+    q1, q2 = q
+    s2, c2, c1 = math.sin(q2), math.cos(q2), math.cos(q1)
+    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    mx0 = np.array([[m2 + m1 * c12**2 / s2**2, m1 * s12 * c12 / s2**2],
+                    [m1 * s12 * c12 / s2**2, m2 + m1 * s12**2 / s2**2]])
+    assert np.allclose(model.task_mass_matrix(p, q), mx0, rtol=1e-9, atol=1e-9)
+    gx0 = np.array([m1 * g * c1 * c12 / s2, m2 * g + m1 * g * c1 * s12 / s2])
+    zero = np.zeros(2)
+    assert np.allclose(model.task_bias(p, q, zero), gx0, rtol=1e-9, atol=1e-9)
+    dq = np.array([dq1, dq2])
+    vx0 = (m1 / s2**2) * (L1 * c2 * dq1**2 + L2 * (dq1 + dq2) ** 2) * np.array([c12, s12])
+    assert np.allclose(model.task_bias(p, q, dq) - gx0, vx0, rtol=1e-8, atol=1e-8)
+
+
+@settings(max_examples=100, deadline=None)
+@given(arms(), nonsingular_q(), rate, rate, st.floats(-50, 50), st.floats(-50, 50))
+def test_scalar_fast_path_equals_batched(p, q, dq1, dq2, u1, u2):
+    ref = model.joint_acceleration(p, q, np.array([dq1, dq2]), np.array([u1, u2]), disturbance=[3.0, -2.0])
+    fast = model.joint_acceleration_scalar(p.floats(), q[0], q[1], dq1, dq2, u1, u2, 3.0, -2.0)
+    assert np.allclose(fast, ref, rtol=1e-10, atol=1e-10)
+    x = model.kinematics_scalar(p.floats(), q[0], q[1], dq1, dq2)
+    assert np.allclose(x[:2], model.forward_kinematics(p, q))
+    assert np.allclose(x[2:], model.jacobian(p, q) @ np.array([dq1, dq2]))
+
+
+def test_batched_over_leading_axes_and_parameter_arrays():
+    rng = np.random.default_rng(0)
+    q = rng.uniform(0.3, 2.5, (3, 4, 2))
+    dq = rng.normal(size=(3, 4, 2))
+    batch = model.task_bias(PAPER, q, dq)
+    assert batch.shape == (3, 4, 2)
+    assert np.allclose(batch[1, 2], model.task_bias(PAPER, q[1, 2], dq[1, 2]))
+    arms_ = ArmParams(L1=np.array([1.0, 1.1]), L2=0.8, m1=np.array([10.0, 9.0]), m2=8.0)
+    qq = q[0, :2]
+    mm = model.mass_matrix(arms_, qq)
+    assert np.allclose(mm[1], model.mass_matrix(ArmParams(1.1, 0.8, 9.0, 8.0), qq[1]))
+
+
+@settings(max_examples=100, deadline=None)
+@given(arms(), st.floats(-math.pi, math.pi), st.floats(0.2, math.pi - 0.2), st.booleans())
+def test_inverse_kinematics_inverts_forward(p, q1, q2, up):
+    q = np.array([q1, q2 if up else -q2])
+    x = model.forward_kinematics(p, q)
+    qi = model.inverse_kinematics(p, x, elbow_up=up)
+    assert np.allclose(model.forward_kinematics(p, qi), x, atol=1e-9)
+    assert np.isclose(math.sin(qi[1]) > 0, up)
+
+
+def test_inverse_kinematics_rejects_unreachable_point():
+    with pytest.raises(ValueError, match="outside the reachable annulus"):
+        model.inverse_kinematics(PAPER, [3.0, 0.0])
+
+
+def test_jacobian_is_the_derivative_of_forward_kinematics():
+    q = np.array([0.3, 1.2])
+    h = 1e-6
+    num = np.stack([(model.forward_kinematics(PAPER, q + h * e) - model.forward_kinematics(PAPER, q - h * e))
+                    / (2 * h) for e in np.eye(2)], -1)
+    assert np.allclose(model.jacobian(PAPER, q), num, atol=1e-8)
+
+
+@pytest.mark.parametrize("arm", [PAPER, ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=0.3, I2=0.2, lc1=0.5, lc2=0.4)])
+def test_energy_is_conserved_with_zero_torque(arm):
+    """RK4 at 1 ms, 10 s of free swing from the paper's initial state: relative drift < 1e-8."""
+    q0 = model.inverse_kinematics(arm, [1.21, 0.79])
+    backend = AnalyticBackend()
+    backend.reset(arm, (q0[0], q0[1], 0.0, 0.0))
+    e0 = model.total_energy(arm, q0, np.zeros(2))
+    # the swing's scale of energy: potential difference over the arm's height range
+    scale = arm.g * (arm.m1 + arm.m2) * (arm.L1 + arm.L2)
+    worst = 0.0
+    zero = NoDisturbance()
+    for k in range(10_000):
+        q1, q2, w1, w2 = backend.advance((0.0, 0.0), k * 1e-3, 1e-3, zero)
+        if k % 100 == 99:
+            e = model.total_energy(arm, np.array([q1, q2]), np.array([w1, w2]))
+            worst = max(worst, abs(e - e0) / scale)
+    assert worst < 1e-8, worst
+    assert abs(w1) + abs(w2) > 0.1  # the arm really swung
+
+
+def test_params_reject_nonpositive_values():
+    with pytest.raises(ValueError, match="ArmParams.m2"):
+        ArmParams(m2=-1.0)
+    with pytest.raises(ValueError, match="ArmParams.I1"):
+        ArmParams(I1=float("nan"))
