@@ -125,6 +125,7 @@ def test_band_limited_noise_statistics():
     d.reset(np.random.default_rng(0))
     f = d.evaluate(np.arange(0, 200, 0.001))
     assert np.allclose(f.std(0), [3.0, 1.0], rtol=0.25)
-    spectrum = np.abs(np.fft.rfft(f[:, 0])) ** 2
+    spectrum = np.abs(np.fft.rfft(f[:, 0] * np.hanning(f.shape[0]))) ** 2
     freqs = np.fft.rfftfreq(f.shape[0], 0.001)
-    assert spectrum[freqs > 5.5].sum() < 1e-6 * spectrum.sum()
+    assert spectrum[freqs > 5.5].sum() < 1e-6 * spectrum.sum()  # band-limited
+    assert spectrum[freqs < 2.5].sum() > 0.2 * spectrum.sum()  # and spread over the band
