@@ -11,6 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fsmc_gym.backends import make_backend
+from fsmc_gym.metrics import reward_terms
 from fsmc_gym.model import inverse_kinematics, kinematics_scalar
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.scenario import Scenario, load_scenario
@@ -119,9 +120,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = self._observation_space()
         self._umax = tuple(float(v) for v in sc.torque_limit)
-        rw, term = sc.reward, sc.termination
-        self._reward_consts = (rw.tracking_weight, rw.chattering_weight, 1.0 / rw.error_scale,
-                               1.0 / rw.torque_rate_scale, rw.termination_penalty)
+        term = sc.termination
         self._term_consts = (term.min_abs_sin_q2, term.max_error)
         self._noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
         self.true_arm = sc.true_arm
@@ -191,7 +190,6 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             reason, state = "state_not_finite", prev_state
             self.backend.reset(self.true_arm, prev_state)
         obs = self._observe(state)
-        w_track, w_chat, inv_e, inv_du, penalty = self._reward_consts
         ex, ey = self._true_error
         err = math.hypot(ex, ey)
         if reason is None:
@@ -199,10 +197,11 @@ class TaskSpaceTwoLinkEnv(gym.Env):
                 reason = "near_singularity"
             elif err > self._term_consts[1]:
                 reason = "left_workspace"
-        tracking = math.exp(-err * inv_e)
-        chattering = math.tanh(math.hypot(u[0] - prev_u[0], u[1] - prev_u[1]) * inv_du)
+        tracking, chattering, reward = reward_terms(err, math.hypot(u[0] - prev_u[0], u[1] - prev_u[1]),
+                                                    self.scenario.reward)
         terminated = reason is not None
-        reward = w_track * tracking - w_chat * chattering - (penalty if terminated else 0.0)
+        if terminated:
+            reward -= self.scenario.reward.termination_penalty
         truncated = self._steps >= self.max_episode_steps and not terminated
         info = self._info(obs, state, tracking, chattering, clipped, self._last_force)
         if terminated:

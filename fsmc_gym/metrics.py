@@ -20,11 +20,23 @@ metric                     definition (``k`` over steps with ``t_k >= settle_tim
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
+
+
+def reward_terms(error_norm, torque_change_norm, reward, exp=math.exp, tanh=math.tanh):
+    """The per-step reward terms of the env's docstring, for floats (``math``) or arrays (``np``).
+
+    ``tracking = exp(-|e| / error_scale)``, ``chattering = tanh(|du| / torque_rate_scale)``;
+    returns ``(tracking, chattering, weighted sum)`` without the termination penalty.
+    """
+    tracking = exp(-error_norm / reward.error_scale)
+    chattering = tanh(torque_change_norm / reward.torque_rate_scale)
+    return tracking, chattering, reward.tracking_weight * tracking - reward.chattering_weight * chattering
 
 
 @dataclass
@@ -138,4 +150,5 @@ def run_episode(agent, env, seed: int | None = None, deterministic: bool = True,
     return rec
 
 
-__all__ = ["EpisodeRecord", "episode_metrics", "high_frequency_power_share", "run_episode", "settling_time"]
+__all__ = ["EpisodeRecord", "episode_metrics", "high_frequency_power_share", "reward_terms", "run_episode",
+           "settling_time"]
