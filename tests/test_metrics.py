@@ -1,0 +1,72 @@
+"""Episode metrics against signals whose answers are known in closed form."""
+
+import numpy as np
+import pytest
+
+import gymnasium as gym
+import fsmc_gym  # noqa: F401
+from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share, run_episode, settling_time
+
+DT = 1e-3
+
+
+def record(t, e, u, saturated=None):
+    n = t.size
+    zeros = np.zeros(n)
+    return EpisodeRecord(t=t, q=np.zeros((n, 2)), x=e, x_ref=np.zeros((n, 2)), torque=u, action=u / 1500,
+                         reward=np.ones(n), tracking=zeros, chattering=zeros,
+                         saturated=np.zeros(n, bool) if saturated is None else saturated,
+                         terminated=False, termination_reason=None, predict_seconds=0.0)
+
+
+@pytest.mark.parametrize("freq, above", [(2.0, 0.0), (50.0, 1.0)])
+def test_hf_share_of_pure_tones(freq, above):
+    t = np.arange(0, 10, DT)
+    assert high_frequency_power_share(np.sin(2 * np.pi * freq * t), DT, 10.0) == pytest.approx(above, abs=1e-6)
+
+
+def test_hf_share_of_a_mixture_is_the_power_ratio():
+    t = np.arange(0, 10, DT)
+    sig = 3 * np.sin(2 * np.pi * 1.0 * t) + 1 * np.sin(2 * np.pi * 100.0 * t)
+    assert high_frequency_power_share(sig, DT, 10.0) == pytest.approx(1 / 10, rel=1e-6)
+
+
+def test_metrics_of_a_known_episode():
+    t = np.arange(0, 3.0 + DT / 2, DT)
+    e = np.stack([1e-3 * np.sin(2 * np.pi * t), 2e-3 * np.ones_like(t)], -1)
+    # torque: a 1 Hz sinusoid of amplitude 10 on joint 1 (TV rate over whole periods = 4 A f = 40)
+    u = np.stack([10 * np.sin(2 * np.pi * t), np.where(np.arange(t.size) % 2, 5.0, -5.0)], -1)
+    sat = np.zeros(t.size, bool)
+    sat[-500:] = True
+    m = episode_metrics(record(t, e, u, sat), DT, settle_time=1.0)
+    assert m["max_abs_error_x"] == pytest.approx(1e-3, rel=1e-4)
+    assert m["max_abs_error_y"] == pytest.approx(2e-3)
+    assert m["rmse_x"] == pytest.approx(1e-3 / np.sqrt(2), rel=1e-3)
+    assert m["rmse"] == pytest.approx(np.sqrt(0.5e-6 + 4e-6), rel=1e-3)
+    assert m["torque_tv_rate_1"] == pytest.approx(40.0, rel=1e-3)
+    assert m["torque_tv_rate_2"] == pytest.approx(10.0 / DT, rel=1e-3)  # +-5 every step
+    assert m["hf_power_share_1"] < 1e-6 and m["hf_power_share_2"] > 0.999
+    assert m["peak_torque_1"] == pytest.approx(10.0, rel=1e-4)
+    assert m["saturated_share"] == pytest.approx(500 / 2001, rel=1e-3)
+
+
+def test_settling_time():
+    t = np.arange(0, 1, 0.1)
+    err = np.array([5, 4, 3, 0.5, 2, 0.5, 0.4, 0.3, 0.2, 0.1])
+    assert settling_time(t, err, band=1.0) == pytest.approx(0.5)
+    assert settling_time(t, err, band=10.0) == 0.0
+    assert settling_time(t, np.full(10, 5.0), band=1.0) == float("inf")
+
+
+class ConstantAgent:
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        return np.array([0.2, 0.05], np.float32), state
+
+
+def test_run_episode_records_every_step():
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.05)
+    rec = run_episode(ConstantAgent(), env, seed=0)
+    assert rec.t.size == rec.torque.shape[0] == rec.x.shape[0]
+    assert rec.metrics["episode_length"] == rec.t.size - 1
+    assert np.allclose(rec.torque[1:], [300.0, 75.0]) and np.all(rec.torque[0] == 0)
+    assert rec.metrics["episode_return"] == pytest.approx(rec.reward[1:].sum())
