@@ -133,24 +133,28 @@ def test_jacobian_is_the_derivative_of_forward_kinematics():
     assert np.allclose(model.jacobian(PAPER, q), num, atol=1e-8)
 
 
-@pytest.mark.parametrize("arm", [PAPER, ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=0.3, I2=0.2, lc1=0.5, lc2=0.4)])
+@pytest.mark.parametrize("arm", [ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=0.002, I2=0.0016), PAPER,
+                                 ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=0.3, I2=0.2, lc1=0.5, lc2=0.4)])
 def test_energy_is_conserved_with_zero_torque(arm):
-    """RK4 at 1 ms, 10 s of free swing from the paper's initial state: relative drift < 1e-8."""
+    """RK4 at 1 ms, 10 s of free swing from the paper's initial state: relative drift < 1e-8.
+
+    Relative to the energy the swing exchanges (its peak kinetic energy, ~300 J), a scale that does
+    not depend on where the potential's zero is put (measured: 2.2e-9 for the paper's arm).
+    """
     q0 = model.inverse_kinematics(arm, [1.21, 0.79])
     backend = AnalyticBackend()
     backend.reset(arm, (q0[0], q0[1], 0.0, 0.0))
     e0 = model.total_energy(arm, q0, np.zeros(2))
-    # the swing's scale of energy: potential difference over the arm's height range
-    scale = arm.g * (arm.m1 + arm.m2) * (arm.L1 + arm.L2)
-    worst = 0.0
+    worst, peak_kinetic = 0.0, 0.0
     zero = NoDisturbance()
     for k in range(10_000):
         q1, q2, w1, w2 = backend.advance((0.0, 0.0), k * 1e-3, 1e-3, zero)
-        if k % 100 == 99:
-            e = model.total_energy(arm, np.array([q1, q2]), np.array([w1, w2]))
-            worst = max(worst, abs(e - e0) / scale)
-    assert worst < 1e-8, worst
-    assert abs(w1) + abs(w2) > 0.1  # the arm really swung
+        q, dq = np.array([q1, q2]), np.array([w1, w2])
+        kinetic = 0.5 * dq @ model.mass_matrix(arm, q) @ dq
+        peak_kinetic = max(peak_kinetic, kinetic)
+        worst = max(worst, abs(model.total_energy(arm, q, dq) - e0))
+    assert peak_kinetic > 10.0  # the arm really swung
+    assert worst / peak_kinetic < 1e-8, worst / peak_kinetic
 
 
 def test_params_reject_nonpositive_values():
