@@ -1,0 +1,33 @@
+"""Agents for ``TaskSpaceTwoLink-v0``: the paper's task-space controllers with stable-baselines3's
+``predict`` interface.
+
+    import gymnasium as gym, fsmc_gym, agents
+    env = gym.make("TaskSpaceTwoLink-v0")
+    policy = agents.make("fsmc", env)            # or "ctc", "smc", "bl-smc" (phi=...), "bl-smc-wide", ...
+    action, state = policy.predict(obs, deterministic=True)
+
+=================  =========================================================  ==========================
+name               law (``s = e' + lam e``, ``F_hat = Mx_hat x_r'' + Hx_hat``)  paper
+=================  =========================================================  ==========================
+``ctc``            ``F = F_hat - A s``                                          eq. 19 without switching
+``smc``            ``F = F_hat - K sgn(s) - A s``                               eq. 19
+``bl-smc[-wide]``  ``F = F_hat - K sat(s / phi) - A s``, phi = (0.75, 0.25)     eq. 34, Table 3 (1)
+``bl-smc-mid``     phi = (0.15, 0.05)                                           Table 3 (2)
+``bl-smc-narrow``  phi = (0.003, 0.001)                                         Table 3 (3)
+``fsmc``           first-order TSK system per axis, ``u = J_hat^T F``            eq. 36-43
+=================  =========================================================  ==========================
+
+Gains: ``configs/agents/<name>.yaml`` (Table 2), each overridable by keyword in :func:`make`.
+"""
+
+from agents.base import DIAGNOSTIC_KEYS, TaskSpaceAgent, smooth_sign
+from agents.fuzzy_smc import FuzzySMC
+from agents.registry import AgentConfigError, available, load_config, make, register
+from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
+
+PAPER_CONTROLLERS = ("ctc", "smc", "bl-smc-wide", "bl-smc-mid", "bl-smc-narrow", "fsmc")
+"""The six controllers of the paper's three simulation steps (section 6), in table order."""
+
+__all__ = ["AgentConfigError", "BoundaryLayerSMC", "ComputedTorqueControl", "DIAGNOSTIC_KEYS", "FuzzySMC",
+           "PAPER_CONTROLLERS", "SlidingModeControl", "TaskSpaceAgent", "available", "load_config", "make",
+           "register", "smooth_sign"]

@@ -1,0 +1,67 @@
+"""Fuzzy sliding-mode control in task space: a first-order TSK system per task axis
+(paper section 5, eq. 35-43; DESIGN errata E3, E4, E5).
+
+Per task axis ``i`` the two candidate forces of eq. 36 are ``F_p = F_hat - A s + K`` (to use when
+``s < 0``) and ``F_n = F_hat - A s - K`` (``s > 0``), and the TSK system with inputs
+``x = [s, F_p, F_n]`` has the two rules (eq. 37, as corrected by E4)::
+
+    rule 1: if s is Z and F_p is in bounds and F_n is in bounds then y1 = F_p
+    rule 2: if s is S and F_p is in bounds and F_n is in bounds then y2 = F_n
+
+with ``Z = zmf(-gamma, gamma)``, ``S = smf(-gamma, gamma)`` (eq. 38-39, E3) and crisp
+``[-force_bound, force_bound]`` intervals (eq. 40-41, E5), product t-norm (eq. 43) and weighted
+average (eq. 42). When both rules fire this is ``F = F_hat - A s - K phi(s)``,
+``phi = smf - zmf`` (:func:`agents.base.smooth_sign`). When no rule fires (a candidate out of
+bounds and the other rule's ``s`` membership zero), the agent falls back to
+``clip(F_hat - A s - K phi(s), -force_bound, force_bound)`` and flags it in its diagnostics.
+
+``gamma`` is taken per task axis, like BL-SMC's ``phi`` (the paper's ``gamma_1``, ``gamma_2`` of
+eq. 38-39 are both 0.5 in Table 2, where the two readings coincide).
+"""
+
+from __future__ import annotations
+
+from agents.base import _vector, smooth_sign
+from agents.sliding_mode import SlidingModeControl
+from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
+
+__all__ = ["FuzzySMC", "fuzzy_smc_axis"]
+
+
+def fuzzy_smc_axis(gamma: float, force_bound: float) -> TSKSystem:
+    """The two-rule TSK system of one task axis over ``x = [s, F_p, F_n]`` (eq. 37-43, E4-E5)."""
+    in_bounds = Interval(-force_bound, force_bound)
+    return TSKSystem([
+        Rule((ZShaped(-gamma, gamma), in_bounds, in_bounds), LinearConsequent(0.0, (0.0, 1.0, 0.0))),
+        Rule((SShaped(-gamma, gamma), in_bounds, in_bounds), LinearConsequent(0.0, (0.0, 0.0, 1.0))),
+    ], n_inputs=3)
+
+
+class FuzzySMC(SlidingModeControl):
+    """TSK fuzzy sliding-mode control (eq. 36-43): see the module docstring.
+
+    Args:
+        gamma: half-width of the Z/S memberships per task axis [m/s] (Table 2: 0.5, 0.5).
+        force_bound: the task-space force bound per axis [N] of eq. 40-41; default the scenario's
+            ``force_bound``.
+        lam, K, A: see :class:`~agents.sliding_mode.SlidingModeControl`.
+    """
+
+    kind = "fsmc"
+    parameters = ("lam", "K", "A", "gamma")
+
+    def __init__(self, env, *, lam, K, A, gamma, force_bound=None) -> None:
+        super().__init__(env, lam=lam, K=K, A=A)
+        self.gamma = _vector(gamma, "gamma", positive=True)
+        if force_bound is not None:
+            self.force_bound = _vector(force_bound, "force_bound", positive=True)
+        self.tsk = tuple(fuzzy_smc_axis(g, b) for g, b in zip(self.gamma, self.force_bound))
+
+    def _axis_force(self, i, s, f_eq, xp):
+        k = self.K[i]
+        y, strength = self.tsk[i].evaluate((s, f_eq + k, f_eq - k))
+        fallback = strength <= 0.0
+        if xp.any(fallback):  # no rule fired (E5)
+            bound = self.force_bound[i]
+            y = xp.where(fallback, xp.clip(f_eq - k * smooth_sign(s, self.gamma[i], xp), -bound, bound), y)
+        return y, fallback

@@ -1,0 +1,106 @@
+"""One registry of agents: ``agents.make(name, env, **overrides)`` and ``agents.available()``.
+
+A name is a gain file ``configs/agents/<name>.yaml`` (or a path to one). Its keys: ``agent`` (the
+controller kind: ``ctc``, ``smc``, ``bl-smc``, ``fsmc``), optional ``extends`` (another gain file
+whose keys it overrides, e.g. ``table2``, the paper's Table 2) and the gains of the kind. Keyword
+overrides replace gains: ``agents.make("bl-smc", env, phi=(0.15, 0.05))``. Other agents (learned
+ones) join with :func:`register`.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from agents.base import TaskSpaceAgent
+from agents.fuzzy_smc import FuzzySMC
+from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
+
+__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "load_config", "make", "register"]
+
+CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
+KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in
+                                          (ComputedTorqueControl, SlidingModeControl, BoundaryLayerSMC, FuzzySMC)}
+_FACTORIES: dict[str, Callable[..., Any]] = {}
+_META_KEYS = ("agent", "extends")
+
+
+class AgentConfigError(ValueError):
+    """A gain file or an override is invalid; the message names the file and the key."""
+
+
+def _path(name: str | Path) -> Path:
+    p = Path(name)
+    if p.suffix in (".yaml", ".yml") and p.is_file():
+        return p
+    named = CONFIG_DIR / f"{name}.yaml"
+    if named.is_file():
+        return named
+    raise AgentConfigError(f"no agent {str(name)!r}: neither a gain file nor a name in {CONFIG_DIR}; "
+                           f"available: {available()}")
+
+
+def load_config(name: str | Path, _seen: tuple = ()) -> dict:
+    """The gain file ``name`` merged over the files it ``extends`` (without the ``extends`` key)."""
+    path = _path(name)
+    if path in _seen:
+        raise AgentConfigError(f"{path}: 'extends' forms a cycle through {[str(p) for p in _seen]}")
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise AgentConfigError(f"{path}: not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise AgentConfigError(f"{path}: the top level must be a mapping of gains")
+    known = set(_META_KEYS).union(*(inspect.signature(cls).parameters for cls in KINDS.values())) - {"env"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise AgentConfigError(f"{path}: unknown key(s) {unknown}; known: {sorted(known)}")
+    base = load_config(data["extends"], _seen + (path,)) if data.get("extends") else {}
+    merged = {**base, **{k: v for k, v in data.items() if k != "extends"}}
+    return merged
+
+
+def register(name: str, factory: Callable[..., Any]) -> None:
+    """Add an agent that is not a gain file: ``factory(env, **overrides)`` returns it."""
+    _FACTORIES[name] = factory
+
+
+def available() -> list[str]:
+    """The names :func:`make` accepts: gain files with an ``agent`` kind, and registered agents."""
+    names = set(_FACTORIES)
+    for path in CONFIG_DIR.glob("*.yaml"):
+        if path.stem.startswith("ppo"):
+            continue
+        try:
+            if load_config(path).get("agent") in KINDS:
+                names.add(path.stem)
+        except AgentConfigError:
+            continue
+    return sorted(names)
+
+
+def make(name: str, env: Any, **overrides: Any):
+    """The agent ``name`` for ``env`` (a TaskSpaceTwoLink env or a Scenario), gains from its
+    gain file, each overridable by keyword (``lam``, ``K``, ``A``, ``phi``, ``gamma``, ...)."""
+    if name in _FACTORIES:
+        return _FACTORIES[name](env, **overrides)
+    config = load_config(name)
+    kind = config.pop("agent", None)
+    if kind not in KINDS:
+        raise AgentConfigError(f"{name}: 'agent' must be one of {sorted(KINDS)}, got {kind!r}")
+    cls = KINDS[kind]
+    accepted = set(inspect.signature(cls).parameters) - {"env"}
+    bad = sorted(set(overrides) - accepted)
+    if bad:
+        raise AgentConfigError(f"{name} ({cls.__name__}) takes no parameter(s) {bad}; it takes {sorted(accepted)}")
+    gains = {k: v for k, v in config.items() if k in accepted}
+    gains.update(overrides)
+    try:
+        agent = cls(env, **gains)
+    except TypeError as exc:
+        raise AgentConfigError(f"{name} ({cls.__name__}): {exc}") from None
+    agent.config_name = str(name)
+    return agent

@@ -1,0 +1,238 @@
+"""A small first-order Takagi-Sugeno-Kang (TSK) fuzzy inference engine (paper eq. 35, 42, 43).
+
+A rule reads ``if x_1 is A_1 and ... and x_n is A_n then y = a_0 + a_1 x_1 + ... + a_n x_n``
+(eq. 35). Its firing strength is the product t-norm of its antecedents' membership degrees
+(eq. 43) and the system's output is the strength-weighted average of the rules' outputs (eq. 42)::
+
+    f^i(x) = prod_j mu_{A_j^i}(x_j),        y(x) = sum_i f^i(x) y^i(x) / sum_i f^i(x)
+
+When no rule fires (``sum_i f^i = 0``) the output is undefined: :meth:`TSKSystem.evaluate` returns
+NaN there together with the total strength, and the caller decides (the fuzzy SMC falls back to
+its closed form, DESIGN erratum E5).
+
+Every membership function and the engine take either plain Python floats (the single-observation
+fast path, no numpy) or numpy arrays of any shape (a batch; evaluated without Python loops over
+the batch). Both paths are tested equal.
+
+Membership functions (DESIGN erratum E3: the paper's eq. 38-39 are the standard Z/S shapes only
+for ``gamma = 1/2``; these are the normalized standard forms on ``[a, b]``):
+
+* :class:`ZShaped` ``zmf(x; a, b)``: 1 for ``x <= a``, ``1 - 2((x - a)/(b - a))^2`` on
+  ``[a, (a+b)/2]``, ``2((x - b)/(b - a))^2`` on ``[(a+b)/2, b]``, 0 for ``x >= b``.
+* :class:`SShaped` ``smf = 1 - zmf`` on the same interval.
+* :class:`Interval`: crisp, 1 on ``[lo, hi]``, 0 outside (the paper's eq. 40-41).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Sequence, Union
+
+import numpy as np
+
+Value = Union[float, np.ndarray]
+
+__all__ = ["Interval", "LinearConsequent", "MembershipFunction", "Rule", "SShaped", "TSKSystem", "ZShaped"]
+
+
+def _is_scalar(x) -> bool:
+    return isinstance(x, (float, int)) and not isinstance(x, bool)
+
+
+def _all_floats(x: Sequence) -> bool:
+    """Whether every input is a Python float: the scalar fast path (ints and numpy go the array way)."""
+    for v in x:
+        if type(v) is not float:
+            return False
+    return True
+
+
+class MembershipFunction:
+    """A membership function ``mu(x) in [0, 1]``; ``mu(x)`` takes a float or an array."""
+
+    def __call__(self, x: Value) -> Value:
+        return self.scalar(x) if _is_scalar(x) else self.array(np.asarray(x, dtype=float))
+
+    def scalar(self, x: float) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def array(self, x: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class ZShaped(MembershipFunction):
+    """Standard Z-shaped (spline) membership on ``[a, b]``, ``a < b`` (E3; paper eq. 38 with
+    ``a = -gamma``, ``b = gamma``): 1 below ``a``, 0 above ``b``, C1, ``zmf((a+b)/2) = 1/2``."""
+
+    a: float
+    b: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.a) and math.isfinite(self.b) and self.a < self.b):
+            raise ValueError(f"ZShaped needs finite a < b, got a={self.a!r}, b={self.b!r}")
+
+    def scalar(self, x: float) -> float:
+        a, b = self.a, self.b
+        if x <= a:
+            return 1.0
+        if x >= b:
+            return 0.0
+        if x <= 0.5 * (a + b):
+            z = (x - a) / (b - a)
+            return 1.0 - 2.0 * z * z
+        z = (x - b) / (b - a)
+        return 2.0 * z * z
+
+    def array(self, x: np.ndarray) -> np.ndarray:
+        a, b = self.a, self.b
+        lo = (x - a) / (b - a)
+        hi = (x - b) / (b - a)
+        inner = np.where(x <= 0.5 * (a + b), 1.0 - 2.0 * lo * lo, 2.0 * hi * hi)
+        return np.where(x <= a, 1.0, np.where(x >= b, 0.0, inner))
+
+
+@dataclass(frozen=True)
+class SShaped(MembershipFunction):
+    """Standard S-shaped membership on ``[a, b]``: ``smf = 1 - zmf`` (E3; paper eq. 39)."""
+
+    a: float
+    b: float
+    _z: ZShaped = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_z", ZShaped(self.a, self.b))
+
+    def scalar(self, x: float) -> float:
+        return 1.0 - self._z.scalar(x)
+
+    def array(self, x: np.ndarray) -> np.ndarray:
+        return 1.0 - self._z.array(x)
+
+
+@dataclass(frozen=True)
+class Interval(MembershipFunction):
+    """Crisp interval: 1 on ``[lo, hi]`` (bounds included), 0 outside (paper eq. 40-41, E5)."""
+
+    lo: float
+    hi: float
+
+    def __post_init__(self) -> None:
+        if not self.lo <= self.hi:
+            raise ValueError(f"Interval needs lo <= hi, got lo={self.lo!r}, hi={self.hi!r}")
+
+    def scalar(self, x: float) -> float:
+        return 1.0 if self.lo <= x <= self.hi else 0.0
+
+    def array(self, x: np.ndarray) -> np.ndarray:
+        return ((x >= self.lo) & (x <= self.hi)).astype(float)
+
+
+@dataclass(frozen=True)
+class LinearConsequent:
+    """A first-order TSK consequent ``y = a0 + sum_j a_j x_j`` (paper eq. 35)."""
+
+    a0: float = 0.0
+    a: tuple = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "a", tuple(float(v) for v in self.a))
+        # the nonzero terms only: the consequents of the fuzzy SMC select one input (E4)
+        object.__setattr__(self, "_terms", tuple((j, c) for j, c in enumerate(self.a) if c != 0.0))
+
+    def __call__(self, x: Sequence[Value]) -> Value:
+        y = self.a0
+        for j, c in self._terms:
+            y = y + c * x[j]
+        return y
+
+
+@dataclass(frozen=True)
+class Rule:
+    """``if x_1 is A_1 and ... then y = consequent(x)``; an antecedent ``None`` means "any x_j"."""
+
+    antecedents: tuple
+    consequent: LinearConsequent
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "antecedents", tuple(self.antecedents))
+        active = tuple((j, mf) for j, mf in enumerate(self.antecedents) if mf is not None)
+        object.__setattr__(self, "_active", active)
+        object.__setattr__(self, "_scalar_mfs", tuple((j, mf.scalar) for j, mf in active))
+
+    def strength(self, x: Sequence[Value]) -> Value:
+        """Firing strength, the product t-norm of the membership degrees (paper eq. 43)."""
+        if _all_floats(x):
+            return self._strength_scalar(x)
+        f = 1.0
+        for j, mf in self._active:
+            f = f * mf(x[j])
+        return f
+
+    def _strength_scalar(self, x: Sequence[float]) -> float:
+        f = 1.0
+        for j, mu in self._scalar_mfs:
+            f *= mu(x[j])
+            if f == 0.0:  # the product stays 0: skip the rest
+                return 0.0
+        return f
+
+
+class TSKSystem:
+    """A first-order TSK system of ``rules`` over ``n_inputs`` inputs (paper eq. 35, 42, 43).
+
+    :meth:`evaluate` takes the inputs as a sequence of ``n_inputs`` values, each a float (one
+    sample) or an array (a batch, broadcast together), or one array whose last axis holds the
+    inputs, and returns ``(y, total_strength)``; ``y`` is NaN where no rule fires.
+    """
+
+    def __init__(self, rules: Sequence[Rule], n_inputs: int) -> None:
+        self.rules = tuple(rules)
+        self.n_inputs = int(n_inputs)
+        if not self.rules:
+            raise ValueError("a TSK system needs at least one rule")
+        for i, rule in enumerate(self.rules):
+            if len(rule.antecedents) != self.n_inputs:
+                raise ValueError(f"rule {i} has {len(rule.antecedents)} antecedents, expected {self.n_inputs}")
+            if len(rule.consequent.a) > self.n_inputs:
+                raise ValueError(f"rule {i}'s consequent has {len(rule.consequent.a)} coefficients, "
+                                 f"more than the {self.n_inputs} inputs")
+
+    def _inputs(self, x) -> tuple:
+        if isinstance(x, np.ndarray):
+            if x.shape[-1:] != (self.n_inputs,):
+                raise ValueError(f"inputs have shape {x.shape}; the last axis must be {self.n_inputs}")
+            return tuple(x[..., j] for j in range(self.n_inputs))
+        x = tuple(x)
+        if len(x) != self.n_inputs:
+            raise ValueError(f"got {len(x)} inputs, expected {self.n_inputs}")
+        return x
+
+    def strengths(self, x) -> list:
+        """The firing strength ``f^i(x)`` of every rule (paper eq. 43)."""
+        x = self._inputs(x)
+        return [rule.strength(x) for rule in self.rules]
+
+    def evaluate(self, x):
+        """``(y, sum_i f^i)`` with ``y`` the weighted average of the rule outputs (paper eq. 42)."""
+        if type(x) is tuple and len(x) == self.n_inputs and _all_floats(x):
+            num = den = 0.0
+            for rule in self.rules:
+                f = rule._strength_scalar(x)
+                if f != 0.0:
+                    num += f * rule.consequent(x)
+                    den += f
+            return (num / den if den > 0.0 else math.nan), den
+        x = self._inputs(x)
+        if _all_floats(x):
+            return self.evaluate(tuple(x))
+        num = den = 0.0
+        for rule in self.rules:
+            f = rule.strength(x)
+            num = num + f * rule.consequent(x)
+            den = den + f
+        num, den = np.broadcast_arrays(np.asarray(num, dtype=float), np.asarray(den, dtype=float))
+        fired = den > 0.0
+        y = np.divide(num, den, out=np.full(num.shape, np.nan), where=fired)
+        return y, den
