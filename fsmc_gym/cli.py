@@ -68,7 +68,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_leaderboard(args: argparse.Namespace) -> int:
-    from agents.leaderboard import run_leaderboard
+    from fsmc_gym.leaderboard import run_leaderboard
 
     run_leaderboard(Path(args.config), Path(args.out), quick=args.quick, workers=args.workers,
                     progress=not args.no_progress)

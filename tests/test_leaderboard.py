@@ -1,0 +1,99 @@
+"""The leaderboard: every output written, resumable after a kill, bad configs named."""
+
+import json
+import subprocess
+import sys
+import time
+
+import pytest
+import yaml
+
+from fsmc_gym.leaderboard import LeaderboardError, cells_of, load_config, mean_ci, run_leaderboard
+
+SMALL = {"agents": ["ctc", "fsmc"], "scenarios": ["paper", "randomized"], "seeds": [0, 1, 2],
+         "horizon": 1.3, "quick": {"horizon": 1.2, "seeds": [0, 1]}}
+TIMING = {"predict_us", "predict_us_ci", "wall_seconds"}
+
+
+def small_config(tmp_path, **changes):
+    path = tmp_path / "leaderboard.yaml"
+    path.write_text(yaml.safe_dump({**SMALL, **changes}))
+    return path
+
+
+def without_timing(table):
+    return [{k: v for k, v in e.items() if k not in TIMING} for e in table]
+
+
+def test_quick_leaderboard_writes_every_output(tmp_path):
+    out = tmp_path / "out"
+    summary = run_leaderboard(small_config(tmp_path), out, quick=True, progress=False)
+    # paper is deterministic: one seed; randomized: the quick section's two seeds
+    assert summary["computed"] == 2 * 1 + 2 * 2 and summary["reused"] == 0
+    for name in ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "error_vs_chattering.png",
+                 "traces_paper.png", "traces_randomized.png"):
+        assert (out / name).stat().st_size > 0, name
+    data = json.loads((out / "leaderboard.json").read_text())
+    assert data["version"] and len(data["config_hash"]) == 16
+    md = (out / "leaderboard.md").read_text()
+    assert "| 1 | fsmc |" in md  # the fuzzy SMC tracks better than ctc and neither chatters
+    entries = [e for e in data["table"] if e["scenario"] == "randomized"]
+    assert {e["episodes"] for e in entries} == {2}
+
+
+def test_second_run_reuses_every_cell(tmp_path):
+    out = tmp_path / "out"
+    first = run_leaderboard(small_config(tmp_path), out, quick=True, progress=False)
+    again = run_leaderboard(small_config(tmp_path), out, quick=True, progress=False)
+    assert again["computed"] == 0 and again["reused"] == first["computed"]
+    assert without_timing(again["table"]) == without_timing(first["table"])
+
+
+def test_killed_run_resumes_without_recomputing(tmp_path):
+    config = small_config(tmp_path, horizon=2.0)  # full (not quick): 1 + 3 cells per agent
+    total = len(cells_of(load_config(config)))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "fsmc_gym.cli", "leaderboard", "--config", str(config),
+                             "--out", str(out), "--no-progress"])
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    finished = {p: p.stat().st_mtime_ns for p in (out / "cells").glob("*.json")}
+    assert 2 <= len(finished) < total
+    resumed = run_leaderboard(config, out, progress=False)
+    assert resumed["computed"] == total - len(finished)
+    assert all(p.stat().st_mtime_ns == m for p, m in finished.items())  # finished cells untouched
+    clean = run_leaderboard(config, tmp_path / "clean", progress=False)
+    assert without_timing(resumed["table"]) == without_timing(clean["table"])
+
+
+@pytest.mark.parametrize("change, needle", [
+    ({"agentz": ["fsmc"]}, "agentz"),
+    ({"agents": ["fsmc", "no-such-agent"]}, "no-such-agent"),
+    ({"scenarios": ["paper", "nowhere"]}, "nowhere"),
+    ({"seeds": ["one"]}, "seeds"),
+    ({"backend": "bullet"}, "backend"),
+    ({"quick": {"horizn": 1}}, "horizn"),
+])
+def test_bad_config_is_named(tmp_path, change, needle):
+    path = small_config(tmp_path, **change)
+    with pytest.raises(LeaderboardError) as err:
+        load_config(path)
+    assert needle in str(err.value) and str(path) in str(err.value)
+
+
+def test_bad_cli_arguments_are_named(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "fsmc_gym.cli", "leaderboard", "--workers", "0"],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "--workers" in out.stderr and "at least 1" in out.stderr
+    out = subprocess.run([sys.executable, "-m", "fsmc_gym.cli", "leaderboard", "--config", str(tmp_path / "x.yaml")],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "x.yaml" in out.stderr
+
+
+def test_mean_ci_matches_student_t():
+    m, h = mean_ci([1.0, 2.0, 3.0])
+    assert m == 2.0 and h == pytest.approx(4.303 * 1.0 / 3**0.5)
+    assert mean_ci([5.0]) == (5.0, 0.0)
