@@ -53,7 +53,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from agents.reproduce import reproduce
+    from fsmc_gym.reproduction import reproduce
 
     reproduce(Path(args.out), horizon=args.horizon)
     return 0

@@ -1,0 +1,207 @@
+"""The paper's three simulation steps (section 6) reproduced: figures and a table beside the paper's.
+
+``reproduce(out)`` (the CLI's ``fsmc-gym reproduce --out DIR``, and the notebook
+``notebooks/paper_reproduction.ipynb``) runs the six controllers of :data:`agents.PAPER_CONTROLLERS`
+on the paper scenario and writes
+
+* ``path.png``: desired and actual end-effector paths (the paper's Fig. 4);
+* ``errors.png``: tracking error per axis for each step (Figs. 5, 7, 10);
+* ``torques.png``: joint torques, whole episode and a zoomed 50 ms window that shows chattering
+  (Figs. 6, 8, 9, 11);
+* ``spectra.png``: torque power spectra with the cut-off frequency marked;
+* ``table.md`` / ``table.json``: our metrics beside the numbers the paper reports, and the oracle
+  stability margins of eq. 32-33.
+
+The paper gives no reference trajectory, initial state, integrator or step (DESIGN E8): compare
+orderings and magnitudes, not absolute values.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+#: What the paper reports (section 6): max |e| per axis [m] and the chattering band [N m] per joint
+#: (``None``: the paper says "no chattering"; a pair: the band "from a to b").
+PAPER_REPORTED = {
+    "smc": {"max_abs_error_x": 49e-6, "max_abs_error_y": 84e-5, "band_1": "225 to 700", "band_2": "302 to 408"},
+    "bl-smc-wide": {"max_abs_error_x": 52e-6, "max_abs_error_y": 27e-4, "band_1": "none", "band_2": "none"},
+    "bl-smc-mid": {"max_abs_error_x": 34e-6, "max_abs_error_y": 2e-3, "band_1": "98", "band_2": "160"},
+    "bl-smc-narrow": {"max_abs_error_x": 23e-6, "max_abs_error_y": 8e-4, "band_1": "80 to 800", "band_2": "380"},
+    "fsmc": {"max_abs_error_x": 24e-6, "max_abs_error_y": 28e-5, "band_1": "none", "band_2": "none"},
+    "ctc": {},
+}
+STEP = {"smc": "step 1", "bl-smc-wide": "step 2", "bl-smc-mid": "step 2", "bl-smc-narrow": "step 2",
+        "fsmc": "step 3", "ctc": "reference"}
+
+
+def chattering_band(torque: np.ndarray, dt: float, cutoff_hz: float = 10.0) -> float:
+    """Peak-to-peak (1st to 99th percentile) of the torque's component above ``cutoff_hz`` [N m]."""
+    spectrum = np.fft.rfft(torque - torque.mean())
+    spectrum[np.fft.rfftfreq(torque.size, dt) <= cutoff_hz] = 0.0
+    high = np.fft.irfft(spectrum, torque.size)
+    lo, hi = np.percentile(high, [1, 99])
+    return float(hi - lo)
+
+
+def run(horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
+    """The six controllers on the paper scenario, with their runs kept for the figures."""
+    from agents.paper import run_paper_controllers
+
+    rows = run_paper_controllers(horizon, keep_runs=True, backend=backend)
+    for row in rows:
+        rec = row["run"].episode
+        window = rec.t >= 1.0 - 1e-12
+        window[0] = False
+        dt = float(rec.t[1] - rec.t[0])
+        for j in range(2):
+            u = rec.torque[window, j]
+            row[f"band_{j + 1}"] = chattering_band(u, dt) if u.size > 8 else math.nan
+    return rows
+
+
+def table(rows: list[dict]) -> str:
+    """Our figures beside the paper's, markdown."""
+    head = ("| step | controller | max abs e_x [µm] (paper) | max abs e_y [µm] (paper) | RMSE [µm] | "
+            "HF band u1 [N m] (paper) | HF band u2 [N m] (paper) | HF share u1, u2 | TV rate u1, u2 [N m/s] |")
+    lines = [head, "|" + "---|" * 9]
+    for r in rows:
+        name = r["controller"]
+        p = PAPER_REPORTED.get(name, {})
+
+        def pair(key: str, scale: float, fmt: str = ".3g") -> str:
+            ours = f"{r[key] * scale:{fmt}}" if math.isfinite(r.get(key, math.nan)) else "-"
+            theirs = p.get(key)
+            if theirs is None:
+                return ours
+            return f"{ours} ({theirs * scale:{fmt}})" if isinstance(theirs, float) else f"{ours} ({theirs})"
+
+        lines.append(" | ".join([
+            f"| {STEP.get(name, '')}", name, pair("max_abs_error_x", 1e6), pair("max_abs_error_y", 1e6),
+            f"{r['rmse'] * 1e6:.3g}", pair("band_1", 1.0), pair("band_2", 1.0),
+            f"{r['hf_power_share_1']:.3f}, {r['hf_power_share_2']:.3f}",
+            f"{r['torque_tv_rate_1']:.3g}, {r['torque_tv_rate_2']:.3g} |"]))
+    return "\n".join(lines)
+
+
+def stability_table(rows: list[dict]) -> str:
+    from agents.paper import STABILITY_COLUMNS, format_table
+
+    return format_table(rows, STABILITY_COLUMNS)
+
+
+def figures(rows: list[dict], out: Path) -> list[Path]:
+    """Write the four figures of the module docstring into ``out``; returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    recs = [(r["controller"], r["run"].episode) for r in rows]
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    ref = recs[0][1].x_ref
+    for ax in axes:
+        ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1.5, label="desired")
+    for name, rec in recs:
+        for ax in axes:
+            ax.plot(rec.x[:, 0], rec.x[:, 1], lw=0.9, label=name)
+    axes[0].set(aspect="equal", xlabel="X [m]", ylabel="Y [m]", title="desired and actual paths (Fig. 4)")
+    x0 = recs[0][1].x[0]
+    axes[1].set(xlim=(x0[0] - 0.015, x0[0] + 0.005), ylim=(x0[1] - 0.015, x0[1] + 0.03), xlabel="X [m]",
+                title="zoom on the start")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    written.append(_save(fig, out / "path.png"))
+
+    fig, axes = plt.subplots(len(recs), 2, figsize=(12, 2.0 * len(recs)), sharex=True, squeeze=False)
+    for (name, rec), (ax_x, ax_y) in zip(recs, axes):
+        e = rec.error * 1e6
+        late = rec.t >= 1.0
+        for ax, i, axis in ((ax_x, 0, "X"), (ax_y, 1, "Y")):
+            ax.plot(rec.t, e[:, i], lw=0.7)
+            span = np.abs(e[late, i]).max() if late.any() else np.abs(e[:, i]).max()
+            ax.set_ylim(-1.3 * span, 1.3 * span)
+            ax.set_ylabel(f"{name}\ne_{axis} [µm]")
+            ax.axvline(1.0, color="grey", lw=0.5, ls=":")
+    axes[0, 0].set_title("tracking error on X (Figs. 5, 7a, 10); y range fitted after 1 s")
+    axes[0, 1].set_title("tracking error on Y (Figs. 5, 7b, 10)")
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 1].set_xlabel("t [s]")
+    fig.tight_layout()
+    written.append(_save(fig, out / "errors.png"))
+
+    fig, axes = plt.subplots(len(recs), 2, figsize=(12, 2.0 * len(recs)), squeeze=False)
+    for (name, rec), (ax_all, ax_zoom) in zip(recs, axes):
+        t, u = rec.t[1:], rec.torque[1:]
+        ax_all.plot(t, u[:, 0], lw=0.5, label="u1")
+        ax_all.plot(t, u[:, 1], lw=0.5, label="u2")
+        ax_all.set_ylabel(f"{name}\n[N m]")
+        t_mid = 0.5 * (t[0] + t[-1])
+        zoom = (t >= t_mid) & (t <= t_mid + 0.05)
+        ax_zoom.plot(t[zoom], u[zoom, 0], ".-", lw=0.6, ms=2)
+        ax_zoom.plot(t[zoom], u[zoom, 1], ".-", lw=0.6, ms=2)
+    axes[0, 0].set_title("joint torques (Figs. 6, 8, 9, 11)")
+    axes[0, 1].set_title("a 50 ms window: chattering shows here")
+    axes[0, 0].legend(loc="upper right", fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1, 1].set_xlabel("t [s]")
+    fig.tight_layout()
+    written.append(_save(fig, out / "torques.png"))
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    for name, rec in recs:
+        late = rec.t >= 1.0
+        late[0] = False
+        dt = float(rec.t[1] - rec.t[0])
+        for j, ax in enumerate(axes):
+            u = rec.torque[late, j]
+            if u.size < 8:
+                continue
+            power = np.abs(np.fft.rfft(u - u.mean())) ** 2 / u.size
+            ax.loglog(np.fft.rfftfreq(u.size, dt)[1:], power[1:] + 1e-12, lw=0.6, label=name)
+    for j, ax in enumerate(axes):
+        ax.axvline(10.0, color="k", ls=":", lw=1)
+        ax.set(xlabel="frequency [Hz]", title=f"power spectrum of u{j + 1} after 1 s (cut-off 10 Hz dotted)")
+    axes[0].set_ylabel("power [(N m)^2]")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    written.append(_save(fig, out / "spectra.png"))
+    return written
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def reproduce(out: Path, horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
+    """Run, draw and tabulate; print the tables; returns the rows (without their runs)."""
+    out = Path(out)
+    rows = run(horizon, backend=backend)
+    figures(rows, out)
+    text = ("# The paper's three simulation steps on our paper scenario\n\n"
+            f"Horizon {horizon} s, metrics after the 1 s settle window; the paper's figures in parentheses.\n\n"
+            + table(rows) + "\n\n## Oracle stability margins (eq. 32-33, 56-57)\n\n" + stability_table(rows) + "\n")
+    (out / "table.md").write_text(text)
+    plain = [{k: v for k, v in r.items() if k != "run"} for r in rows]
+    (out / "table.json").write_text(json.dumps(plain, indent=1, default=_plain))
+    print(text)
+    print(f"figures and tables written to {out}/")
+    return plain
+
+
+def _plain(obj):
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if isinstance(obj, tuple):
+        return list(obj)
+    return str(obj)

@@ -1,0 +1,120 @@
+import nbformat as nbf
+
+def nb(cells):
+    n = nbf.v4.new_notebook()
+    n.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    n.cells = [nbf.v4.new_markdown_cell(c[1]) if c[0] == "md" else nbf.v4.new_code_cell(c[1]) for c in cells]
+    return n
+
+repro = nb([
+("md", """# The paper's three simulation steps, reproduced
+
+*A New Robust Fuzzy Sliding Mode Control of Robot Manipulator in the Task Space in Presence of
+Uncertainties*, section 6, on fsmc-gym's paper scenario (`configs/scenarios/paper.yaml`; DESIGN.md
+section 2): the true arm of Table 1, the nominal model of Table 1 in every controller, the
+`4 sin t` N task-space disturbance, Table 2's gains, Table 3's boundary layers.
+
+* step 1: classic sliding mode, eq. 19 (`smc`);
+* step 2: boundary-layer sliding mode, eq. 34, with Table 3's three `phi` (`bl-smc-wide`, `-mid`, `-narrow`);
+* step 3: the TSK fuzzy sliding mode, eq. 36-43 (`fsmc`);
+* and `ctc`, the feedback linearization with `-A s` only, which shows what the switching term buys.
+
+The paper gives no reference trajectory, initial state, integrator, step or actuator limits
+(DESIGN E8). We track a 0.2 m circle at 1 rad/s from a 1 cm offset, RK4 at 1 ms, so the absolute
+figures cannot match the paper's; the orderings and magnitudes can be compared.
+The same run is `fsmc-gym reproduce --out DIR`."""),
+("code", """import os
+from pathlib import Path
+from IPython.display import Image, Markdown, display
+from fsmc_gym.reproduction import run, figures, table, stability_table
+
+HORIZON = float(os.environ.get("FSMC_NOTEBOOK_HORIZON", "10.0"))   # the tests run a shorter episode
+OUT = Path(os.environ.get("FSMC_NOTEBOOK_OUT", "../out/reproduction"))
+rows = run(HORIZON)
+paths = figures(rows, OUT)
+display(Markdown(table(rows)))"""),
+("md", "## Desired and actual paths (the paper's Fig. 4)"),
+("code", "display(Image(str(OUT / 'path.png')))"),
+("md", "## Tracking error per axis (Figs. 5, 7, 10)"),
+("code", "display(Image(str(OUT / 'errors.png')))"),
+("md", "## Joint torques, with a 50 ms window that shows chattering (Figs. 6, 8, 9, 11)"),
+("code", "display(Image(str(OUT / 'torques.png')))"),
+("md", "## Torque spectra"),
+("code", "display(Image(str(OUT / 'spectra.png')))"),
+("md", """## The paper's claims, checked on this run
+
+Each line is computed from the table above, not written by hand."""),
+("code", """by = {r["controller"]: r for r in rows}
+hf = lambda n: max(by[n]["hf_power_share_1"], by[n]["hf_power_share_2"])
+claims = {
+    "SMC's torques chatter (most power above 10 Hz)": hf("smc") > 0.5,
+    "BL-SMC with the widest phi does not chatter": hf("bl-smc-wide") < 0.5,
+    "BL-SMC with the narrowest phi chatters": hf("bl-smc-narrow") > 0.5,
+    "the fuzzy SMC does not chatter": hf("fsmc") < 0.5,
+    "among smooth BL-SMCs, the wider phi tracks worse (RMSE)": by["bl-smc-wide"]["rmse"] > by["bl-smc-mid"]["rmse"],
+    "the fuzzy SMC tracks better than every smooth BL-SMC (RMSE)":
+        all(by["fsmc"]["rmse"] < by[n]["rmse"] for n in ("bl-smc-wide", "bl-smc-mid", "bl-smc-narrow") if hf(n) < 0.5),
+    "the fuzzy SMC tracks better than classic SMC (RMSE)": by["fsmc"]["rmse"] < by["smc"]["rmse"],
+    "the switching term helps: every SMC variant tracks better than ctc": all(
+        by[n]["rmse"] < by["ctc"]["rmse"] for n in by if n != "ctc"),
+}
+display(Markdown("\\n".join(f"* {'**holds**' if ok else '**does not hold**'}: {c}" for c, ok in claims.items())))"""),
+("md", """## Discussion
+
+**What reproduces.** Classic SMC (step 1) and the narrowest boundary layer (Table 3, setting 3)
+chatter: almost all of their torque power lies above 10 Hz, with a band of several hundred N m on
+joint 1, the magnitude the paper reports (225-700 N m). The wide boundary layer and the fuzzy SMC
+give smooth torques. The switching term pays: every sliding-mode variant tracks better than the
+feedback linearization with `-A s` alone.
+
+**What does not.** In our simulation the fuzzy SMC does *not* track better than the best smooth
+boundary layer: `bl-smc-mid` (phi = 0.15, 0.05) has a smaller RMSE and smaller maximum errors than
+`fsmc`, and its torques are as smooth at our 1 ms step (the paper reports a 98-160 N m chattering
+band for it; we see none). The reason is in DESIGN erratum E4: with the paper's rules the fuzzy
+system's output is `F_hat - A s - K phi(s)` with `phi(s) = 2s/gamma - s|s|/gamma^2` inside
+`|s| <= gamma`, a smooth saturation of slope `2/gamma = 4` at `s = 0`; a boundary layer `sat(s/phi)`
+has slope `1/phi`, which is 6.7 and 20 for the middle setting. Near the sliding surface, where the
+errors live, the fuzzy SMC *is* a boundary-layer SMC with `phi = gamma/2 = 0.25` on both axes, so
+its tracking falls between the wide and the middle settings, as the table shows. The paper's
+claim that the fuzzy SMC beats every boundary layer on both tracking and chattering does not hold
+here.
+
+**Magnitudes.** The paper reports errors of tens of micrometres on X and hundreds on Y; we see
+tens to hundreds of micrometres on both axes. The paper's reference and step are unknown (E8);
+ours, with its 1 cm initial offset and the nominal-model mismatch of Table 1, leaves an
+uncertainty `|df|` of up to ~14 N (oracle table below) that the smooth laws only attenuate, by
+about `|df| / (A + K slope)` in `s` and a further `1/lam` in `e`.
+
+**The paper's own stability conditions.** With the true model known (an oracle analysis, E9),
+`K_i > |df_i|` (eq. 32, 56) holds at every step with a wide margin, and `A_ii > |D_ii|/2`
+(eq. 33, 57) holds too. The paper's derivation leaves out that `u = J_hat^T F` uses the nominal
+Jacobian; `df_total` below includes that mismatch, and stays below `K` as well."""),
+("code", "display(Markdown(stability_table(rows)))"),
+])
+nbf.write(repro, "notebooks/paper_reproduction.ipynb")
+
+lb = nb([
+("md", """# The fsmc-gym leaderboard
+
+Loads the leaderboard's JSON (written by `fsmc-gym leaderboard --out DIR`, or `make run`) and shows
+the ranked tables and the plots. Set `FSMC_LEADERBOARD` to another folder to read another run."""),
+("code", """import json, os
+from pathlib import Path
+from IPython.display import Image, Markdown, display
+
+OUT = Path(os.environ.get("FSMC_LEADERBOARD", "../out/leaderboard"))
+data = json.loads((OUT / "leaderboard.json").read_text())
+print(f"fsmc-gym {data['version']}, configs hash {data['config_hash']}, {len(data['cells'])} cells")
+display(Markdown((OUT / "leaderboard.md").read_text()))"""),
+("code", """best = [e for e in data["table"] if e["scenario"] == "all"]
+for e in best:
+    print(f"{e['rank']:>2} {e['agent']:<15} RMSE {e['rmse'] * 1e3:8.4f} mm   HF share {max(e['hf_power_share_1'], e['hf_power_share_2']):.3f}"
+          f"   {'chatters' if e['chatters'] else ''}")"""),
+("md", "## Tracking error against chattering"),
+("code", "display(Image(str(OUT / 'error_vs_chattering.png')))"),
+("md", "## Error and torque traces per agent"),
+("code", """for png in sorted(OUT.glob("traces_*.png")):
+    display(Markdown(f"### {png.stem.removeprefix('traces_')}"))
+    display(Image(str(png)))"""),
+])
+nbf.write(lb, "notebooks/leaderboard.ipynb")
