@@ -76,7 +76,7 @@ def cmd_leaderboard(args: argparse.Namespace) -> int:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from agents.animation import render_episode
+    from fsmc_gym.animation import render_episode
 
     render_episode(args.agent, Path(args.out), scenario=args.scenario, backend=args.backend,
                    horizon=args.horizon, seed=args.seed, path=args.path)
