@@ -1,0 +1,139 @@
+"""The paper's three simulation steps (section 6) on our paper scenario: one table, six controllers.
+
+    from agents.paper import run_paper_controllers, paper_table
+    rows = run_paper_controllers(horizon=10.0)      # list of dicts, one per controller
+    print(paper_table(rows))                         # markdown
+
+or ``python -m agents.paper [--horizon 10]``. Each row holds the episode metrics of
+:func:`fsmc_gym.metrics.episode_metrics` (after the scenario's settle window), the oracle
+stability margins of :func:`agents.analysis.stability_margins` (eq. 32-33, 56-57) and the
+saturation after the first 50 ms (DESIGN section 2: none of the paper's controllers may saturate
+then). With ``keep_runs=True`` each row also carries its :class:`~agents.analysis.AgentRun`
+(``row["run"]``: time series of ``e``, ``u``, ``s``, ``F``, ... for figures).
+
+The paper gives no reference, initial state, integrator or step (DESIGN E8): compare orderings and
+magnitudes with its figures, not its absolute numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Sequence
+
+import gymnasium as gym
+import numpy as np
+
+import fsmc_gym  # noqa: F401  (registers the env)
+from agents import PAPER_CONTROLLERS
+from agents.analysis import record_run, stability_margins
+from agents.registry import make
+
+__all__ = ["METRIC_COLUMNS", "STABILITY_COLUMNS", "format_table", "main", "paper_table", "run_paper_controllers"]
+
+SATURATION_GRACE = 0.05  # s: the initial transient in which saturation is allowed (DESIGN section 2)
+
+METRIC_COLUMNS: tuple[tuple[str, str, float], ...] = (
+    # (key, header, scale)
+    ("max_abs_error_x", "max abs e_x [um]", 1e6),
+    ("max_abs_error_y", "max abs e_y [um]", 1e6),
+    ("rmse", "RMSE [um]", 1e6),
+    ("torque_tv_rate_1", "TV rate u1 [N m/s]", 1.0),
+    ("torque_tv_rate_2", "TV rate u2 [N m/s]", 1.0),
+    ("hf_power_share_1", "HF share u1", 1.0),
+    ("hf_power_share_2", "HF share u2", 1.0),
+    ("peak_torque_1", "peak u1 [N m]", 1.0),
+    ("peak_torque_2", "peak u2 [N m]", 1.0),
+    ("saturated_share", "saturated share", 1.0),
+    ("peak_demand_after_grace", "peak demand t>50ms [N m]", 1.0),
+    ("saturated_after_grace", "saturated t>50ms", 1.0),
+)
+STABILITY_COLUMNS: tuple[tuple[str, str, float], ...] = (
+    ("max_abs_df_x", "max abs df_x [N]", 1.0),
+    ("max_abs_df_y", "max abs df_y [N]", 1.0),
+    ("K_margin_x", "min K_x - abs df_x", 1.0),
+    ("K_margin_y", "min K_y - abs df_y", 1.0),
+    ("K_share_x", "share K_x > abs df_x", 1.0),
+    ("K_share_y", "share K_y > abs df_y", 1.0),
+    ("max_abs_df_total_x", "max abs df_total_x [N]", 1.0),
+    ("max_abs_df_total_y", "max abs df_total_y [N]", 1.0),
+    ("A_margin_x", "min A_xx - abs D_xx/2", 1.0),
+    ("A_margin_y", "min A_yy - abs D_yy/2", 1.0),
+    ("A_margin_lyapunov", "min eig(A - D/2)", 1.0),
+)
+
+
+def run_paper_controllers(horizon: float = 10.0, *, names: Sequence[str] = PAPER_CONTROLLERS, scenario=None,
+                          seed: int | None = 0, backend: str = "analytic", keep_runs: bool = False) -> list[dict]:
+    """Run each controller of ``names`` once on the paper scenario (or ``scenario``) for ``horizon`` s.
+
+    Returns one dict per controller: ``controller``, the episode metrics, the stability margins,
+    ``peak_demand_after_grace`` (max ``|u|`` demanded after 50 ms, before clipping, over both
+    joints), ``saturated_after_grace`` (whether any demand then exceeded the torque limit) and,
+    with ``keep_runs``, ``run``.
+    """
+    rows = []
+    for name in names:
+        env = gym.make(fsmc_gym.ENV_ID, scenario=scenario, backend=backend, horizon=horizon)
+        try:
+            agent = make(name, env)
+            run = record_run(agent, env, seed=seed)
+            sc = env.unwrapped.scenario
+            row = {"controller": name, **run.episode.metrics}
+            row.update({k: v for k, v in stability_margins(run, sc).items() if k not in ("K", "A")})
+            late = run.t >= SATURATION_GRACE
+            u = run.diagnostics["u"][late]
+            row["peak_demand_after_grace"] = float(np.abs(u).max()) if u.size else math.nan
+            row["saturated_after_grace"] = bool(np.any(run.diagnostics["saturated"][late]))
+            row["torque_limit"] = tuple(float(v) for v in sc.torque_limit)
+            if keep_runs:
+                row["run"] = run
+            rows.append(row)
+        finally:
+            env.close()
+    return rows
+
+
+def _fmt(value, scale: float) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    v = float(value) * scale
+    if v == 0.0:
+        return "0"
+    if abs(v) >= 1e4 or abs(v) < 1e-2:
+        return f"{v:.3g}"
+    return f"{v:.4g}" if abs(v) >= 100 else f"{v:.3g}"
+
+
+def format_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, float]] = METRIC_COLUMNS) -> str:
+    """A markdown table of ``rows`` (controllers) by ``columns`` ``(key, header, scale)``."""
+    head = "| controller | " + " | ".join(h for _, h, _ in columns) + " |"
+    rule = "|" + "---|" * (len(columns) + 1)
+    body = ["| " + str(r["controller"]) + " | " + " | ".join(_fmt(r.get(k), s) for k, _, s in columns) + " |"
+            for r in rows]
+    return "\n".join([head, rule, *body])
+
+
+def paper_table(rows: Sequence[dict] | None = None, horizon: float = 10.0) -> str:
+    """Both markdown tables (tracking and chattering; stability margins) of :func:`run_paper_controllers`."""
+    rows = run_paper_controllers(horizon) if rows is None else rows
+    return format_table(rows, METRIC_COLUMNS) + "\n\n" + format_table(rows, STABILITY_COLUMNS)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--horizon", type=float, default=10.0, help="episode length [s] (default 10)")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    rows = run_paper_controllers(args.horizon, seed=args.seed)
+    print(paper_table(rows))
+    bad = [r["controller"] for r in rows if r["saturated_after_grace"] or r["terminated"]]
+    if bad:
+        print(f"\nsaturated after {SATURATION_GRACE * 1e3:.0f} ms or terminated: {bad}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,276 @@
+"""Tests of the paper's task-space controllers as agents (agents/): interface, registry, the
+common law against fsmc_gym.model, single vs batch, independence from the true arm, runs on the
+paper scenario and the qualitative claims of the paper that hold in our simulation."""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import agents
+import fsmc_gym
+from agents.base import ARRAY_OPS, SCALAR_OPS, smooth_sign
+from agents.nominal import feedforward
+from fsmc_gym import ArmParams, OBS_SIZE, OBS_SLICES, Scenario
+from fsmc_gym.metrics import run_episode
+from fsmc_gym.model import jacobian, task_bias, task_mass_matrix
+
+NAMES = agents.PAPER_CONTROLLERS
+TABLE2 = {"lam": (50.0, 100.0), "K": (100.0, 200.0), "A": (90.0, 100.0), "gamma": (0.5, 0.5)}
+
+
+def make_env(**overrides):
+    return gym.make(fsmc_gym.ENV_ID, **overrides)
+
+
+def random_observations(n: int, seed: int = 0, scale: float = 1.0) -> np.ndarray:
+    """Observations of random states away from the singularity; ``scale`` widens e and e'."""
+    rng = np.random.default_rng(seed)
+    obs = np.zeros((n, OBS_SIZE))
+    obs[:, OBS_SLICES["q"]] = np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(0.3, 2.8, n)], -1)
+    obs[:, OBS_SLICES["dq"]] = rng.uniform(-3, 3, (n, 2))
+    obs[:, OBS_SLICES["e"]] = scale * rng.normal(0, 0.01, (n, 2))
+    obs[:, OBS_SLICES["de"]] = scale * rng.normal(0, 0.3, (n, 2))
+    obs[:, OBS_SLICES["ddx_ref"]] = rng.uniform(-1, 1, (n, 2))
+    obs[:, OBS_SLICES["x"]] = rng.uniform(0.5, 1.5, (n, 2))
+    obs[:, OBS_SLICES["t"]] = rng.uniform(0, 10, (n, 1))
+    obs[0, OBS_SLICES["e"]] = obs[0, OBS_SLICES["de"]] = 0.0  # s = 0 exactly: sgn(0) = 0 (E7)
+    return obs
+
+
+@functools.lru_cache(maxsize=None)
+def paper_run(name: str, horizon: float = 2.0):
+    """One recorded run of ``name`` on the paper scenario (shared by the tests below)."""
+    from agents.analysis import record_run
+
+    env = make_env(horizon=horizon)
+    return record_run(agents.make(name, env), env, seed=0)
+
+
+# ---------------------------------------------------------------- registry and configs
+def test_available_lists_the_paper_controllers():
+    names = agents.available()
+    assert set(NAMES) | {"bl-smc"} <= set(names)
+
+
+@pytest.mark.parametrize("name", NAMES + ("bl-smc",))
+def test_gains_come_from_table_2_and_3(name):
+    agent = agents.make(name, Scenario())
+    gains = agent.gains
+    np.testing.assert_array_equal(gains["lam"], TABLE2["lam"])
+    np.testing.assert_array_equal(gains["A"], np.diag(TABLE2["A"]))
+    if name != "ctc":
+        np.testing.assert_array_equal(gains["K"], TABLE2["K"])
+    phi = {"bl-smc": (0.75, 0.25), "bl-smc-wide": (0.75, 0.25), "bl-smc-mid": (0.15, 0.05),
+           "bl-smc-narrow": (0.003, 0.001)}
+    if name in phi:
+        np.testing.assert_array_equal(gains["phi"], phi[name])
+    if name == "fsmc":
+        np.testing.assert_array_equal(gains["gamma"], TABLE2["gamma"])
+        assert agent.force_bound == Scenario().force_bound
+
+
+def test_overrides_replace_gains_and_unknown_ones_are_refused():
+    agent = agents.make("bl-smc", Scenario(), phi=(0.15, 0.05), K=(10, 20), A=[[90, 1], [1, 100]])
+    assert agent.phi == (0.15, 0.05) and agent.K == (10.0, 20.0)
+    np.testing.assert_array_equal(agent.A, [[90, 1], [1, 100]])
+    with pytest.raises(agents.AgentConfigError, match="phi"):
+        agents.make("smc", Scenario(), phi=(1, 1))
+    with pytest.raises(agents.AgentConfigError, match="no agent"):
+        agents.make("no-such-controller", Scenario())
+    with pytest.raises(ValueError):
+        agents.make("smc", Scenario(), lam=(-1, 1))
+
+
+def test_gain_files_validate_keys_and_extends(tmp_path):
+    (tmp_path / "base.yaml").write_text("lam: [1, 2]\nA: [3, 4]\n")
+    (tmp_path / "mine.yaml").write_text(f"agent: ctc\nextends: {tmp_path / 'base.yaml'}\nA: [5, 6]\n")
+    agent = agents.make(str(tmp_path / "mine.yaml"), Scenario())
+    assert agent.lam == (1.0, 2.0) and np.array_equal(agent.A, np.diag([5.0, 6.0]))
+    (tmp_path / "typo.yaml").write_text("agent: smc\nextends: table2\nKK: [1, 2]\n")
+    with pytest.raises(agents.AgentConfigError, match="KK"):
+        agents.make(str(tmp_path / "typo.yaml"), Scenario())
+    (tmp_path / "loop.yaml").write_text(f"agent: smc\nextends: {tmp_path / 'loop.yaml'}\n")
+    with pytest.raises(agents.AgentConfigError, match="cycle"):
+        agents.make(str(tmp_path / "loop.yaml"), Scenario())
+
+
+def test_register_adds_a_factory():
+    agents.register("test-zero", lambda env, **kw: agents.make("ctc", env, **kw))
+    try:
+        assert "test-zero" in agents.available()
+        assert isinstance(agents.make("test-zero", Scenario()), agents.ComputedTorqueControl)
+    finally:
+        from agents.registry import _FACTORIES
+
+        _FACTORIES.pop("test-zero")
+
+
+# ---------------------------------------------------------------- the common law
+@pytest.mark.parametrize("arm", [Scenario().nominal_arm,
+                                 ArmParams(1.3, 0.7, 4.0, 2.5, 9.81, I1=0.3, I2=0.1, lc1=0.6, lc2=0.4)])
+def test_feedforward_equals_the_models_task_space_dynamics(arm):
+    """eq. 20: F_hat = Mx_hat x_r'' + Hx_hat, against fsmc_gym.model (batched, np.linalg)."""
+    rng = np.random.default_rng(1)
+    q = np.stack([rng.uniform(-np.pi, np.pi, 200), rng.uniform(0.2, 2.9, 200)], -1)
+    dq, xr = rng.uniform(-4, 4, (200, 2)), rng.uniform(-30, 30, (200, 2))
+    expected = np.einsum("kij,kj->ki", task_mass_matrix(arm, q), xr) + task_bias(arm, q, dq)
+    q12 = q[:, 0] + q[:, 1]
+    out = feedforward(arm.floats(), np.cos(q[:, 0]), np.sin(q[:, 0]), np.cos(q12), np.sin(q12),
+                      dq[:, 0], dq[:, 1], xr[:, 0], xr[:, 1])
+    np.testing.assert_allclose(np.stack(out[:2], -1), expected, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(np.stack(out[2:], -1).reshape(-1, 2, 2), jacobian(arm, q), rtol=0, atol=1e-14)
+    for k in range(5):  # the plain-float path is the same arithmetic
+        one = feedforward(arm.floats(), math.cos(q[k, 0]), math.sin(q[k, 0]), math.cos(q12[k]), math.sin(q12[k]),
+                          float(dq[k, 0]), float(dq[k, 1]), float(xr[k, 0]), float(xr[k, 1]))
+        assert all(type(v) is float for v in one)
+        np.testing.assert_allclose(one[:2], expected[k], rtol=1e-10, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_diagnostics_follow_the_papers_equations(name):
+    """s = e' + lam e, x_r'' = x_d'' - lam e' (E2), F = F_hat - A s + w, u = J_hat^T F (eq. 9)."""
+    agent = agents.make(name, Scenario())
+    obs = random_observations(64, seed=2)
+    action, _ = agent.predict(obs)
+    d = agent.diagnostics
+    o = fsmc_gym.unpack(obs)
+    lam, K, A = np.array(TABLE2["lam"]), np.array(TABLE2["K"]), np.array(TABLE2["A"])
+    np.testing.assert_allclose(d["s"], o["de"] + lam * o["e"], rtol=1e-14)
+    np.testing.assert_allclose(d["xr_ddot"], o["ddx_ref"] - lam * o["de"], rtol=1e-14)
+    np.testing.assert_allclose(d["F"], d["F_hat"] - A * d["s"] + d["switching"], rtol=1e-12, atol=1e-9)
+    nominal = Scenario().nominal_arm
+    np.testing.assert_allclose(d["u"], np.einsum("kji,kj->ki", jacobian(nominal, o["q"]), d["F"]), rtol=1e-12,
+                               atol=1e-9)
+    np.testing.assert_array_equal(action, np.clip(d["u"] / 1500.0, -1, 1))
+    np.testing.assert_array_equal(d["saturated"], np.abs(d["u"]) > 1500.0)
+    s = d["s"]
+    switching = {"ctc": np.zeros_like(s), "smc": -K * np.sign(s),
+                 "bl-smc-wide": -K * np.clip(s / (0.75, 0.25), -1, 1),
+                 "bl-smc-mid": -K * np.clip(s / (0.15, 0.05), -1, 1),
+                 "bl-smc-narrow": -K * np.clip(s / (0.003, 0.001), -1, 1),
+                 "fsmc": -K * np.stack([smooth_sign(s[:, i], 0.5, ARRAY_OPS) for i in range(2)], -1)}[name]
+    np.testing.assert_allclose(d["switching"], switching, rtol=1e-12, atol=1e-9)
+    assert not d["fuzzy_fallback"].any()
+    if name == "smc":
+        assert np.all(d["switching"][0] == 0.0)  # s = 0 gives sgn(0) = 0 (E7)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_single_and_batch_predictions_agree(name):
+    """The plain-float path and the numpy path give the same actions and diagnostics (1e-10)."""
+    agent = agents.make(name, Scenario(), **({"force_bound": (400.0, 900.0)} if name == "fsmc" else {}))
+    obs = np.concatenate([random_observations(300, seed=3), random_observations(100, seed=4, scale=30.0)])
+    batch, _ = agent.predict(obs)
+    batch_diag = agent.diagnostics
+    assert batch.shape == (400, 2) and batch.dtype == np.float64
+    for k in range(obs.shape[0]):
+        single, state = agent.predict(obs[k])
+        assert single.shape == (2,) and state is None
+        np.testing.assert_allclose(single, batch[k], rtol=0, atol=1e-10)
+        for key, value in agent.diagnostics.items():
+            assert value.shape == (2,)
+            np.testing.assert_allclose(value, batch_diag[key][k], rtol=1e-10, atol=1e-10, err_msg=key)
+    if name == "fsmc":  # the tight bounds exercised the fallback and both rule regimes in both paths
+        assert 0 < batch_diag["fuzzy_fallback"].mean() < 1
+    assert batch_diag["saturated"].any() and not batch_diag["saturated"].all()
+
+
+def test_predict_shapes_and_errors():
+    agent = agents.make("fsmc", Scenario())
+    obs = random_observations(3)
+    assert agent.predict(obs[:1])[0].shape == (1, 2)
+    assert agent.predict(obs[0].tolist())[0].shape == (2,)
+    assert agent.predict(obs[0].astype(np.float32))[0].shape == (2,)
+    state = ("anything",)
+    assert agent.predict(obs, state=state, episode_start=np.ones(3, bool), deterministic=True)[1] is state
+    with pytest.raises(ValueError):
+        agent.predict(np.zeros(20))
+    with pytest.raises(ValueError):
+        agent.predict(np.zeros((2, 3, OBS_SIZE)))
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_agents_never_read_the_true_arm(name):
+    """Built from an env whose true arm differs, or whose true arm changes later: same actions."""
+    obs = random_observations(50, seed=5)
+    reference = agents.make(name, make_env())
+    other_env = make_env(true_arm={"L1": 0.9, "m1": 14.0, "m2": 3.0, "I1": 0.0})
+    other = agents.make(name, other_env)
+    other_env.unwrapped.true_arm = ArmParams(2.0, 2.0, 1.0, 1.0)
+    np.testing.assert_array_equal(reference.predict(obs)[0], other.predict(obs)[0])
+    for k in (0, 7):
+        np.testing.assert_array_equal(reference.predict(obs[k])[0], other.predict(obs[k])[0])
+    assert not any(isinstance(v, (Scenario, gym.Env)) for v in vars(other).values())
+
+
+# ---------------------------------------------------------------- runs on the paper scenario
+@pytest.mark.parametrize("name", NAMES)
+def test_runs_the_paper_scenario_without_termination_or_late_saturation(name):
+    run = paper_run(name)
+    assert not run.episode.terminated and run.episode.metrics["episode_length"] == 2000
+    late = run.t >= 0.05
+    assert not run.diagnostics["saturated"][late].any()
+    assert np.all(np.abs(run.episode.torque[run.episode.t >= 0.05]) < 1500.0)
+    assert run.episode.metrics["max_abs_error"] < 2e-3  # m, after the 1 s settle window
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_evaluate_policy_runs_every_agent(name):
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+
+    env = Monitor(make_env(horizon=0.3))
+    rewards, lengths = evaluate_policy(agents.make(name, env), env, n_eval_episodes=2, return_episode_rewards=True)
+    assert lengths == [300, 300] and all(np.isfinite(rewards))
+
+
+def test_run_episode_with_the_single_observation_fast_path_is_fast():
+    rec = run_episode(agents.make("fsmc", make_env(horizon=0.5)), make_env(horizon=0.5), seed=0)
+    assert rec.metrics["predict_us"] < 100.0  # µs per predict (typically ~6); generous for CI
+
+
+# ---------------------------------------------------------------- the paper's qualitative claims (measured)
+def metric(name: str, key: str) -> float:
+    return paper_run(name).episode.metrics[key]
+
+
+@pytest.mark.parametrize("name", ["smc", "bl-smc-narrow"])
+def test_switching_controllers_chatter(name):
+    """Paper fig. 6 and 9: classic SMC and the thinnest boundary layer chatter (>90 % of the torque
+    power above 10 Hz; in our 1 kHz simulation the narrow layer behaves as sgn)."""
+    for j in (1, 2):
+        assert metric(name, f"hf_power_share_{j}") > 0.9
+        assert metric(name, f"torque_tv_rate_{j}") > 1000 * metric("bl-smc-wide", f"torque_tv_rate_{j}")
+
+
+@pytest.mark.parametrize("name", ["bl-smc-wide", "bl-smc-mid", "fsmc"])
+def test_smooth_controllers_do_not_chatter(name):
+    """Paper fig. 8 (phi = 0.75, 0.25) and fig. 11 (fuzzy SMC): no chattering. (The paper sees
+    chattering at phi = 0.15, 0.05; we do not.)"""
+    for j in (1, 2):
+        assert metric(name, f"hf_power_share_{j}") < 0.1
+        assert metric(name, f"torque_tv_rate_{j}") < 100.0  # N m/s, the feed-forward's own variation
+
+
+def test_tracking_error_grows_with_phi_among_smooth_boundary_layers():
+    """Section 4.2 / fig. 7: the wider boundary layer tracks worse (on both axes)."""
+    for axis in "xy":
+        assert metric("bl-smc-wide", f"max_abs_error_{axis}") > 2 * metric("bl-smc-mid", f"max_abs_error_{axis}")
+
+
+def test_switching_terms_reduce_the_error_of_feedback_linearization():
+    """Robust terms help: every sliding-mode controller beats F_hat - A s alone in RMSE."""
+    for name in NAMES[1:]:
+        assert metric(name, "rmse") < 0.5 * metric("ctc", "rmse")
+
+
+def test_fuzzy_smc_tracks_x_better_than_the_wide_boundary_layer():
+    """Fuzzy SMC vs BL-SMC (0.75, 0.25): better on x (2K/gamma = 400 > K/phi = 133) and on RMSE.
+    Not asserted: the paper's claim that it beats every BL-SMC (bl-smc-mid tracks better here)."""
+    assert metric("fsmc", "max_abs_error_x") < 0.6 * metric("bl-smc-wide", "max_abs_error_x")
+    assert metric("fsmc", "rmse") < metric("bl-smc-wide", "rmse")
