@@ -1,0 +1,220 @@
+"""PPO training from YAML, saving and reloading, config validation, and the shipped models."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+
+import fsmc_gym  # noqa: F401,E402  (registers the env)
+from agents.learned import (FSMCResidualWrapper, ObservationScaler, PPOAgent, ResidualPPOAgent,  # noqa: E402
+                            load_agent, residual_action)
+from agents.training import _safe_eval, load_config, train_from_config  # noqa: E402
+
+REPO = Path(__file__).resolve().parent.parent
+TINY = """
+TaskSpaceTwoLink-v0:
+  n_envs: 2
+  n_timesteps: 2048
+  policy: MlpPolicy
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  policy_kwargs: "dict(log_std_init=-2, net_arch=[16, 16])"
+  learning_rate: lin_3e-4
+  n_steps: 256
+  batch_size: 128
+  n_epochs: 2
+  gamma: 0.99
+  seed: 3
+  scenario: paper
+  env_kwargs: {horizon: 0.5}
+  eval: {freq: 1024, scenarios: [paper], seeds: [0], horizon: 0.3}
+  checkpoint_freq: 1024
+"""
+
+
+def _fsmc_available() -> bool:
+    try:
+        import agents
+
+        agents.make("fsmc", gym.make("TaskSpaceTwoLink-v0"))
+        return True
+    except Exception:
+        return False
+
+
+def _observations(n: int = 64, seed: int = 0) -> np.ndarray:
+    """Observations along a short episode of a crude gravity-holding controller."""
+    from fsmc_gym.model import gravity_terms
+
+    env = gym.make("TaskSpaceTwoLink-v0")
+    obs, _ = env.reset(seed=seed)
+    q0 = obs[:2].copy()
+    rows = [obs]
+    for _ in range(n - 1):
+        u = gravity_terms(env.unwrapped.true_arm, obs[:2]) - 300.0 * (obs[:2] - q0) - 40.0 * obs[2:4]
+        obs, *_ = env.step(np.clip(u / 1500.0, -1, 1))
+        rows.append(obs)
+    return np.asarray(rows)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("ppo")
+    cfg = folder / "tiny.yaml"
+    cfg.write_text(TINY)
+    info = train_from_config("ppo", cfg, out=folder / "out", progress_bar=False)
+    return folder / "out", info
+
+
+def test_short_run_trains_and_saves(trained):
+    out, info = trained
+    assert info["timesteps"] >= 2048
+    for name in ("model.zip", "vecnormalize.pkl", "agent.json", "eval.csv", "config.yaml", "train_info.json",
+                 "final/model.zip"):
+        assert (out / name).is_file(), name
+    assert any((out / "checkpoints").iterdir())
+    assert any((out / "tb").rglob("events.out.tfevents*"))
+    lines = (out / "eval.csv").read_text().splitlines()
+    assert lines[0].startswith("timesteps,") and len(lines) >= 3  # header, start, >= 1 later evaluation
+    meta = json.loads((out / "agent.json").read_text())
+    assert meta["observation_scaling"]["spec"]["t"]["drop"] is True
+
+
+def test_reloaded_model_gives_the_same_deterministic_actions(trained):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    out, _ = trained
+    env = gym.make("TaskSpaceTwoLink-v0")
+    agent = PPOAgent(env, path=out)
+    again = PPOAgent(env, path=out / "model.zip")
+    obs = _observations()
+    batch, state = agent.predict(obs, deterministic=True)
+    assert state is None and batch.shape == (len(obs), 2) and batch.dtype == np.float32
+    assert np.all(np.abs(batch) <= 1.0)
+    np.testing.assert_array_equal(batch, again.predict(obs, deterministic=True)[0])
+    single = np.array([agent.predict(o, deterministic=True)[0] for o in obs])
+    np.testing.assert_allclose(single, batch, rtol=0, atol=1e-6)
+    # the numpy fast path equals SB3's own predict on the scaled, normalized observation
+    model = PPO.load(out / "model.zip", device="cpu")
+    vecnorm = VecNormalize.load(str(out / "vecnormalize.pkl"), _DummyVec(model))
+    scaled = ObservationScaler.from_dict(json.loads((out / "agent.json").read_text())["observation_scaling"])(obs)
+    ref, _ = model.predict(vecnorm.normalize_obs(scaled).astype(np.float32), deterministic=True)
+    np.testing.assert_allclose(batch, np.clip(ref, -1, 1), rtol=0, atol=1e-5)
+    # stochastic actions are actions too
+    noisy, _ = agent.predict(obs, deterministic=False)
+    assert noisy.shape == batch.shape and np.all(np.abs(noisy) <= 1.0)
+
+
+class _DummyVec:
+    """Just enough of a VecEnv for ``VecNormalize.load``."""
+
+    def __init__(self, model):
+        self.observation_space, self.action_space, self.num_envs = model.observation_space, model.action_space, 1
+        self.render_mode = None
+
+
+def test_agent_runs_an_episode(trained):
+    from fsmc_gym.metrics import run_episode
+
+    out, _ = trained
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.2)
+    rec = run_episode(load_agent(env, out), env, seed=0)
+    assert rec.metrics["episode_length"] >= 1
+
+
+@pytest.mark.parametrize("body, needle", [
+    ("lerning_rate: 0.001\n", "lerning_rate"),
+    ("n_steps: -3\n", "n_steps"),
+    ("gamma: 1.5\n", "gamma"),
+    ("policy_kwargs: \"dict(log_std_init=-2, netarch=[64])\"\n", "netarch"),
+    ("policy_kwargs: \"dict(net_arch=__import__('os'))\"\n", "policy_kwargs"),
+    ("normalize: \"dict(norm_obs=True, clip=3)\"\n", "clip"),
+    ("env_kwargs: {horizonn: 2}\n", "horizonn"),
+    ("observation_scaling: {e: {scale: 0}}\n", "observation_scaling.e.scale"),
+    ("eval: {freq: 10, every: 3}\n", "every"),
+    ("residual: {fraction: 0.05}\n", "residual"),
+    ("policy: CnnPolicy\n", "policy"),
+])
+def test_bad_config_names_the_key_and_the_file(tmp_path, body, needle):
+    path = tmp_path / "bad.yaml"
+    path.write_text(body)
+    with pytest.raises(ValueError) as err:
+        load_config("ppo", path)
+    assert needle in str(err.value) and str(path) in str(err.value)
+
+
+def test_bad_residual_fraction(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("residual: {fraction: 2.0}\n")
+    with pytest.raises(ValueError, match="residual.fraction"):
+        load_config("ppo-residual", path)
+    with pytest.raises(ValueError, match="unknown algo"):
+        load_config("sac", path)
+
+
+def test_zoo_strings_parse_safely():
+    import torch.nn as nn
+
+    got = _safe_eval("dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.ReLU)", "x")
+    assert got == {"log_std_init": -2, "net_arch": {"pi": [64, 64], "vf": [64]}, "activation_fn": nn.ReLU}
+    with pytest.raises(ValueError):
+        _safe_eval("open('/etc/passwd')", "x")
+
+
+@pytest.mark.parametrize("config", ["ppo.yaml", "ppo_residual.yaml"])
+def test_shipped_configs_validate(config):
+    path = REPO / "configs" / "agents" / config
+    if not path.is_file():
+        pytest.skip(f"{path} absent")
+    cfg = load_config("ppo-residual" if "residual" in config else "ppo", path)
+    assert cfg.n_timesteps > 0
+
+
+def test_observation_scaler_single_equals_batch():
+    obs = _observations(16)
+    scaler = ObservationScaler({"e": {"scale": 1e-4, "symlog": True}}, clip=50.0)
+    batch = scaler(obs)
+    assert batch.shape == (16, 20)
+    np.testing.assert_array_equal(np.array([scaler(o) for o in obs]), batch)
+    with pytest.raises(ValueError, match="unknown observation slice"):
+        ObservationScaler({"force": {"scale": 1.0}})
+
+
+class _ConstantController:
+    def predict(self, obs, state=None, episode_start=None, deterministic=False):
+        obs = np.asarray(obs)
+        return np.full(obs.shape[:-1] + (2,), 0.1, dtype=np.float32), state
+
+
+def test_residual_wrapper_adds_the_scaled_correction():
+    env = FSMCResidualWrapper(gym.make("TaskSpaceTwoLink-v0"), fraction=0.05, controller=_ConstantController())
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1.0, -1.0], dtype=np.float32))
+    np.testing.assert_allclose(info["torque"], np.array([0.15, 0.05]) * 1500.0)
+    np.testing.assert_allclose(residual_action([0.99, -0.99], [1, -1], 0.05), [1.0, -1.0])
+
+
+SHIPPED = [("ppo", REPO / "models" / "ppo"), ("ppo-residual", REPO / "models" / "ppo_residual")]
+
+
+@pytest.mark.parametrize("algo, folder", SHIPPED)
+def test_shipped_models_load_and_predict(algo, folder):
+    if not (folder / "model.zip").is_file():
+        pytest.skip(f"no shipped model in {folder}")
+    if algo == "ppo-residual" and not _fsmc_available():
+        pytest.skip("the residual agent needs agents.make('fsmc')")
+    env = gym.make("TaskSpaceTwoLink-v0")
+    cls = ResidualPPOAgent if algo == "ppo-residual" else PPOAgent
+    agent = cls(env, path=folder)
+    obs = _observations(32)
+    batch, _ = agent.predict(obs, deterministic=True)
+    assert batch.shape == (32, 2) and np.all(np.abs(batch) <= 1.0) and np.all(np.isfinite(batch))
+    single, _ = agent.predict(obs[0], deterministic=True)
+    assert single.shape == (2,)
+    np.testing.assert_allclose(single, batch[0], atol=1e-6)
