@@ -17,7 +17,8 @@ __version__ = "0.1.0"
 ENV_ID = "TaskSpaceTwoLink-v0"
 
 if ENV_ID not in registry:
-    register(id=ENV_ID, entry_point="fsmc_gym.env:TaskSpaceTwoLinkEnv")
+    register(id=ENV_ID, entry_point="fsmc_gym.env:TaskSpaceTwoLinkEnv",
+             vector_entry_point="fsmc_gym.vector_env:TaskSpaceTwoLinkVectorEnv")
 
 __all__ = ["ArmParams", "ENV_ID", "OBS_FIELDS", "OBS_SIZE", "OBS_SLICES", "Scenario", "ScenarioError",
            "load_scenario", "unpack", "__version__"]

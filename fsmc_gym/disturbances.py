@@ -39,6 +39,17 @@ class Sinusoid:
         t = np.asarray(t, dtype=float)[..., None]
         return np.asarray(self.amplitude) * np.sin(self.omega * t + np.asarray(self.phase))
 
+    def random_parts(self) -> dict:
+        """The random parts drawn by the last :meth:`reset` (none unless ``random_phase``)."""
+        return {"phase": np.asarray(self.phase)} if self.random_phase else {}
+
+    def evaluate_batch(self, t, parts: dict):
+        """``(fx, fy)`` for ``N`` sub-envs at times ``t`` (shape ``(N,)``), each with its row of ``parts``."""
+        w = self.omega
+        phase = parts.get("phase")
+        p0, p1 = self.base_phase if phase is None else (phase[:, 0], phase[:, 1])
+        return self.amplitude[0] * np.sin(w * t + p0), self.amplitude[1] * np.sin(w * t + p1)
+
 
 class Step:
     """``T_dx = magnitude`` for ``t >= time``, zero before."""
@@ -56,6 +67,13 @@ class Step:
     def evaluate(self, t) -> np.ndarray:
         on = (np.asarray(t, dtype=float) >= self.time)[..., None]
         return on * np.asarray(self.magnitude)
+
+    def random_parts(self) -> dict:
+        return {}
+
+    def evaluate_batch(self, t, parts: dict):
+        on = t >= self.time
+        return np.where(on, self.magnitude[0], 0.0), np.where(on, self.magnitude[1], 0.0)
 
 
 class Impulse:
@@ -78,6 +96,13 @@ class Impulse:
         t = np.asarray(t, dtype=float)
         on = ((t >= self.time) & (t < self.time + self.width))[..., None]
         return on * np.asarray(self.magnitude)
+
+    def random_parts(self) -> dict:
+        return {}
+
+    def evaluate_batch(self, t, parts: dict):
+        on = (t >= self.time) & (t < self.time + self.width)
+        return np.where(on, self.magnitude[0], 0.0), np.where(on, self.magnitude[1], 0.0)
 
 
 class BandLimitedNoise:
@@ -113,6 +138,20 @@ class BandLimitedNoise:
         t = np.asarray(t, dtype=float)[..., None, None]
         return np.sum(self._amp * np.sin(self._omega * t + self._phase), -1)
 
+    def random_parts(self) -> dict:
+        return {"omega": self._omega.copy(), "phase": self._phase.copy(), "amp": self._amp[:, 0].copy()}
+
+    def evaluate_batch(self, t, parts: dict):
+        """Summed component by component in :meth:`__call__`'s order, so each row equals it bitwise."""
+        omega, phase, amp = parts["omega"], parts["phase"], parts["amp"]
+        out = []
+        for i in range(2):
+            acc = 0
+            for k in range(self.n_components):
+                acc = acc + np.sin(omega[:, i, k] * t + phase[:, i, k])
+            out.append(amp[:, i] * acc)
+        return out[0], out[1]
+
 
 class NoDisturbance:
     """``T_dx = 0``."""
@@ -126,9 +165,43 @@ class NoDisturbance:
     def evaluate(self, t) -> np.ndarray:
         return np.zeros(np.shape(t) + (2,))
 
+    def random_parts(self) -> dict:
+        return {}
+
+    def evaluate_batch(self, t, parts: dict):
+        zero = np.zeros(np.shape(t))
+        return zero, zero
+
 
 DISTURBANCES = {"sinusoid": Sinusoid, "step": Step, "impulse": Impulse,
                 "band_limited_noise": BandLimitedNoise, "none": NoDisturbance}
+
+
+class DisturbanceBatch:
+    """``n`` independent copies of one disturbance process, for the vector env.
+
+    Sub-env ``i`` draws its random parts with its own generator through the process's own
+    :meth:`reset` (so exactly as a single env would) and keeps them in row ``i`` of :attr:`parts`;
+    calling the batch with times ``t`` of shape ``(n,)`` evaluates every sub-env at once with the
+    process's ``evaluate_batch``, which equals its scalar ``__call__`` row by row.
+    """
+
+    def __init__(self, process, n: int) -> None:
+        self.process = process
+        self.n = int(n)
+        self.parts: dict[str, np.ndarray] = {}
+
+    def reset_one(self, i: int, rng: np.random.Generator) -> None:
+        """Draw sub-env ``i``'s random parts from ``rng`` (the process's own ``reset``)."""
+        self.process.reset(rng)
+        for key, value in self.process.random_parts().items():
+            if key not in self.parts:
+                self.parts[key] = np.zeros((self.n,) + np.shape(value))
+            self.parts[key][i] = value
+
+    def __call__(self, t):
+        """``(fx, fy)``, arrays of shape ``(n,)``, at the sub-envs' times ``t``."""
+        return self.process.evaluate_batch(t, self.parts)
 
 
 def make_disturbance(spec: dict):

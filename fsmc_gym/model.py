@@ -242,15 +242,18 @@ def joint_acceleration(p: ArmParams, q, dq, u, disturbance=None) -> np.ndarray:
 
 
 def joint_acceleration_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: float,
-                              u1: float, u2: float, fx: float = 0.0, fy: float = 0.0):
+                              u1: float, u2: float, fx: float = 0.0, fy: float = 0.0,
+                              cos=math.cos, sin=math.sin):
     """Plain-float ``q''`` for one arm, ``pf = ArmParams.floats()``; equal to :func:`joint_acceleration`.
 
     ``(fx, fy)`` is the task-space disturbance ``T_dx`` [N], mapped by the true ``J^T`` (E6).
+    With ``cos=np.cos, sin=np.sin`` the same expressions run elementwise on arrays of shape ``(N,)``
+    (``pf`` entries floats or arrays): the vector env's batched path, bitwise equal per element.
     """
     L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
-    c1, s1 = math.cos(q1), math.sin(q1)
-    c2, s2 = math.cos(q2), math.sin(q2)
-    c12, s12 = math.cos(q1 + q2), math.sin(q1 + q2)
+    c1, s1 = cos(q1), sin(q1)
+    c2, s2 = cos(q2), sin(q2)
+    c12, s12 = cos(q1 + q2), sin(q1 + q2)
     a = m2 * L1 * r2
     m22 = m2 * r2 * r2 + I2
     m12 = m22 + a * c2
@@ -260,7 +263,7 @@ def joint_acceleration_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: 
     # u - V q' - G - J^T T_dx
     b1 = u1 + h * (2.0 * dq1 * dq2 + dq2 * dq2) - (m1 * r1 + m2 * L1) * g * c1 - g2
     b2 = u2 - h * dq1 * dq1 - g2
-    if fx or fy:
+    if cos is not math.cos or fx or fy:  # arrays have no truth value: always subtract
         b1 -= (-L1 * s1 - L2 * s12) * fx + (L1 * c1 + L2 * c12) * fy
         b2 -= -L2 * s12 * fx + L2 * c12 * fy
     det = m11 * m22 - m12 * m12
@@ -277,11 +280,12 @@ def total_energy(p: ArmParams, q, dq) -> np.ndarray:
     return kinetic + p.g * (p.m1 * y1 + p.m2 * y2)
 
 
-def kinematics_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: float):
-    """Plain-float ``(x, y, x', y')`` of the end effector, ``pf = ArmParams.floats()``."""
+def kinematics_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: float, cos=math.cos, sin=math.sin):
+    """Plain-float ``(x, y, x', y')`` of the end effector, ``pf = ArmParams.floats()``
+    (elementwise on arrays with ``cos=np.cos, sin=np.sin``, as :func:`joint_acceleration_scalar`)."""
     L1, L2 = pf[0], pf[1]
-    c1, s1 = math.cos(q1), math.sin(q1)
-    c12, s12 = math.cos(q1 + q2), math.sin(q1 + q2)
+    c1, s1 = cos(q1), sin(q1)
+    c12, s12 = cos(q1 + q2), sin(q1 + q2)
     w12 = dq1 + dq2
     return (L1 * c1 + L2 * c12, L1 * s1 + L2 * s12,
             -L1 * s1 * dq1 - L2 * s12 * w12, L1 * c1 * dq1 + L2 * c12 * w12)

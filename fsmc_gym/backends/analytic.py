@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from fsmc_gym.backends.base import DisturbanceFn, JointState
 from fsmc_gym.model import ArmParams, joint_acceleration_scalar
 
@@ -55,3 +57,81 @@ class AnalyticBackend:
             w2 += s * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
         self._state = (q1, q2, w1, w2)
         return self._state
+
+
+def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin):
+    """Batched RK4 over ``N`` arms: :meth:`AnalyticBackend.advance`'s expressions on arrays.
+
+    ``pf`` is ``ArmParams.floats()``'s layout with floats (one arm for all) or arrays of shape
+    ``(N,)``; ``state`` is ``(q1, q2, dq1, dq2)`` of arrays ``(N,)``; ``u1, u2`` the held torques and
+    ``t`` the sub-envs' times, shape ``(N,)``; ``disturbance(t)`` returns ``(fx, fy)`` arrays.
+    The accelerations come from :func:`~fsmc_gym.model.joint_acceleration_scalar` with numpy's
+    ``cos``/``sin``, and the operations run in the scalar path's order, so each row equals the
+    single env's step bitwise (tested).
+    """
+    acc = joint_acceleration_scalar
+    q1, q2, w1, w2 = state
+    h = dt / substeps
+    for k in range(substeps):
+        t0 = t + k * h
+        f0 = disturbance(t0)
+        fm = disturbance(t0 + 0.5 * h)
+        f1 = disturbance(t0 + h)
+        a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1], cos, sin)
+        qa1, qa2, wa1, wa2 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * a1, w2 + 0.5 * h * b1
+        a2, b2 = acc(pf, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], cos, sin)
+        qb1, qb2, wb1, wb2 = q1 + 0.5 * h * wa1, q2 + 0.5 * h * wa2, w1 + 0.5 * h * a2, w2 + 0.5 * h * b2
+        a3, b3 = acc(pf, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1], cos, sin)
+        qc1, qc2, wc1, wc2 = q1 + h * wb1, q2 + h * wb2, w1 + h * a3, w2 + h * b3
+        a4, b4 = acc(pf, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1], cos, sin)
+        s = h / 6.0
+        q1 = q1 + s * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1)
+        q2 = q2 + s * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2)
+        w1 = w1 + s * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        w2 = w2 + s * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+    return q1, q2, w1, w2
+
+
+class BatchedAnalyticBackend:
+    """The analytic backend for ``n`` arms at once (the vector env's): state and parameters as arrays.
+
+    ``state`` is a ``(4, n)`` array (rows ``q1, q2, dq1, dq2``); the arms' parameters are a
+    ``(9, n)`` array in :meth:`ArmParams.floats` order, given to the dynamics as plain floats while
+    every sub-env has the same arm (cheaper), as rows once they differ.
+    """
+
+    name = "analytic"
+
+    def __init__(self, n: int, params: ArmParams, substeps: int = 1) -> None:
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"analytic backend: substeps must be a positive integer, got {substeps!r}")
+        self.n = int(n)
+        self.substeps = int(substeps)
+        floats = params.floats()
+        self.params = np.repeat(np.asarray(floats)[:, None], self.n, axis=1)
+        self._uniform: tuple | None = floats
+        self.state = np.zeros((4, self.n))
+
+    @property
+    def pf(self) -> tuple:
+        """The parameters as :func:`rk4_advance` takes them: floats if shared, else rows ``(n,)``."""
+        return self._uniform if self._uniform is not None else tuple(self.params)
+
+    def pf_at(self, index) -> tuple:
+        """:attr:`pf` for the sub-envs ``index`` (an index array or a slice)."""
+        return self._uniform if self._uniform is not None else tuple(self.params[:, index])
+
+    def reset(self, index, params: list, states) -> None:
+        """Put the arms ``params`` (one :class:`ArmParams` per entry of ``index``) at ``states``."""
+        for i, p in zip(index, params):
+            floats = p.floats()
+            if self._uniform is not None and floats != self._uniform:
+                self._uniform = None
+            self.params[:, i] = floats
+        self.state[:, index] = np.asarray(states, dtype=float).reshape(-1, 4).T
+
+    def advance(self, u1, u2, t, dt: float, disturbance) -> np.ndarray:
+        """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state."""
+        new = rk4_advance(self.pf, self.state, u1, u2, t, dt, self.substeps, disturbance)
+        self.state = np.stack(new)
+        return self.state

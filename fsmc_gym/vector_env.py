@@ -1,0 +1,408 @@
+"""``TaskSpaceTwoLink-v0`` as a native, numpy-batched :class:`gymnasium.vector.VectorEnv`.
+
+``gym.make_vec("TaskSpaceTwoLink-v0", num_envs=N)`` builds :class:`TaskSpaceTwoLinkVectorEnv`:
+``N`` arms simulated at once by the analytic backend (batched RK4, one numpy expression per
+term for all sub-envs), with the single env's physics, rewards, termination and info, and
+Gymnasium's ``NEXT_STEP`` autoreset. It is a drop-in for
+``gym.make_vec(..., vectorization_mode="sync")`` (a :class:`~gymnasium.vector.SyncVectorEnv` of
+single envs, which the pymunk backend needs): seeded alike (``reset(seed=s)`` seeds sub-env ``i``
+with ``s + i``), each sub-env gives the single env's episode (the dynamics bitwise; rewards to
+rounding of ``exp``/``hypot``), and ``infos`` is the same dict of arrays with ``_key`` masks.
+
+How each part stays one definition with the single env:
+
+* dynamics: :func:`fsmc_gym.backends.analytic.rk4_advance` runs
+  :func:`fsmc_gym.model.joint_acceleration_scalar` on arrays (``cos=np.cos, sin=np.sin``);
+* disturbance: :class:`fsmc_gym.disturbances.DisturbanceBatch`, each sub-env's random parts drawn by
+  the process's own ``reset`` with the sub-env's generator;
+* reset: per reset sub-env (a loop over those only), ``scenario.sample_true_arm(rng_i)``, the
+  disturbance's reset with ``rng_i`` and :func:`~fsmc_gym.model.inverse_kinematics`, in the single
+  env's order; each sub-env has its own ``np.random.Generator`` made as the single env's
+  ``np_random`` is (:func:`gymnasium.utils.seeding.np_random`);
+* observation: the layout of :mod:`fsmc_gym.observation`; noise drawn from each sub-env's
+  generator in the single env's order (see :class:`_NoiseStreams`);
+* reward and termination: :func:`fsmc_gym.metrics.reward_terms` with ``np.exp``/``np.tanh`` and the
+  scenario's ``termination`` constants.
+
+Besides ``reset(seed=..., options=...)`` with the single env's ``{"true_arm": ArmParams}``,
+``options={"reset_mask": mask}`` resets only the sub-envs where the boolean ``mask`` is True (as
+:class:`~gymnasium.vector.SyncVectorEnv` does); :meth:`TaskSpaceTwoLinkVectorEnv.reset_done`
+does so for the sub-envs that finished on the last step (what the stable-baselines3 adapter,
+:mod:`fsmc_gym.sb3`, needs for its same-step reset).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from fsmc_gym.backends import BACKENDS
+from fsmc_gym.backends.analytic import BatchedAnalyticBackend
+from fsmc_gym.disturbances import DisturbanceBatch
+from fsmc_gym.env import RESET_OPTIONS, TaskSpaceTwoLinkEnv
+from fsmc_gym.metrics import reward_terms
+from fsmc_gym.model import inverse_kinematics, kinematics_scalar
+from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
+
+__all__ = ["TaskSpaceTwoLinkVectorEnv", "TERMINATION_REASONS"]
+
+TERMINATION_REASONS = (None, "state_not_finite", "near_singularity", "left_workspace")
+"""``info["termination_reason"]`` by code (0: not terminated), in the single env's order of checks."""
+
+_ALL = slice(None)
+
+
+class _NoiseStreams:
+    """Each sub-env's observation noise, ``rng_i.normal(size=4)`` per observation as in the single env.
+
+    The draws are fetched from each sub-env's generator in blocks of up to ``block`` observations
+    (``rng.normal(size=(k, 4))`` gives the numbers of ``k`` calls of ``rng.normal(size=4)``), so a
+    step makes no Python loop over sub-envs; a block never reaches past the episode's horizon, and
+    :meth:`release` gives back the draws an episode that ended early did not use (the generator
+    state saved before the block is restored and the used draws are drawn again), so the next
+    reset draws from the generator exactly where the single env's would be.
+    """
+
+    def __init__(self, n: int, block: int = 256) -> None:
+        self.block = int(block)
+        self.buf = np.zeros((n, self.block, 4))
+        self.pos = np.zeros(n, dtype=np.int64)
+        self.avail = np.zeros(n, dtype=np.int64)
+        self.left = np.zeros(n, dtype=np.int64)
+        self.saved: list = [None] * n
+
+    def forget(self, i: int) -> None:
+        """Sub-env ``i`` got a new generator: nothing fetched from the old one matters."""
+        self.pos[i] = self.avail[i] = 0
+        self.saved[i] = None
+
+    def release(self, i: int, rng: np.random.Generator) -> None:
+        """Rewind ``rng`` to just after the draws sub-env ``i`` used."""
+        if self.avail[i] > self.pos[i]:
+            rng.bit_generator.state = self.saved[i]
+            if self.pos[i]:
+                rng.normal(size=(int(self.pos[i]), 4))
+        self.forget(i)
+
+    def start_episode(self, i: int, n_observations: int) -> None:
+        self.left[i] = n_observations
+
+    def draw(self, index: np.ndarray, rngs: list) -> np.ndarray:
+        """The next ``(len(index), 4)`` standard normal draws of the sub-envs ``index``."""
+        empty = index[self.pos[index] >= self.avail[index]]
+        for j in empty.tolist():
+            rng = rngs[j]
+            self.saved[j] = rng.bit_generator.state
+            k = int(min(self.block, self.left[j])) or self.block
+            self.buf[j, :k] = rng.normal(size=(k, 4))
+            self.avail[j], self.pos[j] = k, 0
+            self.left[j] = max(self.left[j] - k, 0)
+        out = self.buf[index, self.pos[index]]
+        self.pos[index] += 1
+        return out
+
+
+class TaskSpaceTwoLinkVectorEnv(VectorEnv):
+    r"""``num_envs`` copies of :class:`~fsmc_gym.env.TaskSpaceTwoLinkEnv` stepped as numpy arrays.
+
+    Spaces, rewards, episode end and ``info`` keys are the single env's (its docstring); the
+    observation is ``(num_envs, 21)``, the action ``(num_envs, 2)``. Autoreset is Gymnasium's
+    ``NEXT_STEP``: the step after a sub-env terminated or was truncated returns its reset
+    observation and reset info, reward 0 and ``terminated = truncated = False``, and ignores its
+    action.
+
+    Arguments: ``num_envs`` and the single env's ``scenario``, ``backend`` (``"analytic"`` only),
+    ``**overrides``; ``max_episode_steps`` (optional) truncates earlier, as a ``TimeLimit`` would.
+    ``render_mode`` must be None.
+
+    Attributes: ``scenario``, ``reference``, ``dt``, ``torque_limit``, ``max_episode_steps``,
+    ``true_arms`` (each sub-env's :class:`~fsmc_gym.ArmParams` of the current episode) and
+    ``np_randoms`` (each sub-env's generator; the vector env fetches observation noise from them
+    ahead of time, so draw nothing from them yourself).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, scenario: Any = None, backend: str = "analytic",
+                 render_mode: str | None = None, max_episode_steps: int | None = None,
+                 **overrides: Any) -> None:
+        if backend != "analytic":
+            if backend in BACKENDS:
+                raise ValueError(f"the native vector env of TaskSpaceTwoLink-v0 simulates the analytic backend "
+                                 f"only; for backend={backend!r} use gym.make_vec('TaskSpaceTwoLink-v0', "
+                                 f"num_envs=N, vectorization_mode='sync', backend={backend!r})")
+            raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+        if render_mode is not None:
+            raise ValueError(f"the native vector env does not render (render_mode={render_mode!r}); use "
+                             "gym.make_vec('TaskSpaceTwoLink-v0', num_envs=N, vectorization_mode='sync', "
+                             "render_mode=...) for frames")
+        if int(num_envs) != num_envs or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
+        n = self.num_envs = int(num_envs)
+        template = TaskSpaceTwoLinkEnv(scenario, backend="analytic", **overrides)  # spaces, scenario, reference
+        self.scenario = sc = template.scenario
+        self.single_observation_space = template.observation_space
+        self.single_action_space = template.action_space
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.action_space = batch_space(self.single_action_space, n)
+        self.render_mode = None
+        self.reference = template.reference
+        self.dt = template.dt
+        self.torque_limit = template.torque_limit
+        self._umax = tuple(float(v) for v in sc.torque_limit)
+        self._scenario_steps = sc.max_episode_steps
+        self._time_limit = None if max_episode_steps is None else int(max_episode_steps)
+        self.max_episode_steps = min(sc.max_episode_steps, self._time_limit or sc.max_episode_steps)
+        self._x0 = np.asarray(self.reference.at(0.0)[:2]) + np.asarray(sc.initial_offset)
+        self._noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
+        self._noisy = bool(self._noise[0] or self._noise[1])
+        self._streams = _NoiseStreams(n) if self._noisy else None
+
+        self.disturbance = DisturbanceBatch(sc.make_disturbance(), n)
+        self.backend = BatchedAnalyticBackend(n, sc.true_arm, template.backend.substeps)
+        self.true_arms: list = [sc.true_arm] * n
+        self.np_randoms: list = [None] * n
+        self.np_random_seeds: list = [None] * n
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._t = np.zeros(n)
+        self._u = (np.zeros(n), np.zeros(n))
+        self._clip_count = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._obs = np.zeros((n, OBS_SIZE))
+        self._true = np.zeros((4, n))  # noise-free x, y, x', y'
+        self._force = np.zeros((2, n))
+        self._tracking = np.zeros(n)
+        self._chattering = np.zeros(n)
+        self._clipped = np.zeros(n, dtype=bool)
+        self._reason = np.zeros(n, dtype=np.int8)
+        self._done = np.zeros(n, dtype=bool)
+        self._index = np.arange(n)
+        self._ready = False
+        self.closed = False
+
+    # ---------------------------------------------------------------- episode
+    def reset(self, *, seed: int | list | None = None, options: dict | None = None):
+        """Reset every sub-env, or those of ``options["reset_mask"]``; ``seed`` as SyncVectorEnv's."""
+        n = self.num_envs
+        if seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"If seeds are passed as a list the length must match num_envs={n} "
+                                 f"but got length={len(seeds)}.")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        unknown = set(options) - RESET_OPTIONS
+        if unknown:
+            raise ValueError(f"reset: unknown option(s) {sorted(unknown)}; known: {sorted(RESET_OPTIONS | {'reset_mask'})}")
+        if mask is None:
+            index = self._index
+        else:
+            if not isinstance(mask, np.ndarray):
+                raise TypeError(f"`options['reset_mask']` must be a numpy array, got {type(mask)}")
+            if mask.shape != (n,):
+                raise ValueError(f"`options['reset_mask']` must have shape `({n},)`, got {mask.shape}")
+            if mask.dtype != np.bool_:
+                raise TypeError(f"`options['reset_mask']` must have `dtype=np.bool_`, got {mask.dtype}")
+            if not mask.any():
+                raise ValueError(f"`options['reset_mask']` must contain a boolean array with at least one True "
+                                 f"value, got reset_mask={mask}")
+            index = np.flatnonzero(mask)
+        self._reset_index(index, seeds, options)
+        self._ready = self._ready or all(rng is not None for rng in self.np_randoms)
+        return self._obs.copy(), self._infos(None if mask is None else mask)
+
+    def reset_done(self):
+        """Reset now the sub-envs that terminated or were truncated on the last step (instead of on
+        the next one); returns ``(observations, infos)`` as ``reset`` with that mask, or ``None`` if
+        no sub-env is done."""
+        if not self._autoreset.any():
+            return None
+        return self.reset(options={"reset_mask": self._autoreset.copy()})
+
+    def step(self, actions):
+        if not self._ready:
+            raise RuntimeError("call reset() (of every sub-env) before step()")
+        a = self._validate_actions(actions)
+        n = self.num_envs
+        active = ~self._autoreset
+        all_active = bool(active.all())
+        a0, a1 = a[:, 0], a[:, 1]
+        clipped = (a0 < -1.0) | (a0 > 1.0) | (a1 < -1.0) | (a1 > 1.0)
+        if clipped.any():
+            a0, a1 = np.clip(a0, -1.0, 1.0), np.clip(a1, -1.0, 1.0)
+            self._clip_count += clipped
+        u1, u2 = a0 * self._umax[0], a1 * self._umax[1]
+        pu1, pu2 = self._u
+        prev = self.backend.state
+        with np.errstate(all="ignore"):
+            state = self.backend.advance(u1, u2, self._t, self.dt, self.disturbance)
+            self._steps += 1
+            self._t = self._steps * self.dt
+            self._u = (u1, u2)
+            finite = np.isfinite(state).all(0)
+            blown = ~finite
+            if blown.any():
+                state[:, blown] = prev[:, blown]
+            self._observe(_ALL, None if all_active else np.flatnonzero(active))
+            q2 = state[1]
+            err = np.hypot(self._true_error[0], self._true_error[1])
+            term = self.scenario.termination
+            reason = np.where(blown, 1, np.where(np.abs(np.sin(q2)) < term.min_abs_sin_q2, 2,
+                                                 np.where(err > term.max_error, 3, 0))).astype(np.int8)
+            tracking, chattering, reward = reward_terms(err, np.hypot(u1 - pu1, u2 - pu2), self.scenario.reward,
+                                                        exp=np.exp, tanh=np.tanh)
+        terminated = reason != 0
+        reward = np.where(terminated, reward - self.scenario.reward.termination_penalty, reward)
+        truncated = (self._steps >= self._scenario_steps) & ~terminated
+        if self._time_limit is not None:
+            truncated |= self._steps >= self._time_limit
+        self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, reason
+        self._force = np.stack(self.disturbance(self._t))
+        if not all_active:  # NEXT_STEP autoreset of the sub-envs that were done
+            index = np.flatnonzero(~active)
+            self._reset_index(index, [None] * n, {})
+            reward[index] = 0.0
+            terminated[index] = truncated[index] = False
+            self._reason[index] = 0
+        self._autoreset = terminated | truncated
+        return self._obs.copy(), reward, terminated, truncated, self._infos(None)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.closed = True
+
+    # -------------------------------------------------------------- internals
+    def _validate_actions(self, actions) -> np.ndarray:
+        """A finite ``(num_envs, 2)`` float64 array, or ``ValueError`` before any state changes."""
+        n = self.num_envs
+        if not (isinstance(actions, np.ndarray) and actions.dtype.kind == "f"):
+            try:
+                arr = np.asarray(actions)
+            except Exception as exc:  # ragged sequences and the like
+                raise ValueError(f"actions are not a numeric array of shape ({n}, 2): {exc}") from None
+            if arr.dtype.kind not in "fiu":
+                raise ValueError(f"actions are not numeric (dtype {arr.dtype}); expected ({n}, 2) floats in [-1, 1]")
+            actions = arr
+        if actions.shape != (n, 2):
+            raise ValueError(f"actions have shape {actions.shape}, expected ({n}, 2)")
+        a = actions.astype(np.float64, copy=False)
+        if not np.isfinite(a).all():
+            bad = np.flatnonzero(~np.isfinite(a).all(1)).tolist()
+            raise ValueError(f"actions of sub-env(s) {bad} are not finite; the env's state is unchanged")
+        return a
+
+    def _reset_index(self, index: np.ndarray, seeds: list, options: dict) -> None:
+        """The single env's reset for each sub-env of ``index`` (a loop over those only)."""
+        sc = self.scenario
+        arms, states = [], []
+        for i in index.tolist():
+            if seeds[i] is not None or self.np_randoms[i] is None:
+                self.np_randoms[i], self.np_random_seeds[i] = seeding.np_random(seeds[i])
+                if self._noisy:
+                    self._streams.forget(i)
+            elif self._noisy:
+                self._streams.release(i, self.np_randoms[i])
+            rng = self.np_randoms[i]
+            arm = options.get("true_arm") or sc.sample_true_arm(rng)
+            self.disturbance.reset_one(i, rng)
+            q0 = inverse_kinematics(arm, self._x0, elbow_up=sc.elbow_up)
+            self.true_arms[i] = arm
+            arms.append(arm)
+            states.append((float(q0[0]), float(q0[1]), 0.0, 0.0))
+            if self._noisy:
+                self._streams.start_episode(i, 1 + self._scenario_steps)
+        self.backend.reset(index, arms, states)
+        self._steps[index] = 0
+        self._t[index] = 0.0
+        self._u[0][index] = 0.0
+        self._u[1][index] = 0.0
+        self._clip_count[index] = 0
+        self._autoreset[index] = False
+        self._force[:, index] = 0.0
+        self._tracking[index] = 0.0
+        self._chattering[index] = 0.0
+        self._clipped[index] = False
+        self._reason[index] = 0
+        self._observe(index, index)
+
+    def _observe(self, sel, noisy_index) -> None:
+        """Observations (and the noise-free task state) of the sub-envs ``sel`` into their rows.
+
+        ``noisy_index`` are the sub-envs (within ``sel``) that draw their observation noise now.
+        """
+        q1, q2, w1, w2 = self.backend.state[:, sel]
+        t = self._t[sel]
+        x, y, vx, vy = kinematics_scalar(self.backend.pf_at(sel), q1, q2, w1, w2, cos=np.cos, sin=np.sin)
+        (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t))
+        true = self._true
+        true[0, sel], true[1, sel], true[2, sel], true[3, sel] = x, y, vx, vy
+        if sel is _ALL:
+            self._true_error = (x - rx, y - ry)
+        xm, ym, vxm, vym = x, y, vx, vy
+        if self._noisy:
+            nx, ndx = self._noise
+            index = self._index if noisy_index is None else noisy_index
+            noise = np.zeros((t.size, 4))
+            where = index if sel is _ALL else np.arange(t.size)
+            noise[where] = self._streams.draw(index, self.np_randoms)
+            xm, ym = x + nx * noise[:, 0], y + nx * noise[:, 1]
+            vxm, vym = vx + ndx * noise[:, 2], vy + ndx * noise[:, 3]
+        u1, u2 = self._u[0][sel], self._u[1][sel]
+        columns = {"q": (q1, q2), "dq": (w1, w2), "x": (xm, ym), "dx": (vxm, vym),
+                   "e": (xm - rx, ym - ry), "de": (vxm - rvx, vym - rvy), "x_ref": (rx, ry),
+                   "dx_ref": (rvx, rvy), "ddx_ref": (rax, ray), "torque": (u1, u2), "t": (t,)}
+        obs = self._obs if sel is _ALL else np.empty((t.size, OBS_SIZE))
+        for name, _ in OBS_FIELDS:
+            for j, column in zip(range(OBS_SLICES[name].start, OBS_SLICES[name].stop), columns[name]):
+                obs[:, j] = column
+        if sel is not _ALL:
+            self._obs[sel] = obs
+
+    def _infos(self, mask) -> dict:
+        """The single env's info of every sub-env as SyncVectorEnv batches it (``mask``: only those)."""
+        obs, true = self._obs, self._true
+        values = {
+            "t": obs[:, OBS_SLICES["t"]][:, 0].copy(),
+            "q": obs[:, OBS_SLICES["q"]].copy(),
+            "dq": obs[:, OBS_SLICES["dq"]].copy(),
+            "x": true[0:2].T.copy(),
+            "dx": true[2:4].T.copy(),
+            "x_ref": obs[:, OBS_SLICES["x_ref"]].copy(),
+            "dx_ref": obs[:, OBS_SLICES["dx_ref"]].copy(),
+            "ddx_ref": obs[:, OBS_SLICES["ddx_ref"]].copy(),
+            "torque": obs[:, OBS_SLICES["torque"]].copy(),
+            "disturbance": self._force.T.copy(),
+            "reward_terms": {"tracking": self._tracking.copy(), "chattering": self._chattering.copy()},
+            "action_clipped": self._clipped.copy(),
+            "clip_count": self._clip_count.copy(),
+        }
+        infos = _with_masks(values, mask, self.num_envs)
+        terminated = self._reason != 0
+        if mask is None and terminated.any():
+            reasons = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(terminated).tolist():
+                reasons[i] = TERMINATION_REASONS[self._reason[i]]
+            infos["termination_reason"], infos["_termination_reason"] = reasons, terminated
+        return infos
+
+
+def _with_masks(values: dict, mask, n: int) -> dict:
+    """``{key: array, "_key": mask}`` (recursively), with unmasked rows zeroed, as SyncVectorEnv does."""
+    out = {}
+    for key, value in values.items():
+        if isinstance(value, dict):
+            out[key] = _with_masks(value, mask, n)
+        elif mask is not None:
+            value[~mask] = 0
+            out[key] = value
+        else:
+            out[key] = value
+        out[f"_{key}"] = np.ones(n, dtype=bool) if mask is None else mask.copy()
+    return out
