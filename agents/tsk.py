@@ -198,6 +198,8 @@ class TSKSystem:
             if len(rule.consequent.a) > self.n_inputs:
                 raise ValueError(f"rule {i}'s consequent has {len(rule.consequent.a)} coefficients, "
                                  f"more than the {self.n_inputs} inputs")
+        self._compiled = tuple((rule._scalar_mfs, float(rule.consequent.a0), rule.consequent._terms)
+                               for rule in self.rules)
 
     def _inputs(self, x) -> tuple:
         if isinstance(x, np.ndarray):
@@ -217,16 +219,10 @@ class TSKSystem:
     def evaluate(self, x):
         """``(y, sum_i f^i)`` with ``y`` the weighted average of the rule outputs (paper eq. 42)."""
         if type(x) is tuple and len(x) == self.n_inputs and _all_floats(x):
-            num = den = 0.0
-            for rule in self.rules:
-                f = rule._strength_scalar(x)
-                if f != 0.0:
-                    num += f * rule.consequent(x)
-                    den += f
-            return (num / den if den > 0.0 else math.nan), den
+            return self._evaluate_floats(x)
         x = self._inputs(x)
         if _all_floats(x):
-            return self.evaluate(tuple(x))
+            return self._evaluate_floats(x)
         num = den = 0.0
         for rule in self.rules:
             f = rule.strength(x)
@@ -236,3 +232,20 @@ class TSKSystem:
         fired = den > 0.0
         y = np.divide(num, den, out=np.full(num.shape, np.nan), where=fired)
         return y, den
+
+    def _evaluate_floats(self, x: Sequence[float]):
+        """The plain-float fast path of :meth:`evaluate`, with the rules' loops inlined."""
+        num = den = 0.0
+        for mfs, a0, terms in self._compiled:
+            f = 1.0
+            for j, mu in mfs:
+                f *= mu(x[j])
+                if f == 0.0:  # the product stays 0: skip the rest of the rule
+                    break
+            else:
+                y = a0
+                for j, c in terms:
+                    y += c * x[j]
+                num += f * y
+                den += f
+        return (num / den if den > 0.0 else math.nan), den
