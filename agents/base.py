@@ -29,7 +29,7 @@ from agents.nominal import feedforward
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.scenario import Scenario
 
-__all__ = ["ARRAY_OPS", "SCALAR_OPS", "DIAGNOSTIC_KEYS", "TaskSpaceAgent", "scenario_of", "smooth_sign"]
+__all__ = ["ARRAY_OPS", "SCALAR_OPS", "DIAGNOSTIC_KEYS", "TaskSpaceAgent", "gain_pair", "scenario_of", "smooth_sign"]
 
 _Q, _DQ = OBS_SLICES["q"].start, OBS_SLICES["dq"].start
 _E, _DE = OBS_SLICES["e"].start, OBS_SLICES["de"].start
@@ -97,7 +97,8 @@ def scenario_of(env: Any) -> Scenario:
     return scenario
 
 
-def _vector(value: Any, name: str, positive: bool = False, nonnegative: bool = False) -> tuple:
+def gain_pair(value: Any, name: str, positive: bool = False, nonnegative: bool = False) -> tuple:
+    """Two floats per task axis (or joint) from one number or a pair, validated."""
     arr = np.broadcast_to(np.asarray(value, dtype=float), (2,))
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be two finite numbers, got {value!r}")
@@ -136,9 +137,9 @@ class TaskSpaceAgent:
     def __init__(self, env: Any, *, lam, A) -> None:
         scenario = scenario_of(env)
         self.nominal_arm = scenario.nominal_arm
-        self.torque_limit = _vector(scenario.torque_limit, "torque_limit", positive=True)
-        self.force_bound = _vector(scenario.force_bound, "force_bound", positive=True)
-        self.lam = _vector(lam, "lam", positive=True)
+        self.torque_limit = gain_pair(scenario.torque_limit, "torque_limit", positive=True)
+        self.force_bound = gain_pair(scenario.force_bound, "force_bound", positive=True)
+        self.lam = gain_pair(lam, "lam", positive=True)
         self.A = _gain_matrix(A, "A")
         self.config_name: str | None = None
         self._pf = self.nominal_arm.floats()

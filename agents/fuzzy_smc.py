@@ -21,7 +21,7 @@ eq. 38-39 are both 0.5 in Table 2, where the two readings coincide).
 
 from __future__ import annotations
 
-from agents.base import _vector, smooth_sign
+from agents.base import gain_pair, smooth_sign
 from agents.sliding_mode import SlidingModeControl
 from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -52,9 +52,9 @@ class FuzzySMC(SlidingModeControl):
 
     def __init__(self, env, *, lam, K, A, gamma, force_bound=None) -> None:
         super().__init__(env, lam=lam, K=K, A=A)
-        self.gamma = _vector(gamma, "gamma", positive=True)
+        self.gamma = gain_pair(gamma, "gamma", positive=True)
         if force_bound is not None:
-            self.force_bound = _vector(force_bound, "force_bound", positive=True)
+            self.force_bound = gain_pair(force_bound, "force_bound", positive=True)
         self.tsk = tuple(fuzzy_smc_axis(g, b) for g, b in zip(self.gamma, self.force_bound))
 
     def _axis_force(self, i, s, f_eq, xp):

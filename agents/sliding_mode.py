@@ -15,7 +15,7 @@ controller         ``w_i``                                 paper
 
 from __future__ import annotations
 
-from agents.base import TaskSpaceAgent, _vector
+from agents.base import TaskSpaceAgent, gain_pair
 
 __all__ = ["BoundaryLayerSMC", "ComputedTorqueControl", "SlidingModeControl"]
 
@@ -47,7 +47,7 @@ class SlidingModeControl(TaskSpaceAgent):
 
     def __init__(self, env, *, lam, K, A) -> None:
         super().__init__(env, lam=lam, A=A)
-        self.K = _vector(K, "K", nonnegative=True)
+        self.K = gain_pair(K, "K", nonnegative=True)
 
     def _axis_force(self, i, s, f_eq, xp):
         return f_eq - self.K[i] * xp.sign(s), False
@@ -67,7 +67,7 @@ class BoundaryLayerSMC(SlidingModeControl):
 
     def __init__(self, env, *, lam, K, A, phi) -> None:
         super().__init__(env, lam=lam, K=K, A=A)
-        self.phi = _vector(phi, "phi", positive=True)
+        self.phi = gain_pair(phi, "phi", positive=True)
 
     def _axis_force(self, i, s, f_eq, xp):
         return f_eq - self.K[i] * xp.clip(s / self.phi[i], -1.0, 1.0), False
