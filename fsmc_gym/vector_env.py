@@ -126,6 +126,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
     """
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    PER_SUB_ENV_ATTRIBUTES = {"true_arm": "true_arms", "np_random": "np_randoms",
+                              "np_random_seed": "np_random_seeds"}
+    """Single-env attribute names and the per-sub-env lists that hold them (for the SB3 adapter)."""
 
     def __init__(self, num_envs: int = 1, scenario: Any = None, backend: str = "analytic",
                  render_mode: str | None = None, max_episode_steps: int | None = None,
@@ -172,7 +175,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._u = (np.zeros(n), np.zeros(n))
         self._clip_count = np.zeros(n, dtype=np.int64)
         self._autoreset = np.zeros(n, dtype=bool)
-        self._obs = np.zeros((n, OBS_SIZE))
+        self._obs_t = np.zeros((OBS_SIZE, n))  # observation rows (the returned batch is its transpose)
         self._true = np.zeros((4, n))  # noise-free x, y, x', y'
         self._force = np.zeros((2, n))
         self._tracking = np.zeros(n)
@@ -181,6 +184,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._reason = np.zeros(n, dtype=np.int8)
         self._done = np.zeros(n, dtype=bool)
         self._index = np.arange(n)
+        self._lockstep = True  # every sub-env at the same step: time-only terms are computed once
         self._ready = False
         self.closed = False
 
@@ -215,9 +219,12 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 raise ValueError(f"`options['reset_mask']` must contain a boolean array with at least one True "
                                  f"value, got reset_mask={mask}")
             index = np.flatnonzero(mask)
+        if mask is not None:  # the rows of the other sub-envs stay; the last returned batch must not change
+            self._obs_t = self._obs_t.copy()
+            self._force = self._force.copy()
         self._reset_index(index, seeds, options)
         self._ready = self._ready or all(rng is not None for rng in self.np_randoms)
-        return self._obs.copy(), self._infos(None if mask is None else mask)
+        return self._obs_t.T, self._infos(None if mask is None else mask)
 
     def reset_done(self):
         """Reset now the sub-envs that terminated or were truncated on the last step (instead of on
@@ -242,8 +249,10 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         u1, u2 = a0 * self._umax[0], a1 * self._umax[1]
         pu1, pu2 = self._u
         prev = self.backend.state
+        lock = self._lockstep
         with np.errstate(all="ignore"):
-            state = self.backend.advance(u1, u2, self._t, self.dt, self.disturbance)
+            # in lockstep the times are one array of shape (1,) that broadcasts: the same numbers
+            state = self.backend.advance(u1, u2, self._t[:1] if lock else self._t, self.dt, self.disturbance)
             self._steps += 1
             self._t = self._steps * self.dt
             self._u = (u1, u2)
@@ -251,7 +260,8 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             blown = ~finite
             if blown.any():
                 state[:, blown] = prev[:, blown]
-            self._observe(_ALL, None if all_active else np.flatnonzero(active))
+            self._obs_t = np.empty((OBS_SIZE, n))
+            self._observe(_ALL, None if all_active else np.flatnonzero(active), lock)
             q2 = state[1]
             err = np.hypot(self._true_error[0], self._true_error[1])
             term = self.scenario.termination
@@ -265,7 +275,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if self._time_limit is not None:
             truncated |= self._steps >= self._time_limit
         self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, reason
-        self._force = np.stack(self.disturbance(self._t))
+        fx, fy = self.disturbance(self._t[:1] if lock else self._t)
+        self._force = np.empty((2, n))
+        self._force[0], self._force[1] = fx, fy
         if not all_active:  # NEXT_STEP autoreset of the sub-envs that were done
             index = np.flatnonzero(~active)
             self._reset_index(index, [None] * n, {})
@@ -273,7 +285,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             terminated[index] = truncated[index] = False
             self._reason[index] = 0
         self._autoreset = terminated | truncated
-        return self._obs.copy(), reward, terminated, truncated, self._infos(None)
+        return self._obs_t.T, reward, terminated, truncated, self._infos(None)
 
     def close_extras(self, **kwargs: Any) -> None:
         self.closed = True
@@ -330,17 +342,19 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._chattering[index] = 0.0
         self._clipped[index] = False
         self._reason[index] = 0
+        self._lockstep = index.size == self.num_envs or bool(self._steps.min() == self._steps.max())
         self._observe(index, index)
 
-    def _observe(self, sel, noisy_index) -> None:
+    def _observe(self, sel, noisy_index, lockstep: bool = False) -> None:
         """Observations (and the noise-free task state) of the sub-envs ``sel`` into their rows.
 
-        ``noisy_index`` are the sub-envs (within ``sel``) that draw their observation noise now.
+        ``noisy_index`` are the sub-envs (within ``sel``) that draw their observation noise now
+        (None: all); with ``lockstep`` (all sub-envs at one time) the reference is evaluated once.
         """
         q1, q2, w1, w2 = self.backend.state[:, sel]
         t = self._t[sel]
         x, y, vx, vy = kinematics_scalar(self.backend.pf_at(sel), q1, q2, w1, w2, cos=np.cos, sin=np.sin)
-        (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t))
+        (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t[:1] if lockstep else t))
         true = self._true
         true[0, sel], true[1, sel], true[2, sel], true[3, sel] = x, y, vx, vy
         if sel is _ALL:
@@ -349,40 +363,42 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if self._noisy:
             nx, ndx = self._noise
             index = self._index if noisy_index is None else noisy_index
-            noise = np.zeros((t.size, 4))
+            noise = np.zeros((4, t.size))
             where = index if sel is _ALL else np.arange(t.size)
-            noise[where] = self._streams.draw(index, self.np_randoms)
-            xm, ym = x + nx * noise[:, 0], y + nx * noise[:, 1]
-            vxm, vym = vx + ndx * noise[:, 2], vy + ndx * noise[:, 3]
+            noise[:, where] = self._streams.draw(index, self.np_randoms).T
+            xm, ym = x + nx * noise[0], y + nx * noise[1]
+            vxm, vym = vx + ndx * noise[2], vy + ndx * noise[3]
         u1, u2 = self._u[0][sel], self._u[1][sel]
         columns = {"q": (q1, q2), "dq": (w1, w2), "x": (xm, ym), "dx": (vxm, vym),
                    "e": (xm - rx, ym - ry), "de": (vxm - rvx, vym - rvy), "x_ref": (rx, ry),
                    "dx_ref": (rvx, rvy), "ddx_ref": (rax, ray), "torque": (u1, u2), "t": (t,)}
-        obs = self._obs if sel is _ALL else np.empty((t.size, OBS_SIZE))
+        rows = self._obs_t if sel is _ALL else np.empty((OBS_SIZE, t.size))
         for name, _ in OBS_FIELDS:
             for j, column in zip(range(OBS_SLICES[name].start, OBS_SLICES[name].stop), columns[name]):
-                obs[:, j] = column
+                rows[j] = column
         if sel is not _ALL:
-            self._obs[sel] = obs
+            self._obs_t[:, sel] = rows
 
     def _infos(self, mask) -> dict:
-        """The single env's info of every sub-env as SyncVectorEnv batches it (``mask``: only those)."""
-        obs, true = self._obs, self._true
-        values = {
-            "t": obs[:, OBS_SLICES["t"]][:, 0].copy(),
-            "q": obs[:, OBS_SLICES["q"]].copy(),
-            "dq": obs[:, OBS_SLICES["dq"]].copy(),
-            "x": true[0:2].T.copy(),
-            "dx": true[2:4].T.copy(),
-            "x_ref": obs[:, OBS_SLICES["x_ref"]].copy(),
-            "dx_ref": obs[:, OBS_SLICES["dx_ref"]].copy(),
-            "ddx_ref": obs[:, OBS_SLICES["ddx_ref"]].copy(),
-            "torque": obs[:, OBS_SLICES["torque"]].copy(),
-            "disturbance": self._force.T.copy(),
+        """The single env's info of every sub-env as SyncVectorEnv batches it (``mask``: only those).
+
+        The ``(N, k)`` arrays are transposed views of private copies (Fortran-ordered), like the
+        observation batch.
+        """
+        rows = self._obs_t[_INFO_ROWS]  # a copy (fancy indexing)
+        true = self._true.copy()
+        force = self._force.copy()
+        values = {"t": rows[0]}
+        for name, (start, stop) in _INFO_SLICES.items():
+            values[name] = rows[start:stop].T
+            if name == "dq":
+                values["x"], values["dx"] = true[0:2].T, true[2:4].T
+        values.update({
+            "disturbance": force.T,
             "reward_terms": {"tracking": self._tracking.copy(), "chattering": self._chattering.copy()},
             "action_clipped": self._clipped.copy(),
             "clip_count": self._clip_count.copy(),
-        }
+        })
         infos = _with_masks(values, mask, self.num_envs)
         terminated = self._reason != 0
         if mask is None and terminated.any():
@@ -391,6 +407,19 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 reasons[i] = TERMINATION_REASONS[self._reason[i]]
             infos["termination_reason"], infos["_termination_reason"] = reasons, terminated
         return infos
+
+
+def _info_rows():
+    names = ("q", "dq", "x_ref", "dx_ref", "ddx_ref", "torque")
+    rows, slices = [OBS_SLICES["t"].start], {}
+    for name in names:
+        sl = OBS_SLICES[name]
+        slices[name] = (len(rows), len(rows) + sl.stop - sl.start)
+        rows.extend(range(sl.start, sl.stop))
+    return np.array(rows), slices
+
+
+_INFO_ROWS, _INFO_SLICES = _info_rows()
 
 
 def _with_masks(values: dict, mask, n: int) -> dict:
