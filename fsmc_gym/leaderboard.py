@@ -28,10 +28,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 import fsmc_gym
 from fsmc_gym.scenario import Scenario, load_scenario
+from fsmc_gym.yaml_config import read_mapping
 
 LEADERBOARD_KEYS = {"agents", "scenarios", "seeds", "backend", "horizon", "cutoff_hz", "chatter_share", "quick"}
 QUICK_KEYS = {"horizon", "seeds", "scenarios", "agents"}
@@ -55,12 +55,7 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
     path = Path(path)
     if not path.is_file():
         raise LeaderboardError(f"leaderboard config {str(path)!r} does not exist")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise LeaderboardError(f"{path}: not valid YAML: {exc}") from None
-    if not isinstance(data, dict):
-        raise LeaderboardError(f"{path}: the top level must be a mapping")
+    data = read_mapping(path, LeaderboardError, "leaderboard keys")
     unknown = sorted(set(data) - LEADERBOARD_KEYS)
     if unknown:
         raise LeaderboardError(f"{path}: unknown key(s) {unknown}; known: {sorted(LEADERBOARD_KEYS)}")

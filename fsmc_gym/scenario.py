@@ -16,11 +16,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from fsmc_gym.disturbances import make_disturbance
 from fsmc_gym.model import ArmParams
 from fsmc_gym.trajectories import make_reference
+from fsmc_gym.yaml_config import read_mapping
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "scenarios"
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
@@ -114,14 +114,7 @@ class Scenario:
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "Scenario":
         """Load ``path`` (or a name in ``configs/scenarios``) and apply keyword ``overrides``."""
         path = resolve_scenario_path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except yaml.YAMLError as exc:
-            raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
-        if data is None:
-            data = {}
-        if not isinstance(data, dict):
-            raise ScenarioError(f"{path}: the top level must be a mapping of scenario keys")
+        data = read_mapping(path, ScenarioError, "scenario keys")
         data.update(overrides)
         return cls.from_dict(data, source=str(path))
 
