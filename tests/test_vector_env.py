@@ -1,0 +1,237 @@
+"""The native vector env against the single env (through SyncVectorEnv), its parts, autoreset and seeding."""
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import fsmc_gym
+from fsmc_gym.backends.analytic import AnalyticBackend, BatchedAnalyticBackend, rk4_advance
+from fsmc_gym.disturbances import DISTURBANCES, DisturbanceBatch
+from fsmc_gym.model import ArmParams, gravity_terms
+from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
+
+ATOL = 1e-12
+N = 4
+
+SCENARIOS = {
+    "paper": dict(scenario="paper"),
+    "randomized": dict(scenario="randomized"),
+    "noise": dict(scenario="measurement_noise"),
+    "random_phase": dict(scenario="heavy_disturbance"),
+    "band_limited": dict(disturbance={"type": "band_limited_noise", "std": [30.0, 30.0], "n_components": 5}),
+    "step": dict(disturbance={"type": "step", "magnitude": [50.0, -50.0], "time": 0.05}),
+}
+
+
+def compare(a, b, path="", atol=ATOL):
+    """Recursive equality of step results / infos: keys, masks and dtypes exactly, numbers to atol."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and set(a) == set(b), (path, set(a) ^ set(b))
+        for key in a:
+            compare(a[key], b[key], f"{path}/{key}", atol)
+        return
+    if isinstance(a, tuple):
+        assert isinstance(b, tuple) and len(a) == len(b), path
+        for k, (x, y) in enumerate(zip(a, b)):
+            compare(x, y, f"{path}[{k}]", atol)
+        return
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape and a.dtype == b.dtype, (path, a.shape, b.shape, a.dtype, b.dtype)
+    if a.dtype == object or a.dtype == bool or a.dtype.kind in "iuUS":
+        assert list(a.ravel()) == list(b.ravel()), (path, a, b)
+    else:
+        assert np.allclose(a, b, rtol=0.0, atol=atol), (path, np.max(np.abs(a - b)))
+
+
+def policy(obs, scenario, step):
+    """Joint PD about a point near the start with gravity compensation; sub-env 0 goes limp
+    (falls, leaves the workspace: an early termination) and the others get different gains."""
+    q, dq = obs[:, 0:2], obs[:, 2:4]
+    k = 200.0 + 100.0 * np.arange(len(obs))[:, None]
+    u = -k * (q - np.array([-0.05, 1.4])) - 30.0 * dq + gravity_terms(scenario.true_arm, q)
+    a = np.clip(u / 1500.0, -1.2, 1.2)  # some clipping too
+    a[0] = 0.0
+    a[1] += 0.05 * np.sin(0.1 * step)
+    return a.astype(np.float32)
+
+
+def run_both(kwargs, steps, seed=3, n=N):
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=n, **kwargs)
+    ref = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=n, vectorization_mode="sync", **kwargs)
+    assert isinstance(vec, TaskSpaceTwoLinkVectorEnv) and not isinstance(ref, TaskSpaceTwoLinkVectorEnv)
+    out_v, out_r = [vec.reset(seed=seed)], [ref.reset(seed=seed)]
+    compare(out_v[0], out_r[0], "reset")
+    for k in range(steps):
+        action = policy(np.asarray(out_r[-1][0]), vec.scenario, k)
+        out_v.append(vec.step(action))
+        out_r.append(ref.step(action))
+        compare(out_v[-1], out_r[-1], f"step {k}")
+    return out_v
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_vector_env_equals_single_envs(name):
+    out = run_both({**SCENARIOS[name], "horizon": 0.3}, 700)
+    term = np.array([o[2] for o in out[1:]])
+    trunc = np.array([o[3] for o in out[1:]])
+    assert term[:, 0].any(), "sub-env 0 should have terminated early"
+    assert trunc[:, 1:].any(), "the held sub-envs should have reached the horizon"
+    reasons = {r for o in out[1:] if "termination_reason" in o[4] for r in o[4]["termination_reason"] if r}
+    assert reasons == {"left_workspace"}
+
+
+def test_dynamics_equal_bitwise_and_disturbance_sub_envs_differ():
+    out = run_both({**SCENARIOS["random_phase"], "scenario": "heavy_disturbance"}, 50)
+    final = out[-1][4]
+    assert np.unique(final["disturbance"][:, 0]).size == N  # one phase per sub-env
+
+
+def test_autoreset_is_next_step():
+    env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, horizon=0.005)
+    assert env.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    obs0, _ = env.reset(seed=0)
+    zero = np.zeros((3, 2), np.float32)
+    for _ in range(5):
+        _, _, term, trunc, _ = env.step(zero)
+    assert trunc.all() and not term.any()
+    obs, reward, term, trunc, info = env.step(np.ones((3, 2), np.float32))  # ignored: the autoreset step
+    assert np.all(reward == 0.0) and not term.any() and not trunc.any()
+    assert np.array_equal(obs, obs0)  # same arm, same start: the reset observation
+    assert np.all(info["t"] == 0.0) and np.all(info["torque"] == 0.0) and not info["action_clipped"].any()
+    obs, reward, *_ = env.step(zero)
+    assert np.all(obs[:, 20] == 0.001) and np.all(reward != 0.0)
+
+
+def test_seed_i_is_the_single_envs_episode():
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, scenario="randomized")
+    obs, _ = vec.reset(seed=10)
+    for i in range(3):
+        single = gym.make("TaskSpaceTwoLink-v0", scenario="randomized")
+        o, _ = single.reset(seed=10 + i)
+        assert np.array_equal(obs[i], o)
+        assert vec.true_arms[i] == single.unwrapped.true_arm
+    obs, _ = vec.reset(seed=[5, None, 7])
+    assert np.array_equal(obs[2], gym.make("TaskSpaceTwoLink-v0", scenario="randomized").reset(seed=7)[0])
+    assert vec.np_random_seeds[0] == 5 and vec.np_random_seeds[2] == 7
+    with pytest.raises(ValueError, match="length must match"):
+        vec.reset(seed=[1, 2])
+
+
+def test_reset_mask_matches_sync_vector_env():
+    kw = dict(scenario="measurement_noise")
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, **kw)
+    ref = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, vectorization_mode="sync", **kw)
+    compare(vec.reset(seed=1), ref.reset(seed=1))
+    a = np.full((3, 2), 0.1, np.float32)
+    for _ in range(3):
+        before = vec.step(a)[0]
+        compare(before, ref.step(a)[0])
+    mask = np.array([False, True, False])
+    out_v = vec.reset(options={"reset_mask": mask.copy()})
+    compare(out_v, ref.reset(options={"reset_mask": mask.copy()}))
+    assert np.array_equal(out_v[0][[0, 2]], before[[0, 2]]) and out_v[0][1, 20] == 0.0
+    assert list(out_v[1]["_t"]) == [False, True, False]
+    for _ in range(3):
+        compare(vec.step(a), ref.step(a))
+    for bad, error in ((np.zeros(3, bool), ValueError), ([True, False, True], TypeError), (np.ones(2, bool), ValueError)):
+        with pytest.raises(error):
+            vec.reset(options={"reset_mask": bad})
+
+
+def test_reset_done_resets_within_the_step():
+    env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, horizon=0.002)
+    env.reset(seed=0)
+    assert env.reset_done() is None
+    a = np.zeros((2, 2))
+    env.step(a)
+    _, _, _, trunc, _ = env.step(a)
+    assert trunc.all()
+    obs, info = env.reset_done()
+    assert np.all(obs[:, 20] == 0.0) and info["_t"].all()
+    obs, reward, term, trunc, _ = env.step(a)  # stepped, not autoreset
+    assert np.all(obs[:, 20] == 0.001) and np.all(reward != 0.0)
+
+
+def test_true_arm_option_and_unknown_options():
+    arm = ArmParams(1.05, 0.75, 9.0, 7.0, 9.8)
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2)
+    vec.reset(seed=0, options={"true_arm": arm})
+    single = gym.make("TaskSpaceTwoLink-v0")
+    single.reset(seed=0, options={"true_arm": arm})
+    a = np.array([[0.1, -0.1], [0.1, -0.1]])
+    for _ in range(5):
+        o = vec.step(a)[0]
+        s = single.step(a[0])[0]
+    assert np.allclose(o[0], s, rtol=0, atol=ATOL) and vec.true_arms == [arm, arm]
+    with pytest.raises(ValueError, match="unknown option"):
+        vec.reset(options={"bogus": 1})
+
+
+def test_errors_and_spaces():
+    with pytest.raises(ValueError, match="vectorization_mode='sync'"):
+        gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, backend="pymunk")
+    with pytest.raises(ValueError, match="unknown backend"):
+        gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, backend="bullet")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=5)
+    assert env.observation_space.shape == (5, fsmc_gym.OBS_SIZE) and env.action_space.shape == (5, 2)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros((5, 2)))
+    obs, _ = env.reset(seed=0)
+    assert obs in env.observation_space
+    for bad, message in ((np.zeros((4, 2)), "shape"), (np.full((5, 2), np.nan), "not finite"),
+                         ([["a", "b"]] * 5, "not numeric")):
+        with pytest.raises(ValueError, match=message):
+            env.step(bad)
+    obs2, *_ = env.step(np.zeros((5, 2)))
+    assert obs2 in env.observation_space and obs2[0, 20] == 0.001  # the bad actions changed nothing
+
+
+def test_sync_mode_still_available_for_pymunk():
+    env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, vectorization_mode="sync", backend="pymunk")
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (2, fsmc_gym.OBS_SIZE)
+
+
+@pytest.mark.parametrize("kind", list(DISTURBANCES))
+def test_disturbance_batch_equals_scalar_call(kind):
+    spec = {"sinusoid": {"random_phase": True}, "band_limited_noise": {"n_components": 7}}.get(kind, {})
+    n = 6
+    singles = [DISTURBANCES[kind](**spec) for _ in range(n)]
+    batch = DisturbanceBatch(DISTURBANCES[kind](**spec), n)
+    for i, d in enumerate(singles):
+        d.reset(np.random.default_rng(i))
+        batch.reset_one(i, np.random.default_rng(i))
+    for t0 in (0.0, 0.0123, 4.9995, 5.0, 5.005, 7.3):
+        t = t0 + 0.001 * np.arange(n)
+        fx, fy = batch(t)
+        expected = np.array([d(float(ti)) for d, ti in zip(singles, t)])
+        assert np.array_equal(np.stack([fx, fy], -1), expected), kind
+        assert np.allclose(np.array([d.evaluate(ti) for d, ti in zip(singles, t)]), expected, atol=1e-12)
+
+
+def test_batched_rk4_equals_the_scalar_backend_bitwise():
+    rng = np.random.default_rng(0)
+    n = 7
+    arms = [ArmParams(*(np.array([1.0, 0.8, 10.0, 8.0]) * rng.uniform(0.8, 1.2, 4)), 9.8, I1=0.002, I2=0.001)
+            for _ in range(n)]
+    states = rng.uniform(-2, 2, (n, 4))
+    u = rng.uniform(-100, 100, (n, 2))
+    t = rng.uniform(0, 5, n)
+    dist = DISTURBANCES["sinusoid"](amplitude=(30.0, -20.0))
+    for substeps in (1, 3):
+        batch = BatchedAnalyticBackend(n, arms[0], substeps)
+        batch.reset(np.arange(n), arms, states)
+        new = batch.advance(u[:, 0], u[:, 1], t, 0.001, DisturbanceBatch(dist, n))
+        for i in range(n):
+            single = AnalyticBackend(substeps)
+            single.reset(arms[i], states[i])
+            assert np.array_equal(new[:, i], single.advance(u[i], float(t[i]), 0.001, dist))
+    one = rk4_advance(arms[0].floats(), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1, DisturbanceBatch(dist, 1))
+    single = AnalyticBackend()
+    single.reset(arms[0], states[0])
+    assert np.array_equal(np.concatenate(one), single.advance(u[0], float(t[0]), 0.001, dist))
