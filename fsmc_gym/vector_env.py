@@ -242,10 +242,12 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         active = ~self._autoreset
         all_active = bool(active.all())
         a0, a1 = a[:, 0], a[:, 1]
-        clipped = (a0 < -1.0) | (a0 > 1.0) | (a1 < -1.0) | (a1 > 1.0)
-        if clipped.any():
+        if a.min() < -1.0 or a.max() > 1.0:
+            clipped = (np.abs(a) > 1.0).any(1)
             a0, a1 = np.clip(a0, -1.0, 1.0), np.clip(a1, -1.0, 1.0)
             self._clip_count += clipped
+        else:
+            clipped = np.zeros(n, dtype=bool)
         u1, u2 = a0 * self._umax[0], a1 * self._umax[1]
         pu1, pu2 = self._u
         prev = self.backend.state
@@ -259,18 +261,22 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             finite = np.isfinite(state).all(0)
             blown = ~finite
             if blown.any():
-                state[:, blown] = prev[:, blown]
+                self.backend.restore(blown, prev)
             self._obs_t = np.empty((OBS_SIZE, n))
             self._observe(_ALL, None if all_active else np.flatnonzero(active), lock)
-            q2 = state[1]
             err = np.hypot(self._true_error[0], self._true_error[1])
             term = self.scenario.termination
-            reason = np.where(blown, 1, np.where(np.abs(np.sin(q2)) < term.min_abs_sin_q2, 2,
-                                                 np.where(err > term.max_error, 3, 0))).astype(np.int8)
+            q2 = self.backend.rows[1]
+            singular = np.abs(self.backend.trig().sin(q2)) < term.min_abs_sin_q2
+            left = err > term.max_error
+            terminated = blown | singular | left
             tracking, chattering, reward = reward_terms(err, np.hypot(u1 - pu1, u2 - pu2), self.scenario.reward,
                                                         exp=np.exp, tanh=np.tanh)
-        terminated = reason != 0
-        reward = np.where(terminated, reward - self.scenario.reward.termination_penalty, reward)
+        if terminated.any():  # the single env's order of checks
+            reason = np.where(blown, 1, np.where(singular, 2, np.where(left, 3, 0))).astype(np.int8)
+            reward = np.where(terminated, reward - self.scenario.reward.termination_penalty, reward)
+        else:
+            reason = np.zeros(n, dtype=np.int8)
         truncated = (self._steps >= self._scenario_steps) & ~terminated
         if self._time_limit is not None:
             truncated |= self._steps >= self._time_limit
@@ -351,9 +357,15 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         ``noisy_index`` are the sub-envs (within ``sel``) that draw their observation noise now
         (None: all); with ``lockstep`` (all sub-envs at one time) the reference is evaluated once.
         """
-        q1, q2, w1, w2 = self.backend.state[:, sel]
+        if sel is _ALL:
+            q1, q2, w1, w2 = self.backend.rows
+            trig = self.backend.trig()
+            cos, sin = trig.cos, trig.sin
+        else:
+            q1, q2, w1, w2 = self.backend.state[:, sel]
+            cos, sin = np.cos, np.sin
         t = self._t[sel]
-        x, y, vx, vy = kinematics_scalar(self.backend.pf_at(sel), q1, q2, w1, w2, cos=np.cos, sin=np.sin)
+        x, y, vx, vy = kinematics_scalar(self.backend.pf_at(sel), q1, q2, w1, w2, cos=cos, sin=sin)
         (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t[:1] if lockstep else t))
         true = self._true
         true[0, sel], true[1, sel], true[2, sel], true[3, sel] = x, y, vx, vy
@@ -422,16 +434,18 @@ def _info_rows():
 _INFO_ROWS, _INFO_SLICES = _info_rows()
 
 
-def _with_masks(values: dict, mask, n: int) -> dict:
+def _with_masks(values: dict, mask, n: int, _masks=None) -> dict:
     """``{key: array, "_key": mask}`` (recursively), with unmasked rows zeroed, as SyncVectorEnv does."""
+    if _masks is None:  # one block of rows, one row per key (independent arrays to the user)
+        count = len(values) + sum(len(v) for v in values.values() if isinstance(v, dict))
+        _masks = iter(np.ones((count, n), dtype=bool) if mask is None else np.repeat(mask[None], count, 0))
     out = {}
     for key, value in values.items():
         if isinstance(value, dict):
-            out[key] = _with_masks(value, mask, n)
-        elif mask is not None:
-            value[~mask] = 0
-            out[key] = value
+            out[key] = _with_masks(value, mask, n, _masks)
         else:
+            if mask is not None:
+                value[~mask] = 0
             out[key] = value
-        out[f"_{key}"] = np.ones(n, dtype=bool) if mask is None else mask.copy()
+        out[f"_{key}"] = next(_masks)
     return out

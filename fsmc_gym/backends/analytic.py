@@ -59,7 +59,45 @@ class AnalyticBackend:
         return self._state
 
 
-def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin):
+class TrigCache:
+    """``np.cos``/``np.sin`` that know ``cos``/``sin`` of ``q1``, ``q2`` and ``q1 + q2`` of one state.
+
+    The state at the end of a step is needed by the observation (kinematics), the singularity check
+    and the next step's first Runge-Kutta stage; each asks for the same six values. Pass
+    ``cache.cos, cache.sin`` as their ``cos``/``sin``: an argument equal bit for bit to a known one
+    gets the stored value, any other is computed, so the results are always the plain functions'.
+    """
+
+    def __init__(self, q1: np.ndarray, q2: np.ndarray) -> None:
+        self._q1, self._q2 = q1, q2
+        self._q12 = q12 = q1 + q2
+        self._cos = (np.cos(q1), np.cos(q2), np.cos(q12))
+        self._sin = (np.sin(q1), np.sin(q2), np.sin(q12))
+
+    def _find(self, x) -> int:
+        """0, 1, 2 for ``q1``, ``q2`` (the same arrays: their owner drops the cache when it changes
+        them) and ``q1 + q2`` (recomputed by the callers: compared bit for bit), else -1."""
+        if x is self._q1:
+            return 0
+        if x is self._q2:
+            return 1
+        key = self._q12
+        if x is key or (type(x) is np.ndarray and x.shape == key.shape and x.dtype == key.dtype
+                        and bool((x.view(np.int64) == key.view(np.int64)).all())):
+            return 2
+        return -1
+
+    def cos(self, x):
+        k = self._find(x)
+        return np.cos(x) if k < 0 else self._cos[k]
+
+    def sin(self, x):
+        k = self._find(x)
+        return np.sin(x) if k < 0 else self._sin[k]
+
+
+def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin,
+                start_trig: TrigCache | None = None):
     """Batched RK4 over ``N`` arms: :meth:`AnalyticBackend.advance`'s expressions on arrays.
 
     ``pf`` is ``ArmParams.floats()``'s layout with floats (one arm for all) or arrays of shape
@@ -67,7 +105,8 @@ def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos
     ``t`` the sub-envs' times, shape ``(N,)``; ``disturbance(t)`` returns ``(fx, fy)`` arrays.
     The accelerations come from :func:`~fsmc_gym.model.joint_acceleration_scalar` with numpy's
     ``cos``/``sin``, and the operations run in the scalar path's order, so each row equals the
-    single env's step bitwise (tested).
+    single env's step bitwise (tested). ``start_trig`` (a :class:`TrigCache` of ``state``) serves the
+    first stage's ``cos``/``sin``.
     """
     acc = joint_acceleration_scalar
     q1, q2, w1, w2 = state
@@ -77,7 +116,10 @@ def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos
         f0 = disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
         f1 = disturbance(t0 + h)
-        a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1], cos, sin)
+        if k == 0 and start_trig is not None:
+            a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1], start_trig.cos, start_trig.sin)
+        else:
+            a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1], cos, sin)
         qa1, qa2, wa1, wa2 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * a1, w2 + 0.5 * h * b1
         a2, b2 = acc(pf, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], cos, sin)
         qb1, qb2, wb1, wb2 = q1 + 0.5 * h * wa1, q2 + 0.5 * h * wa2, w1 + 0.5 * h * a2, w2 + 0.5 * h * b2
@@ -110,7 +152,19 @@ class BatchedAnalyticBackend:
         floats = params.floats()
         self.params = np.repeat(np.asarray(floats)[:, None], self.n, axis=1)
         self._uniform: tuple | None = floats
-        self.state = np.zeros((4, self.n))
+        self._set_state(np.zeros((4, self.n)))
+
+    def _set_state(self, state: np.ndarray) -> None:
+        self.state = state
+        self.rows = tuple(state)  # the same row arrays for every user of this state (TrigCache)
+        self._trig: TrigCache | None = None
+
+    def trig(self) -> TrigCache:
+        """cos/sin of the current state's angles, computed once per state; the next :meth:`advance`
+        takes its first Runge-Kutta stage's from it."""
+        if self._trig is None:
+            self._trig = TrigCache(self.rows[0], self.rows[1])
+        return self._trig
 
     @property
     def pf(self) -> tuple:
@@ -129,9 +183,17 @@ class BatchedAnalyticBackend:
                 self._uniform = None
             self.params[:, i] = floats
         self.state[:, index] = np.asarray(states, dtype=float).reshape(-1, 4).T
+        self._trig = None
+
+    def restore(self, mask: np.ndarray, state: np.ndarray) -> None:
+        """Put the sub-envs of ``mask`` back to their rows of ``state`` (after a blow-up)."""
+        self.state[:, mask] = state[:, mask]
+        self._trig = None
 
     def advance(self, u1, u2, t, dt: float, disturbance) -> np.ndarray:
         """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state."""
-        new = rk4_advance(self.pf, self.state, u1, u2, t, dt, self.substeps, disturbance)
-        self.state = np.stack(new)
+        new = rk4_advance(self.pf, self.rows, u1, u2, t, dt, self.substeps, disturbance, start_trig=self._trig)
+        out = np.empty((4, self.n))
+        out[0], out[1], out[2], out[3] = new
+        self._set_state(out)
         return self.state
