@@ -14,7 +14,7 @@ hold a constant action (gravity compensation at the start, so episodes end by ``
 after about 1.3 s and are reset inside the loop, as the vector env does by itself); the fuzzy SMC
 rows run the paper's closed loop (10 s episodes). Vector rows count env steps: ``N`` times vector
 steps. PPO rows are stable-baselines3 ``PPO.learn`` frames per second (torch on one thread) on the
-same ``n_envs`` through the adapter (``fsmc_gym.sb3``) and through ``DummyVecEnv``.
+same ``n_envs`` (8 and 64) through the adapter (``fsmc_gym.sb3``) and through ``DummyVecEnv``.
 """
 
 from __future__ import annotations
@@ -201,10 +201,11 @@ def cases(args) -> list[Case]:
             out.append(Case(f"batched fuzzy SMC + vector env N={n}", (lambda n=n: vector_env(n, "fsmc")),
                             target=10.0 if n == 4096 else None, note="predict on (N, 21) observations"))
     if args.ppo_steps > 0:
-        for kind in ("adapter", "DummyVecEnv"):
-            out.append(Case(f"PPO learn, {kind}, n_envs={args.n_envs}",
-                            (lambda k=kind: ppo(k, args.n_envs, args.ppo_steps)), unit="frames/s",
-                            note=f"{args.ppo_steps} steps per round, n_epochs 4"))
+        for n_envs in args.n_envs:
+            for kind in ("adapter", "DummyVecEnv"):
+                out.append(Case(f"PPO learn, {kind}, n_envs={n_envs}",
+                                (lambda k=kind, n=n_envs: ppo(k, n, args.ppo_steps)), unit="frames/s",
+                                note=f"{args.ppo_steps} steps per round, n_epochs 4"))
     if args.only:
         out = [c for c in out if c.name.startswith("Pendulum") or any(s in c.name for s in args.only)]
     return out
@@ -270,7 +271,7 @@ def main(argv=None) -> int:
     parser.add_argument("--seconds", type=float, default=1.0, help="time per case per round")
     parser.add_argument("--sizes", type=int, nargs="+", default=list(VECTOR_SIZES))
     parser.add_argument("--agent-sizes", type=int, nargs="+", default=[4096])
-    parser.add_argument("--n-envs", type=int, default=8, help="PPO's n_envs")
+    parser.add_argument("--n-envs", type=int, nargs="+", default=[8, 64], help="PPO's n_envs")
     parser.add_argument("--ppo-steps", type=int, default=4096, help="PPO steps per round; 0 skips PPO")
     parser.add_argument("--only", nargs="+", help="only cases whose name contains one of these (and Pendulum)")
     parser.add_argument("--quick", action="store_true", help="2 rounds of 0.3 s, 2048 PPO steps")

@@ -49,20 +49,22 @@ def unbatch_infos(infos: dict, n: int) -> list[dict]:
 
 
 def _unbatch_into(out: list[dict], infos: dict) -> None:
+    n = len(out)
     for key, value in infos.items():
         if key.startswith("_") and key[1:] in infos:
             continue
         mask = infos.get(f"_{key}")
-        index = range(len(out)) if mask is None else np.flatnonzero(mask).tolist()
+        index = range(n) if mask is None or mask.all() else np.flatnonzero(mask).tolist()
         if isinstance(value, dict):
             sub: list[dict] = [{} for _ in out]
             _unbatch_into(sub, value)
-            for i in index:
-                out[i][key] = sub[i]
+            items = sub
+        elif isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype != object:
+            items = value.tolist()  # Python floats, ints, bools, as the single env gives
         else:
-            for i in index:
-                item = value[i]
-                out[i][key] = item.item() if isinstance(item, np.generic) else item
+            items = list(value)  # rows of an (n, k) array, or objects
+        for i in index:
+            out[i][key] = items[i]
 
 
 class SB3VecEnv(VecEnv):

@@ -33,6 +33,7 @@ does so for the sub-envs that finished on the last step (what the stable-baselin
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -237,12 +238,12 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._ready:
             raise RuntimeError("call reset() (of every sub-env) before step()")
-        a = self._validate_actions(actions)
         n = self.num_envs
         active = ~self._autoreset
         all_active = bool(active.all())
+        a, lo, hi = self._validate_actions(actions, active)
         a0, a1 = a[:, 0], a[:, 1]
-        if a.min() < -1.0 or a.max() > 1.0:
+        if lo < -1.0 or hi > 1.0:
             clipped = (np.abs(a) > 1.0).any(1)
             a0, a1 = np.clip(a0, -1.0, 1.0), np.clip(a1, -1.0, 1.0)
             self._clip_count += clipped
@@ -253,14 +254,15 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         prev = self.backend.state
         lock = self._lockstep
         with np.errstate(all="ignore"):
-            # in lockstep the times are one array of shape (1,) that broadcasts: the same numbers
-            state = self.backend.advance(u1, u2, self._t[:1] if lock else self._t, self.dt, self.disturbance)
+            # in lockstep every sub-env's time is one float that broadcasts: the same numbers
+            state = self.backend.advance(u1, u2, float(self._t[0]) if lock else self._t, self.dt,
+                                         self.disturbance)
             self._steps += 1
             self._t = self._steps * self.dt
             self._u = (u1, u2)
-            finite = np.isfinite(state).all(0)
-            blown = ~finite
-            if blown.any():
+            blown = None
+            if not np.isfinite(state).all():
+                blown = ~np.isfinite(state).all(0)
                 self.backend.restore(blown, prev)
             self._obs_t = np.empty((OBS_SIZE, n))
             self._observe(_ALL, None if all_active else np.flatnonzero(active), lock)
@@ -269,11 +271,13 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             q2 = self.backend.rows[1]
             singular = np.abs(self.backend.trig().sin(q2)) < term.min_abs_sin_q2
             left = err > term.max_error
-            terminated = blown | singular | left
+            terminated = singular | left if blown is None else blown | singular | left
             tracking, chattering, reward = reward_terms(err, np.hypot(u1 - pu1, u2 - pu2), self.scenario.reward,
                                                         exp=np.exp, tanh=np.tanh)
         if terminated.any():  # the single env's order of checks
-            reason = np.where(blown, 1, np.where(singular, 2, np.where(left, 3, 0))).astype(np.int8)
+            reason = np.where(singular, 2, np.where(left, 3, 0)).astype(np.int8)
+            if blown is not None:
+                reason[blown] = 1
             reward = np.where(terminated, reward - self.scenario.reward.termination_penalty, reward)
         else:
             reason = np.zeros(n, dtype=np.int8)
@@ -281,7 +285,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if self._time_limit is not None:
             truncated |= self._steps >= self._time_limit
         self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, reason
-        fx, fy = self.disturbance(self._t[:1] if lock else self._t)
+        fx, fy = self.disturbance(float(self._t[0]) if lock else self._t)
         self._force = np.empty((2, n))
         self._force[0], self._force[1] = fx, fy
         if not all_active:  # NEXT_STEP autoreset of the sub-envs that were done
@@ -297,8 +301,10 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self.closed = True
 
     # -------------------------------------------------------------- internals
-    def _validate_actions(self, actions) -> np.ndarray:
-        """A finite ``(num_envs, 2)`` float64 array, or ``ValueError`` before any state changes."""
+    def _validate_actions(self, actions, active: np.ndarray) -> tuple:
+        """``(a, min, max)``: the actions as a ``(num_envs, 2)`` float64 array, finite in the rows of
+        the ``active`` sub-envs (the others are autoreset: their actions are ignored, zeroed), or
+        ``ValueError`` before any state changes."""
         n = self.num_envs
         if not (isinstance(actions, np.ndarray) and actions.dtype.kind == "f"):
             try:
@@ -311,10 +317,15 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if actions.shape != (n, 2):
             raise ValueError(f"actions have shape {actions.shape}, expected ({n}, 2)")
         a = actions.astype(np.float64, copy=False)
-        if not np.isfinite(a).all():
-            bad = np.flatnonzero(~np.isfinite(a).all(1)).tolist()
-            raise ValueError(f"actions of sub-env(s) {bad} are not finite; the env's state is unchanged")
-        return a
+        lo, hi = float(a.min()), float(a.max())  # nan if any is: one pass checks both
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            bad = ~np.isfinite(a).all(1)
+            if (bad & active).any():
+                raise ValueError(f"actions of sub-env(s) {np.flatnonzero(bad & active).tolist()} are not "
+                                 "finite; the env's state is unchanged")
+            a = np.where(bad[:, None], 0.0, a)
+            lo, hi = float(a.min()), float(a.max())
+        return a, lo, hi
 
     def _reset_index(self, index: np.ndarray, seeds: list, options: dict) -> None:
         """The single env's reset for each sub-env of ``index`` (a loop over those only)."""
@@ -356,6 +367,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
 
         ``noisy_index`` are the sub-envs (within ``sel``) that draw their observation noise now
         (None: all); with ``lockstep`` (all sub-envs at one time) the reference is evaluated once.
+        In a step ``sel`` is ``_ALL``: the backend's own row arrays and cos/sin cache are used.
         """
         if sel is _ALL:
             q1, q2, w1, w2 = self.backend.rows
@@ -366,7 +378,10 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             cos, sin = np.cos, np.sin
         t = self._t[sel]
         x, y, vx, vy = kinematics_scalar(self.backend.pf_at(sel), q1, q2, w1, w2, cos=cos, sin=sin)
-        (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t[:1] if lockstep else t))
+        if lockstep:  # the single env's own scalar reference, once for all
+            rx, ry, rvx, rvy, rax, ray = self.reference.at(float(t[0]))
+        else:
+            (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t))
         true = self._true
         true[0, sel], true[1, sel], true[2, sel], true[3, sel] = x, y, vx, vy
         if sel is _ALL:
@@ -434,18 +449,23 @@ def _info_rows():
 _INFO_ROWS, _INFO_SLICES = _info_rows()
 
 
-def _with_masks(values: dict, mask, n: int, _masks=None) -> dict:
-    """``{key: array, "_key": mask}`` (recursively), with unmasked rows zeroed, as SyncVectorEnv does."""
-    if _masks is None:  # one block of rows, one row per key (independent arrays to the user)
-        count = len(values) + sum(len(v) for v in values.values() if isinstance(v, dict))
-        _masks = iter(np.ones((count, n), dtype=bool) if mask is None else np.repeat(mask[None], count, 0))
+def _with_masks(values: dict, mask, n: int) -> dict:
+    """``{key: array, "_key": mask}`` (one level of nesting), as SyncVectorEnv batches infos; with a
+    ``mask``, the other sub-envs' rows are zeroed and their masks False."""
+    count = len(values) + sum(len(v) for v in values.values() if isinstance(v, dict))
+    masks = iter(np.ones((count, n), dtype=bool) if mask is None else np.repeat(mask[None], count, 0))
     out = {}
     for key, value in values.items():
-        if isinstance(value, dict):
-            out[key] = _with_masks(value, mask, n, _masks)
-        else:
-            if mask is not None:
-                value[~mask] = 0
-            out[key] = value
-        out[f"_{key}"] = next(_masks)
+        if type(value) is dict:
+            sub = {}
+            for k, v in value.items():
+                if mask is not None:
+                    v[~mask] = 0
+                sub[k] = v
+                sub[f"_{k}"] = next(masks)
+            value = sub
+        elif mask is not None:
+            value[~mask] = 0
+        out[key] = value
+        out[f"_{key}"] = next(masks)
     return out
