@@ -23,6 +23,7 @@ SCENARIOS = {
     "random_phase": dict(scenario="heavy_disturbance"),
     "band_limited": dict(disturbance={"type": "band_limited_noise", "std": [30.0, 30.0], "n_components": 5}),
     "step": dict(disturbance={"type": "step", "magnitude": [50.0, -50.0], "time": 0.05}),
+    "figure_eight": dict(scenario="figure_eight"),
 }
 
 
@@ -235,3 +236,24 @@ def test_batched_rk4_equals_the_scalar_backend_bitwise():
     single = AnalyticBackend()
     single.reset(arms[0], states[0])
     assert np.array_equal(np.concatenate(one), single.advance(u[0], float(t[0]), 0.001, dist))
+
+
+def _run_fixed(kwargs, actions, steps):
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(actions), **kwargs)
+    ref = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(actions), vectorization_mode="sync", **kwargs)
+    compare(vec.reset(seed=0), ref.reset(seed=0))
+    reasons = set()
+    for k in range(steps):
+        out = vec.step(actions)
+        compare(out, ref.step(actions), f"step {k}")
+        reasons |= {r for r in out[4].get("termination_reason", ()) if r}
+    return reasons
+
+
+def test_blow_up_and_singularity_terminations_match():
+    a = np.array([[1.0, -1.0], [0.0, 0.0]], np.float32)
+    with np.errstate(all="ignore"):
+        assert _run_fixed(dict(torque_limit=[1e308, 1e308]), a, 4) == {"state_not_finite"}
+    a = np.array([[0.0, -1.0], [0.0, 1.0], [0.3, 0.0]], np.float32)
+    reasons = _run_fixed(dict(termination={"min_abs_sin_q2": 0.45, "max_error": 5.0}, horizon=0.2), a, 250)
+    assert "near_singularity" in reasons
