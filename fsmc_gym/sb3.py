@@ -105,14 +105,14 @@ class SB3VecEnv(VecEnv):
             self.reset_infos = unbatch_infos(infos, self.num_envs)
         self._reset_seeds()
         self._reset_options()
-        return np.array(obs)
+        return np.array(obs, order="C")
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
 
     def step_wait(self):
         obs, rewards, terminated, truncated, infos = self.venv.step(self._actions)
-        obs = np.array(obs)  # SB3 keeps it; the vector env's batch is not ours to change
+        obs = np.array(obs, order="C")  # SB3 keeps it; the vector env's batch is not ours to change
         dones = terminated | truncated
         info_list = unbatch_infos(infos, self.num_envs)
         for i, info in enumerate(info_list):

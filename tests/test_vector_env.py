@@ -257,3 +257,14 @@ def test_blow_up_and_singularity_terminations_match():
     a = np.array([[0.0, -1.0], [0.0, 1.0], [0.3, 0.0]], np.float32)
     reasons = _run_fixed(dict(termination={"min_abs_sin_q2": 0.45, "max_error": 5.0}, horizon=0.2), a, 250)
     assert "near_singularity" in reasons
+
+
+def test_max_episode_steps_truncates_like_a_time_limit():
+    a = np.zeros((2, 2), np.float32)
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, max_episode_steps=3)
+    ref = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, vectorization_mode="sync", max_episode_steps=3)
+    compare(vec.reset(seed=0), ref.reset(seed=0))
+    for k in range(8):
+        out = vec.step(a)
+        compare(out, ref.step(a), f"step {k}")
+    assert vec.max_episode_steps == 3
