@@ -1,9 +1,10 @@
 """The leaderboard: every agent over a suite of scenarios times a fixed list of seeds.
 
-``run_leaderboard(config, out)`` evaluates each (agent, scenario, seed) *cell* with
-:func:`fsmc_gym.metrics.run_episode` and writes it to ``out/cells/`` as soon as it is done, under a
-key that hashes everything the cell depends on, so an interrupted run resumes without recomputing
-finished cells. Then it aggregates the cells into ``leaderboard.md``, ``.csv`` and ``.json``
+``run_leaderboard(config, out)`` evaluates each (agent, scenario, seed) *cell* and writes it to
+``out/cells/`` as soon as it is done, under a key that hashes everything the cell depends on, so
+an interrupted run resumes without recomputing finished cells. The seeds of one (agent, scenario)
+run at once in the native vector env with batched predictions
+(:func:`fsmc_gym.metrics.run_episodes`); ``workers`` processes run such jobs in parallel. Then it aggregates the cells into ``leaderboard.md``, ``.csv`` and ``.json``
 (stamped with the package version and a hash of the configs) and draws the plots.
 
 Ranking (the rule is printed in ``leaderboard.md``): an agent whose torques chatter (more than
@@ -137,13 +138,57 @@ def cells_of(cfg: dict) -> list[dict]:
     return cells
 
 
-# ----------------------------------------------------------------------------- one cell
-def run_cell(cell: dict, cfg: dict, cells_dir: str) -> dict:
-    """Evaluate one cell and write it (atomically) to ``cells_dir``; returns its row."""
+# ----------------------------------------------------------------------------- one job
+LATENCY_STEPS = 500
+"""Steps of a single-env episode on which an agent's compute time per action (one observation) is timed."""
+
+
+def jobs_of(cells: list[dict]) -> list[dict]:
+    """Cells grouped by (agent, scenario): the seeds of a group run at once in one vector env."""
+    jobs: dict[tuple, dict] = {}
+    for c in cells:
+        jobs.setdefault((c["agent"], c["scenario"]), {"agent": c["agent"], "scenario": c["scenario"],
+                                                      "cells": []})["cells"].append(c)
+    return list(jobs.values())
+
+
+class _Timed:
+    """An agent whose every ``predict`` call is timed."""
+
+    def __init__(self, agent) -> None:
+        self.agent, self.seconds = agent, []
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        start = time.perf_counter()
+        out = self.agent.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
+        self.seconds.append(time.perf_counter() - start)
+        return out
+
+
+def predict_latency_us(agent_name: str, sc: Scenario, seed: int) -> float:
+    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode."""
     import gymnasium as gym
 
     import agents
     from fsmc_gym.metrics import run_episode
+
+    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=LATENCY_STEPS * sc.control_period))
+    timed = _Timed(agents.make(agent_name, env))
+    run_episode(timed, env, seed=seed)
+    return 1e6 * float(np.median(timed.seconds))
+
+
+def run_job(job: dict, cfg: dict, cells_dir: str) -> list[dict]:
+    """Evaluate the cells of one (agent, scenario) job and write each (atomically) to ``cells_dir``.
+
+    With the analytic backend all seeds run at once in the native vector env with batched
+    predictions (:func:`fsmc_gym.metrics.run_episodes`); with pymunk, one env per seed. The agent's
+    compute time per action is timed on one observation at a time, in a short single-env episode.
+    """
+    import gymnasium as gym
+
+    import agents
+    from fsmc_gym.metrics import run_episode, run_episodes
 
     try:
         import torch
@@ -151,20 +196,32 @@ def run_cell(cell: dict, cfg: dict, cells_dir: str) -> dict:
         torch.set_num_threads(1)
     except ImportError:
         pass
-    env = gym.make("TaskSpaceTwoLink-v0", scenario=_scenario(cfg, cell["scenario"]), backend=cfg["backend"])
-    policy = agents.make(cell["agent"], env)
+    sc = _scenario(cfg, job["scenario"])
+    seeds = [c["seed"] for c in job["cells"]]
     start = time.perf_counter()
-    rec = run_episode(policy, env, seed=cell["seed"], cutoff_hz=cfg["cutoff_hz"])
-    row = {**{k: cell[k] for k in ("agent", "scenario", "seed", "key")}, **rec.metrics,
-           "wall_seconds": time.perf_counter() - start}
+    if cfg["backend"] == "analytic":
+        vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(seeds), scenario=sc)
+        policy = agents.make(job["agent"], vec.unwrapped.scenario)
+        records = run_episodes(policy, vec, seeds, cutoff_hz=cfg["cutoff_hz"])
+        vec.close()
+    else:
+        env = gym.make("TaskSpaceTwoLink-v0", scenario=sc, backend=cfg["backend"])
+        policy = agents.make(job["agent"], env)
+        records = [run_episode(policy, env, seed=seed, cutoff_hz=cfg["cutoff_hz"]) for seed in seeds]
+    wall = (time.perf_counter() - start) / len(seeds)
+    latency = predict_latency_us(job["agent"], sc, seeds[0])
     directory = Path(cells_dir)
-    if cell["seed"] == cfg["seeds"][0]:  # traces of the first seed, for the plots
-        np.savez_compressed(directory / f"{cell['key']}.npz", t=rec.t, error=rec.error, torque=rec.torque)
-    tmp = directory / f".{cell['key']}.json.tmp"
-    tmp.write_text(json.dumps(row, default=_json_default))
-    os.replace(tmp, directory / f"{cell['key']}.json")
-    env.close()
-    return row
+    rows = []
+    for cell, rec in zip(job["cells"], records):
+        row = {**{k: cell[k] for k in ("agent", "scenario", "seed", "key")}, **rec.metrics,
+               "predict_us": latency, "wall_seconds": wall}
+        if cell["seed"] == cfg["seeds"][0]:  # traces of the first seed, for the plots
+            np.savez_compressed(directory / f"{cell['key']}.npz", t=rec.t, error=rec.error, torque=rec.torque)
+        tmp = directory / f".{cell['key']}.json.tmp"
+        tmp.write_text(json.dumps(row, default=_json_default))
+        os.replace(tmp, directory / f"{cell['key']}.json")
+        rows.append(row)
+    return rows
 
 
 def _json_default(obj: Any):
@@ -190,20 +247,21 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
     todo = [c for c in cells if c["key"] not in done]
     bar = _progress(len(cells), len(done), progress)
     computed = 0
-    if workers > 1 and len(todo) > 1:
+    jobs = jobs_of(todo)
+    if workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(run_cell, c, cfg, str(cells_dir)) for c in todo]
+            futures = [pool.submit(run_job, job, cfg, str(cells_dir)) for job in jobs]
             for fut in as_completed(futures):
-                row = fut.result()
+                for row in fut.result():
+                    done[row["key"]] = row
+                    computed += 1
+                    bar.update(1)
+    else:
+        for job in jobs:
+            for row in run_job(job, cfg, str(cells_dir)):
                 done[row["key"]] = row
                 computed += 1
                 bar.update(1)
-    else:
-        for c in todo:
-            row = run_cell(c, cfg, str(cells_dir))
-            done[row["key"]] = row
-            computed += 1
-            bar.update(1)
     bar.close()
     rows = [done[c["key"]] for c in cells]
     table = aggregate(rows, cfg)
@@ -301,7 +359,8 @@ def markdown(cfg: dict, table: list[dict], stamp: dict) -> str:
         "",
         "Metrics after each scenario's settle window (1 s): mean ± half-width of the 95 % interval "
         "(Student t) over episodes. Max error and RMSE in mm; torque total-variation rate (TV) in N m/s; "
-        f"HF share = share of a joint torque's power above {cfg['cutoff_hz']} Hz; µs = compute time per action.",
+        f"HF share = share of a joint torque's power above {cfg['cutoff_hz']} Hz; µs/action = median compute "
+        "time of one predict on one observation (timed on the machine that ran the board, which may be shared).",
         "",
         f"Ranking: agents whose episodes terminated rank last; then an agent that chatters (HF share above "
         f"{cfg['chatter_share']} on a joint) ranks after every agent that does not; within a group, by mean RMSE. "

@@ -110,6 +110,28 @@ def episode_metrics(rec: EpisodeRecord, dt: float, settle_time: float, cutoff_hz
     return out
 
 
+def _saturated(torque: np.ndarray, limit: np.ndarray) -> np.ndarray:
+    """Whether a step's applied torque reached the limit on some joint (``torque``: ``(..., 2)``)."""
+    return np.any(np.abs(torque) >= np.asarray(limit) * (1 - 1e-9), axis=-1)
+
+
+def _record(steps: dict, terminated: bool, reason: str | None, predict_seconds: float, dt: float,
+            settle_time: float, cutoff_hz: float, limit) -> EpisodeRecord:
+    """An :class:`EpisodeRecord` from per-step arrays (row 0: the reset), with its metrics."""
+    torque = np.asarray(steps["torque"], dtype=float)
+    rec = EpisodeRecord(t=np.asarray(steps["t"], dtype=float), q=np.asarray(steps["q"]), x=np.asarray(steps["x"]),
+                        x_ref=np.asarray(steps["x_ref"]), torque=torque, action=np.asarray(steps["action"]),
+                        reward=np.asarray(steps["reward"]), tracking=np.asarray(steps["tracking"]),
+                        chattering=np.asarray(steps["chattering"]), saturated=_saturated(torque, limit),
+                        terminated=bool(terminated), termination_reason=reason, predict_seconds=predict_seconds)
+    rec.saturated[0] = False
+    rec.metrics = episode_metrics(rec, dt, settle_time, cutoff_hz=cutoff_hz)
+    return rec
+
+
+_INFO_KEYS = ("t", "q", "x", "x_ref", "torque")
+
+
 def run_episode(agent, env, seed: int | None = None, deterministic: bool = True,
                 options: dict | None = None, cutoff_hz: float = 10.0) -> EpisodeRecord:
     """Run ``agent`` (anything with stable-baselines3's ``predict``) for one episode of ``env``.
@@ -118,37 +140,72 @@ def run_episode(agent, env, seed: int | None = None, deterministic: bool = True,
     """
     base = env.unwrapped
     obs, info = env.reset(seed=seed, options=options)
-    rows = {k: [info[k]] for k in ("q", "x", "x_ref", "torque")}
-    ts, actions, rewards, tracking, chattering, saturated = [info["t"]], [np.zeros(2)], [0.0], [0.0], [0.0], [False]
+    steps = {k: [info[k]] for k in _INFO_KEYS}
+    steps.update(action=[np.zeros(2)], reward=[0.0], tracking=[0.0], chattering=[0.0])
     state, episode_start = None, np.ones((1,), dtype=bool)
-    predict_seconds, reason, terminated = 0.0, None, False
-    limit = base.torque_limit
+    predict_seconds = 0.0
     while True:
         start = time.perf_counter()
         action, state = agent.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
         predict_seconds += time.perf_counter() - start
         episode_start = np.zeros((1,), dtype=bool)
         obs, reward, terminated, truncated, info = env.step(action)
-        for k in rows:
-            rows[k].append(info[k])
-        ts.append(info["t"])
-        actions.append(np.asarray(action, dtype=float).reshape(2))
-        rewards.append(float(reward))
-        tracking.append(info["reward_terms"]["tracking"])
-        chattering.append(info["reward_terms"]["chattering"])
-        saturated.append(bool(np.any(np.abs(info["torque"]) >= limit * (1 - 1e-9))))
+        for k in _INFO_KEYS:
+            steps[k].append(info[k])
+        steps["action"].append(np.asarray(action, dtype=float).reshape(2))
+        steps["reward"].append(float(reward))
+        steps["tracking"].append(info["reward_terms"]["tracking"])
+        steps["chattering"].append(info["reward_terms"]["chattering"])
         if terminated or truncated:
-            reason = info.get("termination_reason")
             break
-    rec = EpisodeRecord(t=np.asarray(ts), q=np.asarray(rows["q"]), x=np.asarray(rows["x"]),
-                        x_ref=np.asarray(rows["x_ref"]), torque=np.asarray(rows["torque"]),
-                        action=np.asarray(actions), reward=np.asarray(rewards),
-                        tracking=np.asarray(tracking), chattering=np.asarray(chattering),
-                        saturated=np.asarray(saturated), terminated=bool(terminated),
-                        termination_reason=reason, predict_seconds=predict_seconds)
-    rec.metrics = episode_metrics(rec, base.dt, base.scenario.settle_time, cutoff_hz=cutoff_hz)
-    return rec
+    return _record(steps, terminated, info.get("termination_reason"), predict_seconds, base.dt,
+                   base.scenario.settle_time, cutoff_hz, base.torque_limit)
+
+
+def run_episodes(agent, vec_env, seeds, deterministic: bool = True, cutoff_hz: float = 10.0) -> list[EpisodeRecord]:
+    """One episode per seed, all at once in the native vector env ``vec_env`` (``num_envs == len(seeds)``)
+    with one batched ``predict`` per step: the records :func:`run_episode` would give for each seed.
+
+    Sub-env ``i`` is reset with ``seeds[i]``; its record ends at its first episode end (what the
+    vector env does after that, its autoreset, is not recorded). ``predict_seconds`` of each record
+    is the batch's predict time divided by the number of sub-envs.
+    """
+    base = vec_env.unwrapped
+    n = vec_env.num_envs
+    if len(seeds) != n:
+        raise ValueError(f"run_episodes: {len(seeds)} seeds for a vector env of {n} sub-envs")
+    obs, info = vec_env.reset(seed=[int(s) for s in seeds])
+    rows = {k: [np.array(info[k], copy=True)] for k in _INFO_KEYS}
+    rows.update(action=[np.zeros((n, 2))], reward=[np.zeros(n)], tracking=[np.zeros(n)], chattering=[np.zeros(n)])
+    length = np.zeros(n, dtype=np.int64)
+    terminated_at = np.zeros(n, dtype=bool)
+    reasons: list = [None] * n
+    alive = np.ones(n, dtype=bool)
+    state, episode_start, predict_seconds, k = None, np.ones(n, dtype=bool), 0.0, 0
+    while alive.any():
+        start = time.perf_counter()
+        action, state = agent.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        predict_seconds += time.perf_counter() - start
+        episode_start = np.zeros(n, dtype=bool)
+        obs, reward, terminated, truncated, info = vec_env.step(action)
+        k += 1
+        for key in _INFO_KEYS:
+            rows[key].append(np.array(info[key], copy=True))
+        rows["action"].append(np.asarray(action, dtype=float).reshape(n, 2))
+        rows["reward"].append(np.asarray(reward, dtype=float))
+        rows["tracking"].append(np.array(info["reward_terms"]["tracking"], copy=True))
+        rows["chattering"].append(np.array(info["reward_terms"]["chattering"], copy=True))
+        done = (np.asarray(terminated) | np.asarray(truncated)) & alive
+        for i in np.flatnonzero(done).tolist():
+            length[i], terminated_at[i] = k, bool(terminated[i])
+            if terminated[i]:
+                reasons[i] = info["termination_reason"][i]
+        alive &= ~done
+    stacked = {key: np.stack(v) for key, v in rows.items()}
+    return [_record({key: v[: length[i] + 1, i] for key, v in stacked.items()}, terminated_at[i], reasons[i],
+                    predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz, base.torque_limit)
+            for i in range(n)]
 
 
 __all__ = ["EpisodeRecord", "episode_metrics", "high_frequency_power_share", "reward_terms", "run_episode",
-           "settling_time"]
+           "run_episodes", "settling_time"]

@@ -60,7 +60,8 @@ def test_settling_time():
 
 class ConstantAgent:
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        return np.array([0.2, 0.05], np.float32), state
+        action = np.array([0.2, 0.05], np.float32)
+        return (action if np.ndim(observation) == 1 else np.tile(action, (len(observation), 1))), state
 
 
 def test_run_episode_records_every_step():
@@ -70,3 +71,30 @@ def test_run_episode_records_every_step():
     assert rec.metrics["episode_length"] == rec.t.size - 1
     assert np.allclose(rec.torque[1:], [300.0, 75.0]) and np.all(rec.torque[0] == 0)
     assert rec.metrics["episode_return"] == pytest.approx(rec.reward[1:].sum())
+
+
+def test_run_episodes_in_the_vector_env_equals_run_episode():
+    """Seeds evaluated at once in the native vector env give each seed's single-env record."""
+    import agents
+    from fsmc_gym.metrics import run_episodes
+
+    seeds = [3, 8, 21]
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, scenario="randomized", horizon=1.2)
+    policy = agents.make("fsmc", vec.unwrapped.scenario)
+    batch = run_episodes(policy, vec, seeds)
+    for seed, rec in zip(seeds, batch):
+        single = run_episode(policy, gym.make("TaskSpaceTwoLink-v0", scenario="randomized", horizon=1.2), seed=seed)
+        assert rec.t.size == single.t.size
+        assert np.allclose(rec.x, single.x, rtol=0, atol=1e-12)
+        assert np.allclose(rec.torque, single.torque, rtol=0, atol=1e-9)
+        for key in ("rmse", "max_abs_error_x", "torque_tv_rate_1", "hf_power_share_2", "episode_return"):
+            assert rec.metrics[key] == pytest.approx(single.metrics[key], rel=1e-9, abs=1e-12), key
+
+
+def test_run_episodes_stops_each_record_at_its_own_end():
+    from fsmc_gym.metrics import run_episodes
+
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, horizon=0.05)
+    recs = run_episodes(ConstantAgent(), vec, [0, 1])
+    # a constant action cannot hold the arm; both fall the same way and truncate at the horizon
+    assert [r.t.size for r in recs] == [51, 51] and not recs[0].terminated
