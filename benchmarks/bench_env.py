@@ -242,11 +242,11 @@ def machine() -> dict:
 
 def report(rows: list[Case], info: dict, args) -> str:
     ref = next(c for c in rows if c.name.startswith("Pendulum"))
-    ref_rate = statistics.median(ref.rates)
     lines = [f"Machine: {info['cpu']}, {info['cores']} cores; Python {info['python']}, numpy {info['numpy']}, "
              f"gymnasium {info['gymnasium']}, stable-baselines3 {info['stable-baselines3']}, torch {info['torch']}; "
              f"OPENBLAS_CORETYPE={info['OPENBLAS_CORETYPE']}; load average at start {info['load average']}.",
-             f"Medians of {args.rounds} interleaved rounds of {args.seconds:g} s per case.", "",
+             f"Medians of {args.rounds} interleaved rounds of {args.seconds:g} s per case; a ratio is the median "
+             "over the rounds of the case's rate over Pendulum-v1's in the same round.", "",
              "| case | rate | min - max | ratio to Pendulum-v1 | target | met | note |",
              "| --- | ---: | ---: | ---: | ---: | :---: | --- |"]
     for c in rows:
@@ -254,7 +254,7 @@ def report(rows: list[Case], info: dict, args) -> str:
             lines.append(f"| {c.name} | - | - | - | {_target(c)} | - | {c.note} |")
             continue
         med = statistics.median(c.rates)
-        ratio = med / ref_rate
+        ratio = statistics.median(r / p for r, p in zip(c.rates, ref.rates))
         met = "" if c.target is None else ("yes" if ratio >= c.target else "**no**")
         lines.append(f"| {c.name} | {med:,.0f} {c.unit} | {min(c.rates):,.0f} - {max(c.rates):,.0f} | "
                      f"{ratio:.2f}x | {_target(c)} | {met} | {c.note} |")

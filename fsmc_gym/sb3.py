@@ -183,16 +183,18 @@ class SB3VecEnv(VecEnv):
 
 
 def make_sb3_vec_env(n_envs: int, seed: int | None = None, scenario: Any = None, backend: str = "analytic",
-                     monitor: bool = True, **kwargs: Any) -> VecEnv:
+                     monitor: bool = True, vectorization_mode: str | None = None, **kwargs: Any) -> VecEnv:
     """``n_envs`` sub-envs of ``TaskSpaceTwoLink-v0`` as one SB3 ``VecEnv``.
 
-    The analytic backend uses the native vector env, ``pymunk`` a SyncVectorEnv of single envs.
+    The analytic backend uses the native vector env, ``pymunk`` a SyncVectorEnv of single envs
+    (``vectorization_mode="sync"`` forces the latter; below about 8 sub-envs it is as fast: the
+    native env's cost per step is mostly numpy's per-call overhead there, see ``benchmarks/``).
     ``seed`` seeds sub-env ``i`` with ``seed + i`` at the first reset (as SB3's ``make_vec_env``);
     ``monitor`` wraps the result in :class:`~stable_baselines3.common.vec_env.VecMonitor` (episode
     returns and lengths in ``info["episode"]``); other keyword arguments go to the env (scenario
     overrides, e.g. ``horizon=2.0``).
     """
-    mode = "vector_entry_point" if backend == "analytic" else "sync"
+    mode = vectorization_mode or ("vector_entry_point" if backend == "analytic" else "sync")
     venv = gym.make_vec(ENV_ID, num_envs=n_envs, vectorization_mode=mode, scenario=scenario, backend=backend,
                         **kwargs)
     env: VecEnv = SB3VecEnv(venv)

@@ -183,7 +183,6 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._chattering = np.zeros(n)
         self._clipped = np.zeros(n, dtype=bool)
         self._reason = np.zeros(n, dtype=np.int8)
-        self._done = np.zeros(n, dtype=bool)
         self._index = np.arange(n)
         self._lockstep = True  # every sub-env at the same step: time-only terms are computed once
         self._ready = False
@@ -220,9 +219,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 raise ValueError(f"`options['reset_mask']` must contain a boolean array with at least one True "
                                  f"value, got reset_mask={mask}")
             index = np.flatnonzero(mask)
-        if mask is not None:  # the rows of the other sub-envs stay; the last returned batch must not change
-            self._obs_t = self._obs_t.copy()
-            self._force = self._force.copy()
+        # the rows of the sub-envs not reset stay; the batch returned last must not change
+        self._obs_t = self._obs_t.copy()
+        self._force = self._force.copy()
         self._reset_index(index, seeds, options)
         self._ready = self._ready or all(rng is not None for rng in self.np_randoms)
         return self._obs_t.T, self._infos(None if mask is None else mask)
