@@ -134,6 +134,7 @@ def test_reset_mask_matches_sync_vector_env():
     out_v = vec.reset(options={"reset_mask": mask.copy()})
     compare(out_v, ref.reset(options={"reset_mask": mask.copy()}))
     assert np.array_equal(out_v[0][[0, 2]], before[[0, 2]]) and out_v[0][1, 20] == 0.0
+    assert before[1, 20] == 0.003  # the batch returned before the reset is left alone
     assert list(out_v[1]["_t"]) == [False, True, False]
     for _ in range(3):
         compare(vec.step(a), ref.step(a))
