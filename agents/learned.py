@@ -44,6 +44,7 @@ from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
 __all__ = ["DEFAULT_OBSERVATION_SCALING", "FSMCResidualWrapper", "ObservationScaler", "PPOAgent",
            "ResidualPPOAgent", "load_agent", "residual_action"]
 
+MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 MODEL_FILE = "model.zip"
 VECNORM_FILE = "vecnormalize.pkl"
 META_FILE = "agent.json"
@@ -249,19 +250,21 @@ class PPOAgent:
     """A trained PPO policy (an MLP on the scaled observation) behind the agents' ``predict``.
 
     ``PPOAgent(env, path="models/ppo")`` loads ``model.zip``, ``vecnormalize.pkl`` and
-    ``agent.json`` from the folder (``path`` may also name the zip inside it). ``env`` is the env
+    ``agent.json`` from the folder (``path`` may also name the zip inside it; default the shipped
+    ``models/ppo``, ``models/ppo_residual`` for the residual agent). ``env`` is the env
     the agent will act in (used to check shapes; the residual agent builds its fsmc from it).
     ``predict(obs)`` takes one ``(21,)`` observation or a batch ``(N, 21)`` and returns
     ``(actions in [-1, 1], None)`` like stable-baselines3.
     """
 
     name = "ppo"
+    default_path = MODELS_DIR / "ppo"
 
     def __init__(self, env: gym.Env | None = None, path: str | Path | None = None, *, model=None,
                  vecnormalize=None, meta: dict | None = None, device: str = "cpu"):
         if model is None:
             if path is None:
-                raise ValueError(f"{type(self).__name__} needs path= (a trained model folder, e.g. models/ppo)")
+                path = self.default_path
             from stable_baselines3 import PPO
 
             model_file, folder = _resolve(path)
@@ -343,6 +346,7 @@ class ResidualPPOAgent(PPOAgent):
     """
 
     name = "ppo-residual"
+    default_path = MODELS_DIR / "ppo_residual"
 
     def __init__(self, env: gym.Env | None = None, path: str | Path | None = None, *, controller=None, **kwargs):
         super().__init__(env, path, **kwargs)

@@ -67,7 +67,7 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "se
 #: This project's keys.
 PROJECT_KEYS = ("scenario", "backend", "vec_env", "observation_scaling", "observation_clip", "residual", "eval",
                 "checkpoint_freq")
-EVAL_KEYS = ("freq", "scenarios", "seeds", "horizon", "best_metric", "keep")
+EVAL_KEYS = ("freq", "scenarios", "seeds", "horizon", "best_metric", "max_hf_share", "keep")
 RESIDUAL_KEYS = ("fraction", "base", "base_kwargs", "zero_init")
 NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")
 METRIC_COLUMNS = ("rmse", "max_abs_error", "max_abs_error_x", "max_abs_error_y", "torque_tv_rate_1",
@@ -381,11 +381,23 @@ def load_config(algo: str, path: str | Path) -> TrainConfig:
         raise ValueError(f"{w('eval.scenarios')} must be a non-empty list of scenario names, got {scen!r}")
     ev["scenarios"] = scen
     seeds = ev.get("seeds", [0])
-    if isinstance(seeds, int):
-        seeds = [seeds]
-    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
-        raise ValueError(f"{w('eval.seeds')} must be a non-empty list of integers, got {seeds!r}")
+    if not isinstance(seeds, dict):
+        seeds = {name: seeds for name in scen}
+    unknown = sorted(set(seeds) - set(scen))
+    if unknown:
+        raise ValueError(f"{w('eval.seeds')}: scenario(s) {unknown} are not in eval.scenarios {scen}")
+    for name in scen:
+        ss = seeds.get(name, [0])
+        if isinstance(ss, int) and not isinstance(ss, bool):
+            ss = [ss]
+        if not isinstance(ss, list) or not ss or not all(isinstance(v, int) and not isinstance(v, bool) for v in ss):
+            raise ValueError(f"{w('eval.seeds')} must be a non-empty list of integers (or a mapping of scenario "
+                             f"to such lists), got {ss!r} for {name!r}")
+        seeds[name] = ss
     ev["seeds"] = seeds
+    if "max_hf_share" in ev and ev["max_hf_share"] is not None:
+        ev["max_hf_share"] = _number(ev["max_hf_share"], w("eval.max_hf_share"), 0, 1, lo_open=True)
+    ev.setdefault("max_hf_share", None)
     if ev.get("horizon") is not None:
         ev["horizon"] = _number(ev["horizon"], w("eval.horizon"), 0, lo_open=True)
     ev["best_metric"] = ev.get("best_metric", "rmse")
@@ -470,10 +482,9 @@ def _base_vec_env(cfg: TrainConfig, n_envs: int, seed: int):
             if cfg.vec_env == "native":
                 raise ValueError(f"{cfg.source}: vec_env 'native' needs fsmc_gym.sb3.make_sb3_vec_env") from None
         else:
-            kwargs = dict(cfg.env_kwargs)
-            if cfg.backend != "analytic":
-                kwargs["backend"] = cfg.backend
-            return make_sb3_vec_env(n_envs, seed, scenario=cfg.scenario, **kwargs), "native"
+            venv = make_sb3_vec_env(n_envs, seed, scenario=cfg.scenario, backend=cfg.backend, monitor=False,
+                                    **cfg.env_kwargs)
+            return venv, "native"
     fns = [lambda: gym.make(ENV_ID, scenario=cfg.scenario, backend=cfg.backend, **cfg.env_kwargs)] * n_envs
     venv = DummyVecEnv(fns)
     venv.seed(seed)
@@ -577,11 +588,12 @@ def _callback_class():
         def evaluate(self) -> None:
             self.last_eval = self.num_timesteps
             meta = self.meta_fn(self.num_timesteps)
-            scores = []
+            ev = self.cfg.eval
+            metric, scores, eligible = ev["best_metric"], [], True
             for name, env in self.envs.items():
                 agent = _in_memory_agent(self.cfg, self.model, env, meta, self.controllers.get(name))
                 per_seed = []
-                for seed in self.cfg.eval["seeds"]:
+                for seed in ev["seeds"][name]:
                     rec = self.run_episode(agent, env, seed=seed, deterministic=True)
                     m = rec.metrics
                     row = {"timesteps": self.num_timesteps, "wall_time": round(time.perf_counter() - self.t0, 2),
@@ -592,12 +604,16 @@ def _callback_class():
                 for key in METRIC_COLUMNS:
                     vals = [float(r[key]) for r in per_seed]
                     self.logger.record(f"eval/{name}/{key}", float(np.nanmean(vals)) if not all(map(math.isnan, vals)) else math.nan)
-                if name == self.cfg.eval["scenarios"][0]:
-                    metric = self.cfg.eval["best_metric"]
-                    vals = [float(r[metric]) for r in per_seed]
-                    bad = any(r["terminated"] or math.isnan(float(r[metric])) for r in per_seed)
-                    scores.append(math.inf if bad else float(np.mean(vals)))
-            score = scores[0] if scores else math.inf
+                for r in per_seed:
+                    value = float(r[metric])
+                    eligible &= not r["terminated"] and math.isfinite(value)
+                    if ev["max_hf_share"] is not None:
+                        eligible &= max(float(r["hf_power_share_1"]), float(r["hf_power_share_2"])) <= ev["max_hf_share"]
+                    scores.append(value)
+            # the best model: lowest mean metric over every eval episode, among evaluations where no
+            # episode terminated or chattered (HF power share above eval.max_hf_share)
+            score = float(np.mean(scores)) if eligible and scores else math.inf
+            self.logger.record("eval/score", score)
             if score < self.best:
                 self.best, self.best_step = score, self.num_timesteps
                 save_agent(self.out / "best", self.model, self.model.get_vec_normalize_env(), meta)
@@ -679,6 +695,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
     resolved = {**cfg.raw, "seed": cfg.seed, "n_timesteps": cfg.n_timesteps}
     (out / "config.yaml").write_text(f"# resolved from {cfg.source} for algo {algo}\n"
                                      + yaml.safe_dump(resolved, sort_keys=False))
+    reference = reference_metrics(cfg)
     t_learn = time.perf_counter()
     model.learn(total_timesteps=cfg.n_timesteps, callback=CallbackList(callbacks), progress_bar=progress_bar,
                 tb_log_name=algo)
@@ -695,15 +712,36 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
             "wall_seconds": round(time.perf_counter() - t0, 1), "learn_seconds": round(learn_seconds, 1),
             "steps_per_second": round(model.num_timesteps / max(learn_seconds, 1e-9), 1),
             "kept": keep, "kept_timesteps": eval_cb.best_step if keep == "best" else int(model.num_timesteps),
-            f"best_{cfg.eval['best_metric']}_{cfg.eval['scenarios'][0]}": eval_cb.best,
-            "torch": torch.__version__, "torch_threads": torch.get_num_threads()}
+            f"best_mean_{cfg.eval['best_metric']}": eval_cb.best,
+            "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
+            "reference": reference}
     (out / "train_info.json").write_text(json.dumps(info, indent=2, default=_json_default) + "\n")
     try:
-        plot_learning_curve(out / "eval.csv", out / "learning_curve.png", title=f"{algo} ({cfg.source})")
+        plot_learning_curve(out / "eval.csv", out / "learning_curve.png", title=f"{algo} ({cfg.source})",
+                            reference=reference.get("metrics"))
     except ImportError:  # matplotlib is an optional extra
         pass
     venv.close()
     return info
+
+
+def reference_metrics(cfg: TrainConfig, agent: str = "fsmc") -> dict:
+    """The classical ``agent``'s metrics on the eval scenarios and seeds (the learning curve's dashed
+    lines); ``{}`` when the agent cannot be built."""
+    from fsmc_gym.metrics import run_episode
+
+    ev = cfg.eval
+    overrides = {"horizon": ev["horizon"]} if ev.get("horizon") else {}
+    out: dict = {}
+    try:
+        for name in ev["scenarios"]:
+            env = gym.make(ENV_ID, scenario=name, backend=cfg.backend, **overrides)
+            controller = make_base_controller(env, agent)
+            rows = [run_episode(controller, env, seed=seed).metrics for seed in ev["seeds"][name]]
+            out[name] = {k: float(np.mean([float(r.get(k, math.nan)) for r in rows])) for k in METRIC_COLUMNS}
+    except Exception as exc:  # the classical agents are optional for a pure PPO run
+        return {"agent": agent, "error": repr(exc)}
+    return {"agent": agent, "metrics": out}
 
 
 def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str = "",
@@ -719,8 +757,9 @@ def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str =
 
     with open(csv_path, newline="") as fh:
         rows = list(csv.DictReader(fh))
-    panels = [("rmse", "RMSE [m]"), ("max_abs_error", "max |e| [m]"), ("torque_tv_rate_1", "torque TV rate joint 1 [N m/s]")]
-    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.4))
+    panels = [("rmse", "RMSE [m]"), ("max_abs_error", "max |e| [m]"), ("torque_tv_rate_1", "torque TV rate joint 1 [N m/s]"),
+              ("hf_power_share_1", "HF power share joint 1 (> 10 Hz)")]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.8 * len(panels), 3.4))
     for scen in dict.fromkeys(r["scenario"] for r in rows):
         sub = [r for r in rows if r["scenario"] == scen]
         steps = sorted({int(r["timesteps"]) for r in sub})
@@ -732,7 +771,8 @@ def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str =
             line, = ax.plot(steps, ys, marker=".", label=scen)
             if reference and scen in reference and key in reference[scen]:
                 ax.axhline(reference[scen][key], ls="--", color=line.get_color(), lw=1, label=f"fsmc ({scen})")
-            ax.set_yscale("log")
+            if any(y > 0 for y in ys if math.isfinite(y)):
+                ax.set_yscale("log")
             ax.set_xlabel("timesteps")
             ax.set_title(label, fontsize=9)
             ax.grid(True, which="both", alpha=0.3)

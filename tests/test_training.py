@@ -218,3 +218,29 @@ def test_shipped_models_load_and_predict(algo, folder):
     single, _ = agent.predict(obs[0], deterministic=True)
     assert single.shape == (2,)
     np.testing.assert_allclose(single, batch[0], atol=1e-6)
+
+
+def test_residual_run_starts_from_the_fuzzy_smc(tmp_path):
+    if not _fsmc_available():
+        pytest.skip("needs agents.make('fsmc')")
+    import agents
+    from fsmc_gym.metrics import run_episode
+
+    cfg = tmp_path / "res.yaml"
+    cfg.write_text(TINY.replace("checkpoint_freq: 1024", "residual: {fraction: 0.05}")
+                   .replace("log_std_init=-2", "log_std_init=-3")
+                   .replace("seeds: [0], horizon: 0.3", "seeds: {paper: [0]}, horizon: 1.2"))
+    out = tmp_path / "out"
+    train_from_config("ppo-residual", cfg, out=out, timesteps=512, progress_bar=False)
+    first = (out / "eval.csv").read_text().splitlines()[1].split(",")
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=1.2)
+    fsmc = run_episode(agents.make("fsmc", env), env, seed=0).metrics
+    assert float(first[4]) == pytest.approx(fsmc["rmse"], rel=1e-12)  # zero-initialized: exactly the fsmc
+    agent = ResidualPPOAgent(env, path=out / "best")
+    obs = _observations(16)
+    base, _ = agents.make("fsmc", env).predict(obs, deterministic=True)
+    np.testing.assert_allclose(agent.predict(obs, deterministic=True)[0], base, atol=1e-6)
+    # the trained (final) model: a correction of at most 5 % of the torque limit
+    final = load_agent(env, out / "final")
+    assert isinstance(final, ResidualPPOAgent)
+    assert np.all(np.abs(final.predict(obs, deterministic=True)[0] - base) <= 0.05 + 1e-6)
