@@ -265,13 +265,13 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 self.backend.restore(blown, prev)
             self._obs_t = np.empty((OBS_SIZE, n))
             self._observe(_ALL, None if all_active else np.flatnonzero(active), lock)
-            err = np.hypot(self._true_error[0], self._true_error[1])
+            err = _norm(*self._true_error)
             term = self.scenario.termination
             q2 = self.backend.rows[1]
             singular = np.abs(self.backend.trig().sin(q2)) < term.min_abs_sin_q2
             left = err > term.max_error
             terminated = singular | left if blown is None else blown | singular | left
-            tracking, chattering, reward = reward_terms(err, np.hypot(u1 - pu1, u2 - pu2), self.scenario.reward,
+            tracking, chattering, reward = reward_terms(err, _norm(u1 - pu1, u2 - pu2), self.scenario.reward,
                                                         exp=np.exp, tanh=np.tanh)
         if terminated.any():  # the single env's order of checks
             reason = np.where(singular, 2, np.where(left, 3, 0)).astype(np.int8)
@@ -330,6 +330,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         """The single env's reset for each sub-env of ``index`` (a loop over those only)."""
         sc = self.scenario
         arms, states = [], []
+        last_arm = q0 = None
         for i in index.tolist():
             if seeds[i] is not None or self.np_randoms[i] is None:
                 self.np_randoms[i], self.np_random_seeds[i] = seeding.np_random(seeds[i])
@@ -340,7 +341,8 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             rng = self.np_randoms[i]
             arm = options.get("true_arm") or sc.sample_true_arm(rng)
             self.disturbance.reset_one(i, rng)
-            q0 = inverse_kinematics(arm, self._x0, elbow_up=sc.elbow_up)
+            if arm != last_arm:  # the same arm starts from the same joint angles: solve once
+                last_arm, q0 = arm, inverse_kinematics(arm, self._x0, elbow_up=sc.elbow_up)
             self.true_arms[i] = arm
             arms.append(arm)
             states.append((float(q0[0]), float(q0[1]), 0.0, 0.0))
@@ -433,6 +435,11 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 reasons[i] = TERMINATION_REASONS[self._reason[i]]
             infos["termination_reason"], infos["_termination_reason"] = reasons, terminated
         return infos
+
+
+def _norm(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``|(x, y)|``, the single env's ``math.hypot`` to an ulp or so (``np.hypot`` is 5x slower here)."""
+    return np.sqrt(x * x + y * y)
 
 
 def _info_rows():
