@@ -6,8 +6,10 @@ term for all sub-envs), with the single env's physics, rewards, termination and 
 Gymnasium's ``NEXT_STEP`` autoreset. It is a drop-in for
 ``gym.make_vec(..., vectorization_mode="sync")`` (a :class:`~gymnasium.vector.SyncVectorEnv` of
 single envs, which the pymunk backend needs): seeded alike (``reset(seed=s)`` seeds sub-env ``i``
-with ``s + i``), each sub-env gives the single env's episode (the dynamics bitwise; rewards to
-rounding of ``exp``/``hypot``), and ``infos`` is the same dict of arrays with ``_key`` masks.
+with ``s + i``), each sub-env gives the single env's episode (states and observations bitwise;
+rewards to the rounding of numpy's ``exp``/``tanh`` and of the norms, about 1e-16), and ``infos``
+is the same dict of arrays with ``_key`` masks. The batches returned (observations and the
+``(N, k)`` info arrays) are transposes of row-major blocks, so Fortran-ordered.
 
 How each part stays one definition with the single env:
 
@@ -29,6 +31,13 @@ Besides ``reset(seed=..., options=...)`` with the single env's ``{"true_arm": Ar
 :class:`~gymnasium.vector.SyncVectorEnv` does); :meth:`TaskSpaceTwoLinkVectorEnv.reset_done`
 does so for the sub-envs that finished on the last step (what the stable-baselines3 adapter,
 :mod:`fsmc_gym.sb3`, needs for its same-step reset).
+
+Speed (``benchmarks/bench_env.py``): a step costs about 30 numpy ``cos``/``sin`` over the batch
+(24 in RK4's four stages, of which the first reuses the end state's six, cached by
+:class:`~fsmc_gym.backends.analytic.TrigCache` for the observation and the singularity check too)
+and some 300 array operations; while every sub-env is at the same step (``lockstep``: all reset
+together, as after ``reset()`` or a common horizon), the reference and the disturbance's
+time-only terms are evaluated once, as floats.
 """
 
 from __future__ import annotations
