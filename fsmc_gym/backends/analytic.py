@@ -70,9 +70,9 @@ class TrigCache:
 
     def __init__(self, q1: np.ndarray, q2: np.ndarray) -> None:
         self._q1, self._q2 = q1, q2
-        self._q12 = q12 = q1 + q2
-        self._cos = (np.cos(q1), np.cos(q2), np.cos(q12))
-        self._sin = (np.sin(q1), np.sin(q2), np.sin(q12))
+        self._q12 = q1 + q2
+        self._cos = [np.cos(q1), np.cos(q2), None]  # cos/sin(q1 + q2) when first asked for
+        self._sin = [np.sin(q1), np.sin(q2), None]
 
     def _find(self, x) -> int:
         """0, 1, 2 for ``q1``, ``q2`` (the same arrays: their owner drops the cache when it changes
@@ -89,11 +89,19 @@ class TrigCache:
 
     def cos(self, x):
         k = self._find(x)
-        return np.cos(x) if k < 0 else self._cos[k]
+        if k < 0:
+            return np.cos(x)
+        if self._cos[k] is None:
+            self._cos[k] = np.cos(self._q12)
+        return self._cos[k]
 
     def sin(self, x):
         k = self._find(x)
-        return np.sin(x) if k < 0 else self._sin[k]
+        if k < 0:
+            return np.sin(x)
+        if self._sin[k] is None:
+            self._sin[k] = np.sin(self._q12)
+        return self._sin[k]
 
 
 def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin,
