@@ -253,7 +253,7 @@ def joint_acceleration_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: 
     L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
     c1, s1 = cos(q1), sin(q1)
     c2, s2 = cos(q2), sin(q2)
-    c12, s12 = cos(q1 + q2), sin(q1 + q2)
+    c12, s12 = c1 * c2 - s1 * s2, s1 * c2 + c1 * s2  # angle sums: 4 cos/sin calls, not 6
     a = m2 * L1 * r2
     m22 = m2 * r2 * r2 + I2
     m12 = m22 + a * c2
@@ -285,7 +285,8 @@ def kinematics_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: float, c
     (elementwise on arrays with ``cos=np.cos, sin=np.sin``, as :func:`joint_acceleration_scalar`)."""
     L1, L2 = pf[0], pf[1]
     c1, s1 = cos(q1), sin(q1)
-    c12, s12 = cos(q1 + q2), sin(q1 + q2)
+    c2, s2 = cos(q2), sin(q2)
+    c12, s12 = c1 * c2 - s1 * s2, s1 * c2 + c1 * s2  # as joint_acceleration_scalar
     w12 = dq1 + dq2
     return (L1 * c1 + L2 * c12, L1 * s1 + L2 * s12,
             -L1 * s1 * dq1 - L2 * s12 * w12, L1 * c1 * dq1 + L2 * c12 * w12)
