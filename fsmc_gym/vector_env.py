@@ -32,8 +32,8 @@ Besides ``reset(seed=..., options=...)`` with the single env's ``{"true_arm": Ar
 does so for the sub-envs that finished on the last step (what the stable-baselines3 adapter,
 :mod:`fsmc_gym.sb3`, needs for its same-step reset).
 
-Speed (``benchmarks/bench_env.py``): a step costs about 30 numpy ``cos``/``sin`` over the batch
-(24 in RK4's four stages, of which the first reuses the end state's six, cached by
+Speed (``benchmarks/bench_env.py``): a step costs 16 numpy ``cos``/``sin`` over the batch (four
+in each of RK4's last three stages; the first stage reuses the end state's four, cached by
 :class:`~fsmc_gym.backends.analytic.TrigCache` for the observation and the singularity check too)
 and some 300 array operations; while every sub-env is at the same step (``lockstep``: all reset
 together, as after ``reset()`` or a common horizon), the reference and the disturbance's
