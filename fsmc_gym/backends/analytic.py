@@ -179,6 +179,13 @@ class BatchedAnalyticBackend:
         """The parameters as :func:`rk4_advance` takes them: floats if shared, else rows ``(n,)``."""
         return self._uniform if self._uniform is not None else tuple(self.params)
 
+    @property
+    def arm_params(self) -> ArmParams:
+        """The ``n`` arms as one :class:`ArmParams` whose fields are arrays of shape ``(n,)`` (for the
+        batched functions of :mod:`fsmc_gym.model`; ``lc1``, ``lc2`` given explicitly)."""
+        L1, L2, m1, m2, g, I1, I2, r1, r2 = (row.copy() for row in self.params)
+        return ArmParams(L1, L2, m1, m2, g, I1, I2, lc1=r1, lc2=r2)
+
     def pf_at(self, index) -> tuple:
         """:attr:`pf` for the sub-envs ``index`` (an index array or a slice)."""
         return self._uniform if self._uniform is not None else tuple(self.params[:, index])
