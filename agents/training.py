@@ -16,9 +16,13 @@ plus this project's keys (:data:`PROJECT_KEYS`):
 * ``observation_scaling`` (per-slice scales, see :class:`agents.learned.ObservationScaler`) and
   ``observation_clip``;
 * ``residual`` (``ppo-residual`` only): ``{fraction, base, base_kwargs, zero_init}``;
-* ``eval``: ``{freq, scenarios, seeds, horizon, best_metric, keep}``, the evaluation callback that
-  runs the deterministic policy through whole episodes with :func:`fsmc_gym.metrics.run_episode`
-  and logs RMSE, max error, torque TV rate and HF power share to TensorBoard and ``eval.csv``;
+* ``eval``: ``{freq, scenarios, seeds, horizon, best_metric, max_hf_share, max_chattering_ratio,
+  keep}``, the evaluation callback that runs the deterministic policy through whole episodes with
+  :func:`fsmc_gym.metrics.run_episode` and logs RMSE, max error, torque TV rate and HF power share
+  to TensorBoard and ``eval.csv``. The kept ("best") model has the lowest mean ``best_metric`` over
+  all eval episodes among the evaluations where no episode terminated or chattered: HF power share
+  above ``max_hf_share``, or TV rate / HF share above ``max_chattering_ratio`` times the fuzzy
+  SMC's on the same episode. ``seeds`` is a list or a mapping scenario -> list;
 * ``checkpoint_freq`` [timesteps].
 
 Unknown keys and bad values raise ``ValueError`` naming the key and the file.
@@ -53,6 +57,7 @@ from agents.learned import (META_FILE, MODEL_FILE, VECNORM_FILE, ObservationScal
                             _check_fraction, make_base_controller, residual_action)
 
 __all__ = ["TrainConfig", "load_config", "train_from_config", "plot_learning_curve", "make_training_env",
+           "evaluation_table", "reference_metrics",
            "ALGOS", "PPO_KEYS", "ZOO_KEYS", "PROJECT_KEYS"]
 
 ENV_ID = "TaskSpaceTwoLink-v0"
@@ -67,7 +72,7 @@ ZOO_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "policy_kwargs", "se
 #: This project's keys.
 PROJECT_KEYS = ("scenario", "backend", "vec_env", "observation_scaling", "observation_clip", "residual", "eval",
                 "checkpoint_freq")
-EVAL_KEYS = ("freq", "scenarios", "seeds", "horizon", "best_metric", "max_hf_share", "keep")
+EVAL_KEYS = ("freq", "scenarios", "seeds", "horizon", "best_metric", "max_hf_share", "max_chattering_ratio", "keep")
 RESIDUAL_KEYS = ("fraction", "base", "base_kwargs", "zero_init")
 NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")
 METRIC_COLUMNS = ("rmse", "max_abs_error", "max_abs_error_x", "max_abs_error_y", "torque_tv_rate_1",
@@ -398,6 +403,9 @@ def load_config(algo: str, path: str | Path) -> TrainConfig:
     if "max_hf_share" in ev and ev["max_hf_share"] is not None:
         ev["max_hf_share"] = _number(ev["max_hf_share"], w("eval.max_hf_share"), 0, 1, lo_open=True)
     ev.setdefault("max_hf_share", None)
+    if ev.get("max_chattering_ratio") is not None:
+        ev["max_chattering_ratio"] = _number(ev["max_chattering_ratio"], w("eval.max_chattering_ratio"), 0, lo_open=True)
+    ev.setdefault("max_chattering_ratio", None)
     if ev.get("horizon") is not None:
         ev["horizon"] = _number(ev["horizon"], w("eval.horizon"), 0, lo_open=True)
     ev["best_metric"] = ev.get("best_metric", "rmse")
@@ -552,8 +560,9 @@ def _callback_class():
         """Every ``freq`` timesteps: whole deterministic episodes on the eval scenarios, their metrics
         to TensorBoard (``eval/<scenario>/<metric>``) and to ``eval.csv``; the best model kept."""
 
-        def __init__(self, cfg: TrainConfig, out: Path, meta_fn, t0: float):
+        def __init__(self, cfg: TrainConfig, out: Path, meta_fn, t0: float, reference: dict | None = None):
             super().__init__()
+            self.reference = (reference or {}).get("episodes", {})
             from fsmc_gym.metrics import run_episode
 
             self.cfg, self.out, self.meta_fn, self.t0 = cfg, out, meta_fn, t0
@@ -609,9 +618,18 @@ def _callback_class():
                     eligible &= not r["terminated"] and math.isfinite(value)
                     if ev["max_hf_share"] is not None:
                         eligible &= max(float(r["hf_power_share_1"]), float(r["hf_power_share_2"])) <= ev["max_hf_share"]
+                    ratio = ev["max_chattering_ratio"]
+                    if ratio is not None:  # no more chattering than the reference agent on the same episode
+                        ref = self.reference.get(name, {}).get(r["seed"])
+                        if ref is None:
+                            eligible = False
+                        else:
+                            for key in ("torque_tv_rate_1", "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2"):
+                                eligible &= float(r[key]) <= ratio * float(ref[key])
                     scores.append(value)
             # the best model: lowest mean metric over every eval episode, among evaluations where no
-            # episode terminated or chattered (HF power share above eval.max_hf_share)
+            # episode terminated or chattered (HF power share above eval.max_hf_share, or TV rate / HF
+            # share above eval.max_chattering_ratio times the reference agent's on the same episode)
             score = float(np.mean(scores)) if eligible and scores else math.inf
             self.logger.record("eval/score", score)
             if score < self.best:
@@ -688,14 +706,14 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
             model.policy.action_net.bias.zero_()
     meta_fn = lambda n: _meta(cfg, scaler, torque_limit, n)  # noqa: E731
     EvalMetricsCallback, CheckpointFolders = _callback_class()
-    eval_cb = EvalMetricsCallback(cfg, out, meta_fn, t0)
+    reference = reference_metrics(cfg)
+    eval_cb = EvalMetricsCallback(cfg, out, meta_fn, t0, reference)
     callbacks = [eval_cb]
     if cfg.checkpoint_freq:
         callbacks.append(CheckpointFolders(cfg.checkpoint_freq, out, meta_fn))
     resolved = {**cfg.raw, "seed": cfg.seed, "n_timesteps": cfg.n_timesteps}
     (out / "config.yaml").write_text(f"# resolved from {cfg.source} for algo {algo}\n"
                                      + yaml.safe_dump(resolved, sort_keys=False))
-    reference = reference_metrics(cfg)
     t_learn = time.perf_counter()
     model.learn(total_timesteps=cfg.n_timesteps, callback=CallbackList(callbacks), progress_bar=progress_bar,
                 tb_log_name=algo)
@@ -714,7 +732,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
             "kept": keep, "kept_timesteps": eval_cb.best_step if keep == "best" else int(model.num_timesteps),
             f"best_mean_{cfg.eval['best_metric']}": eval_cb.best,
             "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
-            "reference": reference}
+            "reference": {k: v for k, v in reference.items() if k != "episodes"}}
     (out / "train_info.json").write_text(json.dumps(info, indent=2, default=_json_default) + "\n")
     try:
         plot_learning_curve(out / "eval.csv", out / "learning_curve.png", title=f"{algo} ({cfg.source})",
@@ -733,15 +751,19 @@ def reference_metrics(cfg: TrainConfig, agent: str = "fsmc") -> dict:
     ev = cfg.eval
     overrides = {"horizon": ev["horizon"]} if ev.get("horizon") else {}
     out: dict = {}
+    episodes: dict = {}
     try:
         for name in ev["scenarios"]:
             env = gym.make(ENV_ID, scenario=name, backend=cfg.backend, **overrides)
             controller = make_base_controller(env, agent)
-            rows = [run_episode(controller, env, seed=seed).metrics for seed in ev["seeds"][name]]
-            out[name] = {k: float(np.mean([float(r.get(k, math.nan)) for r in rows])) for k in METRIC_COLUMNS}
+            rows = {seed: run_episode(controller, env, seed=seed).metrics for seed in ev["seeds"][name]}
+            episodes[name] = {seed: {k: float(m.get(k, math.nan)) for k in METRIC_COLUMNS} for seed, m in rows.items()}
+            out[name] = {k: float(np.mean([r[k] for r in episodes[name].values()])) for k in METRIC_COLUMNS}
     except Exception as exc:  # the classical agents are optional for a pure PPO run
+        if cfg.eval.get("max_chattering_ratio") is not None:
+            raise ValueError(f"{cfg.source}: eval.max_chattering_ratio needs the reference agent {agent!r}: {exc}") from exc
         return {"agent": agent, "error": repr(exc)}
-    return {"agent": agent, "metrics": out}
+    return {"agent": agent, "metrics": out, "episodes": episodes}
 
 
 def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str = "",
@@ -782,3 +804,37 @@ def plot_learning_curve(csv_path: str | Path, png_path: str | Path, title: str =
     fig.tight_layout()
     fig.savefig(png_path, dpi=110)
     plt.close(fig)
+
+
+def evaluation_table(models: dict[str, str | Path] | None = None, scenarios: dict[str, list[int]] | None = None,
+                     reference: str = "fsmc") -> str:
+    """A markdown table of the mean metrics (and the worst max error) of ``reference`` and each
+    trained model folder over whole deterministic episodes, as in ``models/README.md``::
+
+        python -c "from agents.training import evaluation_table; print(evaluation_table())"
+
+    ``models`` maps labels to model folders (default the shipped ``models/ppo`` and
+    ``models/ppo_residual``); ``scenarios`` maps scenario names to seeds (default paper: [0],
+    randomized: 0-9).
+    """
+    from agents.learned import MODELS_DIR, load_agent
+    from fsmc_gym.metrics import run_episode
+
+    models = models or {"ppo": MODELS_DIR / "ppo", "ppo-residual": MODELS_DIR / "ppo_residual"}
+    scenarios = scenarios or {"paper": [0], "randomized": list(range(10))}
+    cols = ["rmse", "max_abs_error", "torque_tv_rate_1", "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2"]
+    lines = ["| agent | scenario | episodes | RMSE [um] | max err [um] (worst) | TV rate 1, 2 [N m/s] | "
+             "HF share 1, 2 | terminated |", "|---|---|---|---|---|---|---|---|"]
+    for scen, seeds in scenarios.items():
+        env = gym.make(ENV_ID, scenario=scen)
+        agents_ = {reference: make_base_controller(env, reference)}
+        agents_.update({label: load_agent(env, path) for label, path in models.items() if Path(path).exists()})
+        for label, agent in agents_.items():
+            rows = [run_episode(agent, env, seed=s).metrics for s in seeds]
+            m = {k: float(np.mean([r.get(k, math.nan) for r in rows])) for k in cols}
+            worst = max(r.get("max_abs_error", math.nan) for r in rows)
+            lines.append(f"| {label} | {scen} | {len(seeds)} | {1e6 * m['rmse']:.1f} | {1e6 * m['max_abs_error']:.1f} "
+                         f"({1e6 * worst:.1f}) | {m['torque_tv_rate_1']:.2f}, {m['torque_tv_rate_2']:.2f} | "
+                         f"{m['hf_power_share_1']:.5f}, {m['hf_power_share_2']:.5f} | "
+                         f"{sum(bool(r['terminated']) for r in rows)} |")
+    return "\n".join(lines)
