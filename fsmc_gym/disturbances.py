@@ -31,9 +31,8 @@ class Sinusoid:
         self.phase = tuple(rng.uniform(0, 2 * np.pi, 2)) if self.random_phase else self.base_phase
 
     def __call__(self, t: float):
-        w = self.omega
-        return (self.amplitude[0] * math.sin(w * t + self.phase[0]),
-                self.amplitude[1] * math.sin(w * t + self.phase[1]))
+        (a0, a1), (p0, p1), wt = self.amplitude, self.phase, self.omega * t
+        return a0 * math.sin(wt + p0), a1 * math.sin(wt + p1)
 
     def evaluate(self, t) -> np.ndarray:
         t = np.asarray(t, dtype=float)[..., None]

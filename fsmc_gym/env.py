@@ -120,6 +120,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = self._observation_space()
         self._umax = tuple(float(v) for v in sc.torque_limit)
+        self._reward = sc.reward
         term = sc.termination
         self._term_consts = (term.min_abs_sin_q2, term.max_error)
         self._noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
@@ -179,14 +180,15 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         u = (a0 * self._umax[0], a1 * self._umax[1])
         prev_state, prev_u = self.backend.state, self._u
         try:
-            state = self.backend.advance(u, self._t, self.dt, self.disturbance)
+            state = self.backend.advance(u, self._t, self.dt, self.disturbance, self._last_force)
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
             state = (math.nan,) * 4
         self._t = (self._steps + 1) * self.dt
         self._steps += 1
         self._u = u
         reason = None
-        if not all(math.isfinite(v) for v in state):
+        isfinite = math.isfinite
+        if not (isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])):
             reason, state = "state_not_finite", prev_state
             self.backend.reset(self.true_arm, prev_state)
         obs = self._observe(state)
@@ -198,7 +200,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             elif err > self._term_consts[1]:
                 reason = "left_workspace"
         tracking, chattering, reward = reward_terms(err, math.hypot(u[0] - prev_u[0], u[1] - prev_u[1]),
-                                                    self.scenario.reward)
+                                                    self._reward)
         terminated = reason is not None
         if terminated:
             reward -= self.scenario.reward.termination_penalty
@@ -214,7 +216,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     def _validate_action(self, action) -> tuple[float, float]:
         """Two finite numbers, or ``ValueError`` before any state changes (bad input loses nothing)."""
         if isinstance(action, np.ndarray) and action.shape == (2,) and action.dtype.kind == "f":
-            a0, a1 = float(action[0]), float(action[1])
+            a0, a1 = action.tolist()
         else:
             try:
                 arr = np.asarray(action)
@@ -242,24 +244,30 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             x, y, vx, vy = x + nx * n[0], y + nx * n[1], vx + ndx * n[2], vy + ndx * n[3]
         if self.render_mode is not None:
             self._trace.append(self._true_task[:2])
-        self._obs = np.array((q1, q2, dq1, dq2, x, y, vx, vy, x - rx, y - ry, vx - rvx, vy - rvy,
-                              rx, ry, rvx, rvy, rax, ray, self._u[0], self._u[1], self._t))
-        return self._obs.copy()
+        self._values = values = (q1, q2, dq1, dq2, x, y, vx, vy, x - rx, y - ry, vx - rvx, vy - rvy,
+                                 rx, ry, rvx, rvy, rax, ray, self._u[0], self._u[1], self._t)
+        # a new array each step, never written to after it is returned (kept for render)
+        self._obs = np.array(values)
+        return self._obs
 
     def _info(self, obs: np.ndarray, state, tracking: float, chattering: float, clipped: bool,
               force) -> dict:
+        """The step's info; its arrays are views of one new array, shared with nothing returned before."""
         x, y, vx, vy = self._true_task
+        o = self._values  # the observation's entries as floats (indexing the array is slower)
+        v = np.array((o[0], o[1], o[2], o[3], x, y, vx, vy, o[12], o[13], o[14], o[15], o[16], o[17],
+                      o[18], o[19], force[0], force[1]))
         return {
             "t": self._t,
-            "q": obs[0:2].copy(),
-            "dq": obs[2:4].copy(),
-            "x": np.array((x, y)),
-            "dx": np.array((vx, vy)),
-            "x_ref": obs[12:14].copy(),
-            "dx_ref": obs[14:16].copy(),
-            "ddx_ref": obs[16:18].copy(),
-            "torque": obs[18:20].copy(),
-            "disturbance": np.array(force, dtype=float),
+            "q": v[0:2],
+            "dq": v[2:4],
+            "x": v[4:6],
+            "dx": v[6:8],
+            "x_ref": v[8:10],
+            "dx_ref": v[10:12],
+            "ddx_ref": v[12:14],
+            "torque": v[14:16],
+            "disturbance": v[16:18],
             "reward_terms": {"tracking": tracking, "chattering": chattering},
             "action_clipped": clipped,
             "clip_count": self._clip_count,

@@ -44,6 +44,7 @@ __all__ = [
     "task_bias",
     "joint_acceleration",
     "joint_acceleration_scalar",
+    "dynamics_constants",
     "total_energy",
     "kinematics_scalar",
 ]
@@ -241,27 +242,41 @@ def joint_acceleration(p: ArmParams, q, dq, u, disturbance=None) -> np.ndarray:
     return np.linalg.solve(mass_matrix(p, q), rhs[..., None])[..., 0]
 
 
-def joint_acceleration_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: float,
+def dynamics_constants(pf: tuple) -> tuple:
+    """The parameter-only products of ``M``, ``V q'``, ``G`` and ``J``, from ``pf = ArmParams.floats()``
+    (floats, or arrays for a batch of arms): what :func:`joint_acceleration_scalar` takes, computed
+    once per arm instead of at every evaluation.
+
+    ``(L1, L2, a, m22, m11_0, g1, g2)`` with ``a = m2 L1 r2``, ``m22 = m2 r2^2 + I2``,
+    ``m11_0 = m1 r1^2 + I1 + m2 L1^2 + m22``, ``g1 = (m1 r1 + m2 L1) g``, ``g2 = m2 g r2``.
+    """
+    L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
+    m22 = m2 * r2 * r2 + I2
+    return (L1, L2, m2 * L1 * r2, m22, m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22, (m1 * r1 + m2 * L1) * g,
+            m2 * g * r2)
+
+
+def joint_acceleration_scalar(dc: tuple, q1: float, q2: float, dq1: float, dq2: float,
                               u1: float, u2: float, fx: float = 0.0, fy: float = 0.0,
                               cos=math.cos, sin=math.sin):
-    """Plain-float ``q''`` for one arm, ``pf = ArmParams.floats()``; equal to :func:`joint_acceleration`.
+    """Plain-float ``q''`` for one arm, ``dc = dynamics_constants(ArmParams.floats())``; equal to
+    :func:`joint_acceleration`.
 
     ``(fx, fy)`` is the task-space disturbance ``T_dx`` [N], mapped by the true ``J^T`` (E6).
     With ``cos=np.cos, sin=np.sin`` the same expressions run elementwise on arrays of shape ``(N,)``
-    (``pf`` entries floats or arrays): the vector env's batched path, bitwise equal per element.
+    (``dc`` entries floats or arrays): the vector env's batched path, bitwise equal per element.
     """
-    L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
+    L1, L2, a, m22, m11_0, g1, g2c = dc
     c1, s1 = cos(q1), sin(q1)
     c2, s2 = cos(q2), sin(q2)
     c12, s12 = c1 * c2 - s1 * s2, s1 * c2 + c1 * s2  # angle sums: 4 cos/sin calls, not 6
-    a = m2 * L1 * r2
-    m22 = m2 * r2 * r2 + I2
-    m12 = m22 + a * c2
-    m11 = m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22 + 2.0 * a * c2
+    ac2 = a * c2
+    m12 = m22 + ac2
+    m11 = m11_0 + 2.0 * ac2
     h = a * s2
-    g2 = m2 * g * r2 * c12
+    g2 = g2c * c12
     # u - V q' - G - J^T T_dx
-    b1 = u1 + h * (2.0 * dq1 * dq2 + dq2 * dq2) - (m1 * r1 + m2 * L1) * g * c1 - g2
+    b1 = u1 + h * (2.0 * dq1 * dq2 + dq2 * dq2) - g1 * c1 - g2
     b2 = u2 - h * dq1 * dq1 - g2
     if cos is not math.cos or fx or fy:  # arrays have no truth value: always subtract
         b1 -= (-L1 * s1 - L2 * s12) * fx + (L1 * c1 + L2 * c12) * fy

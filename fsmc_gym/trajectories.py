@@ -25,12 +25,16 @@ class Circle:
     omega: float = 1.0
     phase: float = 0.0
 
-    def at(self, t: float):
-        cx, cy = self.center
+    def __post_init__(self) -> None:
         r, w = self.radius, self.omega
-        a = w * t + self.phase
+        object.__setattr__(self, "_k", (self.center[0], self.center[1], r, r * w, r * w * w, w, self.phase))
+
+    def at(self, t: float):
+        """``(x, y, x', y', x'', y'')`` at time ``t`` as plain floats."""
+        cx, cy, r, rw, rww, w, p = self._k
+        a = w * t + p
         c, s = math.cos(a), math.sin(a)
-        return (cx + r * c, cy + r * s, -r * w * s, r * w * c, -r * w * w * c, -r * w * w * s)
+        return (cx + r * c, cy + r * s, -rw * s, rw * c, -rww * c, -rww * s)
 
     def evaluate(self, t):
         """``(X_d, X_d', X_d'')`` at times ``t`` (any shape), each of shape ``t.shape + (2,)``."""

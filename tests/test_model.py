@@ -90,7 +90,7 @@ def test_closed_forms_of_design_section_1(p, q, dq1, dq2):
 @given(arms(), nonsingular_q(), rate, rate, st.floats(-50, 50), st.floats(-50, 50))
 def test_scalar_fast_path_equals_batched(p, q, dq1, dq2, u1, u2):
     ref = model.joint_acceleration(p, q, np.array([dq1, dq2]), np.array([u1, u2]), disturbance=[3.0, -2.0])
-    fast = model.joint_acceleration_scalar(p.floats(), q[0], q[1], dq1, dq2, u1, u2, 3.0, -2.0)
+    fast = model.joint_acceleration_scalar(model.dynamics_constants(p.floats()), q[0], q[1], dq1, dq2, u1, u2, 3.0, -2.0)
     assert np.allclose(fast, ref, rtol=1e-10, atol=1e-10)
     x = model.kinematics_scalar(p.floats(), q[0], q[1], dq1, dq2)
     assert np.allclose(x[:2], model.forward_kinematics(p, q))

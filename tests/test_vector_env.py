@@ -274,7 +274,7 @@ def test_max_episode_steps_truncates_like_a_time_limit():
 def test_batched_arms_are_arm_params_of_arrays():
     """The vector env's randomized arms as one ArmParams of (N,) arrays: the model's general batched
     dynamics (np.linalg.solve) agree with the closed form the batched RK4 evaluates."""
-    from fsmc_gym.model import joint_acceleration, joint_acceleration_scalar
+    from fsmc_gym.model import dynamics_constants, joint_acceleration, joint_acceleration_scalar
 
     env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=5, scenario="randomized")
     env.reset(seed=2)
@@ -282,7 +282,7 @@ def test_batched_arms_are_arm_params_of_arrays():
     assert arms.L1.shape == (5,) and np.array_equal(arms.m1, [a.m1 for a in env.unwrapped.true_arms])
     rng = np.random.default_rng(0)
     q, dq, u, f = (rng.uniform(-1, 1, (5, 2)) for _ in range(4))
-    fast = joint_acceleration_scalar(env.unwrapped.backend.pf, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], u[:, 0] * 50,
+    fast = joint_acceleration_scalar(dynamics_constants(env.unwrapped.backend.pf), q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], u[:, 0] * 50,
                                      u[:, 1] * 50, f[:, 0], f[:, 1], cos=np.cos, sin=np.sin)
     ref = joint_acceleration(arms, q, dq, u * 50, disturbance=f)
     assert np.allclose(np.stack(fast, -1), ref, rtol=1e-10, atol=1e-10)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from fsmc_gym.backends.base import DisturbanceFn, JointState
-from fsmc_gym.model import ArmParams, joint_acceleration_scalar
+from fsmc_gym.model import ArmParams, dynamics_constants, joint_acceleration_scalar
 
 
 class AnalyticBackend:
@@ -22,25 +22,28 @@ class AnalyticBackend:
         if int(substeps) != substeps or substeps < 1:
             raise ValueError(f"analytic backend: substeps must be a positive integer, got {substeps!r}")
         self.substeps = int(substeps)
-        self._pf: tuple = ()
+        self._dc: tuple = ()
         self._state: JointState = (0.0, 0.0, 0.0, 0.0)
 
     def reset(self, params: ArmParams, state: JointState) -> None:
-        self._pf = params.floats()
+        self._dc = dynamics_constants(params.floats())
         self._state = tuple(float(v) for v in state)
 
     @property
     def state(self) -> JointState:
         return self._state
 
-    def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn) -> JointState:
-        pf, acc = self._pf, joint_acceleration_scalar
-        u1, u2 = float(torque[0]), float(torque[1])
+    def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
+                force_at_start: tuple | None = None) -> JointState:
+        """See :class:`~fsmc_gym.backends.base.Backend`; ``force_at_start``, if the caller has it,
+        is ``disturbance(t)`` (saves one evaluation)."""
+        pf, acc = self._dc, joint_acceleration_scalar
+        u1, u2 = torque
         q1, q2, w1, w2 = self._state
         h = dt / self.substeps
         for k in range(self.substeps):
             t0 = t + k * h
-            f0 = disturbance(t0)
+            f0 = force_at_start if k == 0 and force_at_start is not None else disturbance(t0)
             fm = disturbance(t0 + 0.5 * h)
             f1 = disturbance(t0 + h)
             a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1])
@@ -117,6 +120,7 @@ def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos
     first stage's ``cos``/``sin``.
     """
     acc = joint_acceleration_scalar
+    pf = dynamics_constants(pf)
     q1, q2, w1, w2 = state
     h = dt / substeps
     for k in range(substeps):

@@ -28,8 +28,12 @@ class Backend(Protocol):
     def reset(self, params: ArmParams, state: JointState) -> None:
         """Rebuild the simulation for the arm ``params`` at joint state ``state``."""
 
-    def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn) -> JointState:
-        """Hold ``torque`` (N m, joint 1 and 2) over ``[t, t + dt]`` and return the new state."""
+    def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
+                force_at_start: tuple | None = None) -> JointState:
+        """Hold ``torque`` (N m, joint 1 and 2) over ``[t, t + dt]`` and return the new state.
+
+        ``force_at_start`` is ``disturbance(t)`` when the caller has it already (a backend may use it
+        instead of evaluating the disturbance at ``t`` again)."""
 
     @property
     def state(self) -> JointState:

@@ -138,7 +138,8 @@ class PymunkBackend:
     def state(self) -> JointState:
         return self._state
 
-    def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn) -> JointState:
+    def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
+                force_at_start: tuple | None = None) -> JointState:
         space, b1, b2 = self._space, self._b1, self._b2
         if space is None:
             raise RuntimeError("pymunk backend: call reset() before advance()")
