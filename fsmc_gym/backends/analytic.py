@@ -38,7 +38,7 @@ class AnalyticBackend:
         """See :class:`~fsmc_gym.backends.base.Backend`; ``force_at_start``, if the caller has it,
         is ``disturbance(t)`` (saves one evaluation)."""
         pf, acc = self._dc, joint_acceleration_scalar
-        u1, u2 = torque
+        u1, u2 = float(torque[0]), float(torque[1])
         q1, q2, w1, w2 = self._state
         h = dt / self.substeps
         for k in range(self.substeps):
