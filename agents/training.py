@@ -42,7 +42,6 @@ import copy
 import csv
 import json
 import math
-import pickle
 import shutil
 import time
 from dataclasses import dataclass, field

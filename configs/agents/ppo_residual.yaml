@@ -4,7 +4,7 @@
 # policy is exactly the fuzzy SMC; log_std_init = -3 keeps the exploration noise at ~4 N m.
 TaskSpaceTwoLink-v0:
   n_envs: 8
-  n_timesteps: 2.0e6
+  n_timesteps: 4.0e6            # ~15 min on this 2-core CPU (models/README.md)
   policy: MlpPolicy
   normalize: "dict(norm_obs=False, norm_reward=True)"
   policy_kwargs: "dict(log_std_init=-3, net_arch=[64, 64])"
