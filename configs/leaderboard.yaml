@@ -1,6 +1,6 @@
 # The leaderboard suite: every agent times every scenario times the seeds
 # (deterministic scenarios run the first seed only: every seed gives the same episode).
-agents: [ctc, smc, bl-smc-wide, bl-smc-mid, bl-smc-narrow, fsmc]
+agents: [ctc, smc, bl-smc-wide, bl-smc-mid, bl-smc-narrow, fsmc, ppo, ppo-residual]
 scenarios: [paper, randomized, figure_eight, heavy_disturbance, measurement_noise]
 seeds: [0, 1, 2, 3, 4]
 backend: analytic

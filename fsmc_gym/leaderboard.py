@@ -201,7 +201,7 @@ def run_job(job: dict, cfg: dict, cells_dir: str) -> list[dict]:
     start = time.perf_counter()
     if cfg["backend"] == "analytic":
         vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(seeds), scenario=sc)
-        policy = agents.make(job["agent"], vec.unwrapped.scenario)
+        policy = agents.make(job["agent"], gym.make("TaskSpaceTwoLink-v0", scenario=sc))  # built from one env
         records = run_episodes(policy, vec, seeds, cutoff_hz=cfg["cutoff_hz"])
         vec.close()
     else:
@@ -318,9 +318,15 @@ def aggregate(rows: list[dict], cfg: dict) -> list[dict]:
             entry[m], entry[m + "_ci"] = mean_ci([r.get(m) for r in rs])
         hf = max(entry["hf_power_share_1"], entry["hf_power_share_2"])
         entry["chatters"] = bool(hf > cfg["chatter_share"])
+        entry["chatters_in"] = [scenario] if entry["chatters"] else []
         table.append(entry)
+    for e in table:  # over all scenarios: chattering counts in each scenario, not on the average
+        if e["scenario"] == "all":
+            e["chatters_in"] = [s["scenario"] for s in table
+                                if s["agent"] == e["agent"] and s["scenario"] != "all" and s["chatters"]]
+            e["chatters"] = bool(e["chatters_in"])
     order = {name: i for i, name in enumerate(["all", *cfg["scenarios"]])}
-    table.sort(key=lambda e: (order[e["scenario"]], e["terminated"] > 0, e["chatters"],
+    table.sort(key=lambda e: (order[e["scenario"]], e["terminated"] > 0, len(e["chatters_in"]),
                               e["rmse"] if math.isfinite(e["rmse"]) else math.inf))
     rank = {}
     for e in table:
@@ -363,21 +369,28 @@ def markdown(cfg: dict, table: list[dict], stamp: dict) -> str:
         "time of one predict on one observation (timed on the machine that ran the board, which may be shared).",
         "",
         f"Ranking: agents whose episodes terminated rank last; then an agent that chatters (HF share above "
-        f"{cfg['chatter_share']} on a joint) ranks after every agent that does not; within a group, by mean RMSE. "
+        f"{cfg['chatter_share']} on a joint) ranks after every agent that does not -- over all scenarios, by the "
+        "number of scenarios in which it chatters; within a group, by mean RMSE. "
         "Deterministic scenarios run one seed (every seed gives the identical episode).",
     ]
     headers = ["rank", "agent", "n", "max error", "RMSE", "TV 1", "TV 2", "HF 1", "HF 2", "saturated", "return",
-               "µs/action", "chatters"]
+               "µs/action", "chatters (in)"]
     for scenario in ["all", *cfg["scenarios"]]:
         lines += ["", f"## {'All scenarios' if scenario == 'all' else scenario}", "",
                   "| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
         for e in (e for e in table if e["scenario"] == scenario):
             cells = [str(e["rank"]), e["agent"], str(e["episodes"]),
-                     *(_fmt(e, m) for m in TABLE_METRICS), "yes" if e["chatters"] else "no"]
+                     *(_fmt(e, m) for m in TABLE_METRICS), _chatter_cell(e)]
             if e["terminated"]:
                 cells[1] += f" ({e['terminated']} terminated)"
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def _chatter_cell(entry: dict) -> str:
+    if entry["scenario"] != "all":
+        return "yes" if entry["chatters"] else "no"
+    return ", ".join(entry["chatters_in"]) if entry["chatters_in"] else "no"
 
 
 def write_outputs(out: Path, cfg: dict, rows: list[dict], table: list[dict]) -> None:
@@ -385,7 +398,7 @@ def write_outputs(out: Path, cfg: dict, rows: list[dict], table: list[dict]) -> 
     (out / "leaderboard.md").write_text(markdown(cfg, table, stamp))
     (out / "leaderboard.json").write_text(json.dumps({**stamp, "config": cfg, "table": table, "cells": rows},
                                                      indent=1, default=_json_default))
-    fields = ["scenario", "rank", "agent", "episodes", "terminated", "chatters"]
+    fields = ["scenario", "rank", "agent", "episodes", "terminated", "chatters", "chatters_in"]
     fields += [f for m in METRICS for f in (m, m + "_ci")]
     with open(out / "leaderboard.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=fields, extrasaction="ignore")
