@@ -14,7 +14,7 @@ import inspect
 from pathlib import Path
 from typing import Any, Callable
 
-import yaml
+from fsmc_gym.yaml_config import read_mapping
 
 from agents.base import TaskSpaceAgent
 from agents.fuzzy_smc import FuzzySMC
@@ -50,12 +50,7 @@ def load_config(name: str | Path, _seen: tuple = ()) -> dict:
     path = _path(name)
     if path in _seen:
         raise AgentConfigError(f"{path}: 'extends' forms a cycle through {[str(p) for p in _seen]}")
-    try:
-        data = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise AgentConfigError(f"{path}: not valid YAML: {exc}") from None
-    if not isinstance(data, dict):
-        raise AgentConfigError(f"{path}: the top level must be a mapping of gains")
+    data = read_mapping(path, AgentConfigError, "gains")
     known = set(_META_KEYS).union(*(inspect.signature(cls).parameters for cls in KINDS.values())) - {"env"}
     unknown = sorted(set(data) - known)
     if unknown:

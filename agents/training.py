@@ -54,6 +54,7 @@ import yaml
 
 from agents.learned import (META_FILE, MODEL_FILE, VECNORM_FILE, ObservationScaler, PPOAgent, ResidualPPOAgent,
                             _check_fraction, make_base_controller, residual_action)
+from fsmc_gym.yaml_config import read_mapping
 
 __all__ = ["TrainConfig", "load_config", "train_from_config", "plot_learning_curve", "make_training_env",
            "evaluation_table", "reference_metrics",
@@ -246,14 +247,7 @@ def load_config(algo: str, path: str | Path) -> TrainConfig:
     if not path.is_file():
         raise FileNotFoundError(f"training config {path} does not exist")
     src = str(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{src}: not valid YAML: {exc}") from None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ValueError(f"{src}: the top level must be a mapping of hyper-parameters")
+    data = read_mapping(path, ValueError, "hyper-parameters")
     if set(data) == {ENV_ID} or (len(data) == 1 and isinstance(next(iter(data.values())), dict)
                                  and next(iter(data)) not in ZOO_KEYS + PPO_KEYS + PROJECT_KEYS):
         env_id = next(iter(data))
