@@ -373,6 +373,10 @@ def markdown(cfg: dict, table: list[dict], stamp: dict) -> str:
         "number of scenarios in which it chatters; within a group, by mean RMSE. "
         "Deterministic scenarios run one seed (every seed gives the identical episode).",
     ]
+    if cfg["quick"]:
+        lines += ["", f"**Quick run** ({cfg['horizon']} s episodes, seeds {cfg['seeds']}): a smoke test of the "
+                  "pipeline. Its short metric windows make the HF share and the ranking unreliable; read the "
+                  "full board (`fsmc-gym leaderboard`) for conclusions."]
     headers = ["rank", "agent", "n", "max error", "RMSE", "TV 1", "TV 2", "HF 1", "HF 2", "saturated", "return",
                "µs/action", "chatters (in)"]
     for scenario in ["all", *cfg["scenarios"]]:
