@@ -68,9 +68,9 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_leaderboard(args: argparse.Namespace) -> int:
-    from fsmc_gym.leaderboard import run_leaderboard
+    from fsmc_gym.leaderboard import DEFAULT_CONFIG, run_leaderboard
 
-    run_leaderboard(Path(args.config), Path(args.out), quick=args.quick, workers=args.workers,
+    run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, Path(args.out), quick=args.quick, workers=args.workers,
                     progress=not args.no_progress)
     return 0
 
@@ -113,7 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("leaderboard", help="evaluate every agent over the scenario suite")
-    p.add_argument("--config", default="configs/leaderboard.yaml")
+    p.add_argument("--config", default=None, help="the suite (default: the shipped configs/leaderboard.yaml)")
     p.add_argument("--out", default="out/leaderboard")
     p.add_argument("--quick", action="store_true", help="short horizons and fewer seeds")
     p.add_argument("--workers", type=_positive_int, default=1, help="parallel worker processes")

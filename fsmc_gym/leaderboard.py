@@ -34,6 +34,7 @@ import fsmc_gym
 from fsmc_gym.scenario import Scenario, load_scenario
 from fsmc_gym.yaml_config import read_mapping
 
+DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "leaderboard.yaml"
 LEADERBOARD_KEYS = {"agents", "scenarios", "seeds", "backend", "horizon", "cutoff_hz", "chatter_share", "quick"}
 QUICK_KEYS = {"horizon", "seeds", "scenarios", "agents"}
 METRICS = ("max_abs_error", "max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1", "torque_tv_rate_2",

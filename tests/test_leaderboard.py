@@ -8,7 +8,7 @@ import time
 import pytest
 import yaml
 
-from fsmc_gym.leaderboard import LeaderboardError, cells_of, load_config, mean_ci, run_leaderboard
+from fsmc_gym.leaderboard import DEFAULT_CONFIG, LeaderboardError, cells_of, load_config, mean_ci, run_leaderboard
 
 SMALL = {"agents": ["ctc", "fsmc"], "scenarios": ["paper", "randomized"], "seeds": [0, 1, 2],
          "horizon": 1.3, "quick": {"horizon": 1.2, "seeds": [0, 1]}}
@@ -97,3 +97,20 @@ def test_mean_ci_matches_student_t():
     m, h = mean_ci([1.0, 2.0, 3.0])
     assert m == 2.0 and h == pytest.approx(4.303 * 1.0 / 3**0.5)
     assert mean_ci([5.0]) == (5.0, 0.0)
+
+
+def test_shipped_quick_leaderboard_writes_every_output(tmp_path):
+    """`fsmc-gym leaderboard --quick` on the shipped suite: every agent (the trained ones too) and scenario."""
+    from fsmc_gym.cli import main
+
+    out = tmp_path / "board"
+    assert main(["leaderboard", "--quick", "--workers", "2", "--out", str(out), "--no-progress"]) == 0
+    data = json.loads((out / "leaderboard.json").read_text())
+    cfg = load_config(DEFAULT_CONFIG, quick=True)
+    assert {e["agent"] for e in data["table"]} == set(cfg["agents"])
+    assert {e["scenario"] for e in data["table"]} == {"all", *cfg["scenarios"]}
+    assert len(data["cells"]) == len(cells_of(cfg))
+    for name in ["leaderboard.md", "leaderboard.csv", "error_vs_chattering.png",
+                 *(f"traces_{s}.png" for s in cfg["scenarios"])]:
+        assert (out / name).stat().st_size > 0, name
+    assert "Quick run" in (out / "leaderboard.md").read_text()
