@@ -27,7 +27,7 @@ def _metrics_table(rows: list[dict], columns: list[str]) -> str:
 
 EVAL_COLUMNS = ["agent", "scenario", "seed", "max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1",
                 "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2", "saturated_share", "episode_return",
-                "predict_us"]
+                "episode_length", "termination_reason", "predict_us"]
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
