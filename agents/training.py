@@ -19,8 +19,9 @@ plus this project's keys (:data:`PROJECT_KEYS`):
 * ``eval``: ``{freq, scenarios, seeds, horizon, best_metric, max_hf_share, max_chattering_ratio,
   keep}``, the evaluation callback that runs the deterministic policy through whole episodes with
   :func:`fsmc_gym.metrics.run_episode` and logs RMSE, max error, torque TV rate and HF power share
-  to TensorBoard and ``eval.csv``. The kept ("best") model has the lowest mean ``best_metric`` over
-  all eval episodes among the evaluations where no episode terminated or chattered: HF power share
+  to TensorBoard and ``eval.csv``. The kept ("best") model has the lowest mean ``best_metric`` (one
+  of the lower-is-better :data:`BEST_METRICS`, default ``rmse``) over all eval episodes among the
+  evaluations where no episode terminated or chattered: HF power share
   above ``max_hf_share``, or TV rate / HF share above ``max_chattering_ratio`` times the fuzzy
   SMC's on the same episode. ``seeds`` is a list or a mapping scenario -> list;
 * ``checkpoint_freq`` [timesteps].
@@ -78,6 +79,10 @@ NORMALIZE_KEYS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma",
 METRIC_COLUMNS = ("rmse", "max_abs_error", "max_abs_error_x", "max_abs_error_y", "torque_tv_rate_1",
                   "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2", "saturated_share",
                   "episode_return", "episode_length", "terminated")
+#: The metrics ``eval.best_metric`` may name: lower is better for each (the best model has the lowest
+#: mean); ``episode_return``, ``episode_length`` and ``terminated`` are logged but not selectable.
+BEST_METRICS = ("rmse", "max_abs_error", "max_abs_error_x", "max_abs_error_y", "torque_tv_rate_1",
+                "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2", "saturated_share")
 
 
 # ------------------------------------------------------------------------------------------ config
@@ -402,8 +407,9 @@ def load_config(algo: str, path: str | Path) -> TrainConfig:
     if ev.get("horizon") is not None:
         ev["horizon"] = _number(ev["horizon"], w("eval.horizon"), 0, lo_open=True)
     ev["best_metric"] = ev.get("best_metric", "rmse")
-    if ev["best_metric"] not in METRIC_COLUMNS:
-        raise ValueError(f"{w('eval.best_metric')} must be one of {list(METRIC_COLUMNS)}, got {ev['best_metric']!r}")
+    if ev["best_metric"] not in BEST_METRICS:
+        raise ValueError(f"{w('eval.best_metric')} must be one of the lower-is-better metrics {list(BEST_METRICS)}, "
+                         f"got {ev['best_metric']!r}")
     ev["keep"] = ev.get("keep", "best")
     if ev["keep"] not in ("best", "final"):
         raise ValueError(f"{w('eval.keep')} must be 'best' or 'final', got {ev['keep']!r}")

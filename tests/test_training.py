@@ -140,6 +140,10 @@ def test_agent_runs_an_episode(trained):
     ("eval: {freq: 10, every: 3}\n", "every"),
     ("residual: {fraction: 0.05}\n", "residual"),
     ("policy: CnnPolicy\n", "policy"),
+    ("eval: {best_metric: episode_return}\n", "eval.best_metric"),  # higher is better: not selectable
+    ("eval: {best_metric: episode_length}\n", "eval.best_metric"),
+    ("eval: {best_metric: terminated}\n", "eval.best_metric"),
+    ("eval: {best_metric: rmsee}\n", "eval.best_metric"),
 ])
 def test_bad_config_names_the_key_and_the_file(tmp_path, body, needle):
     path = tmp_path / "bad.yaml"
@@ -147,6 +151,14 @@ def test_bad_config_names_the_key_and_the_file(tmp_path, body, needle):
     with pytest.raises(ValueError) as err:
         load_config("ppo", path)
     assert needle in str(err.value) and str(path) in str(err.value)
+
+
+@pytest.mark.parametrize("metric", ["rmse", "max_abs_error_y", "torque_tv_rate_2", "hf_power_share_1",
+                                    "saturated_share"])
+def test_best_metric_accepts_the_lower_is_better_metrics(tmp_path, metric):
+    path = tmp_path / "ok.yaml"
+    path.write_text(f"eval: {{best_metric: {metric}}}\n")
+    assert load_config("ppo", path).eval["best_metric"] == metric
 
 
 def test_bad_residual_fraction(tmp_path):
