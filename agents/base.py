@@ -99,7 +99,10 @@ def scenario_of(env: Any) -> Scenario:
 
 def gain_pair(value: Any, name: str, positive: bool = False, nonnegative: bool = False) -> tuple:
     """Two floats per task axis (or joint) from one number or a pair, validated."""
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (2,))
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=float), (2,))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be one number or two, got {value!r}") from None
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be two finite numbers, got {value!r}")
     if positive and np.any(arr <= 0):
@@ -111,7 +114,10 @@ def gain_pair(value: Any, name: str, positive: bool = False, nonnegative: bool =
 
 def _gain_matrix(value: Any, name: str) -> np.ndarray:
     """A 2x2 gain: two numbers mean a diagonal matrix (Table 2), a nested pair a full one (eq. 19)."""
-    arr = np.asarray(value, dtype=float)
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be two numbers (a diagonal) or a 2x2 matrix, got {value!r}") from None
     if arr.shape in ((), (2,)):
         arr = np.diag(np.broadcast_to(arr, (2,)))
     if arr.shape != (2, 2) or not np.all(np.isfinite(arr)):

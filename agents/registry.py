@@ -109,8 +109,9 @@ def make(name: str, env: Any, **overrides: Any):
     gains.update(overrides)
     try:
         agent = cls(env, **gains)
-    except TypeError as exc:
-        raise AgentConfigError(f"{name} ({cls.__name__}): {exc}") from None
+    except (TypeError, ValueError) as exc:  # a missing gain, or a bad value (the message names the key)
+        given = f"; keyword override(s) {sorted(overrides)}" if overrides else ""
+        raise AgentConfigError(f"{name} ({cls.__name__}, gains from {_path(name)}{given}): {exc}") from None
     agent.config_name = str(name)
     return agent
 

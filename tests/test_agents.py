@@ -10,6 +10,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 
 import agents
 import fsmc_gym
@@ -97,6 +98,19 @@ def test_gain_files_validate_keys_and_extends(tmp_path):
     (tmp_path / "loop.yaml").write_text(f"agent: smc\nextends: {tmp_path / 'loop.yaml'}\n")
     with pytest.raises(agents.AgentConfigError, match="cycle"):
         agents.make(str(tmp_path / "loop.yaml"), Scenario())
+
+
+@pytest.mark.parametrize("body, key", [("lam: [-1, 2]\n", "lam"), ("K: [1, 2, 3]\n", "K"), ("A: abc\n", "A")])
+def test_bad_gain_values_name_the_file_and_the_key(tmp_path, body, key):
+    """A ValueError from the controller is re-raised as AgentConfigError naming the agent and the key."""
+    path = tmp_path / "bad.yaml"
+    path.write_text("agent: smc\nextends: table2\n" + body)
+    with pytest.raises(agents.AgentConfigError) as err:
+        agents.make(str(path), Scenario())
+    assert str(path) in str(err.value) and f"{key} must be" in str(err.value)
+    with pytest.raises(agents.AgentConfigError) as err:  # the same value as a keyword override
+        agents.make("smc", Scenario(), **{key: yaml.safe_load(body)[key]})
+    assert "smc" in str(err.value) and f"override(s) ['{key}']" in str(err.value) and f"{key} must be" in str(err.value)
 
 
 def test_register_adds_a_factory():
