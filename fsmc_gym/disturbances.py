@@ -203,8 +203,14 @@ class DisturbanceBatch:
         return self.process.evaluate_batch(t, self.parts)
 
 
+PAIR_KEYS = ("amplitude", "phase", "magnitude", "std")
+BOOL_KEYS = ("random_phase",)
+INT_KEYS = ("n_components",)
+
+
 def make_disturbance(spec: dict):
-    """Build a disturbance from ``{"type": name, **arguments}``; bad names or keys raise ValueError."""
+    """Build a disturbance from ``{"type": name, **arguments}``; bad names, keys or values raise
+    ValueError naming them (pairs are two finite numbers [x, y], flags true or false)."""
     spec = dict(spec)
     kind = spec.pop("type", "sinusoid")
     if kind not in DISTURBANCES:
@@ -216,6 +222,28 @@ def make_disturbance(spec: dict):
     if unknown:
         raise ValueError(f"disturbance ({kind}) has unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
     for key, value in spec.items():
-        if isinstance(value, (list, tuple)) and len(value) != 2:
-            raise ValueError(f"disturbance.{key} must be two numbers [x, y], got {value!r}")
+        spec[key] = _checked(key, value)
     return DISTURBANCES[kind](**spec)
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _checked(key: str, value):
+    """One disturbance argument, validated by its kind (ValueError names ``disturbance.key``)."""
+    if key in BOOL_KEYS:
+        if not isinstance(value, bool):
+            raise ValueError(f"disturbance.{key} must be true or false, got {value!r}")
+        return value
+    if key in INT_KEYS:
+        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+            raise ValueError(f"disturbance.{key} must be a positive integer, got {value!r}")
+        return value
+    if key in PAIR_KEYS:
+        if not isinstance(value, (list, tuple)) or len(value) != 2 or not all(_finite(v) for v in value):
+            raise ValueError(f"disturbance.{key} must be two finite numbers [x, y], got {value!r}")
+        return tuple(float(v) for v in value)
+    if not _finite(value):
+        raise ValueError(f"disturbance.{key} must be a finite number, got {value!r}")
+    return float(value)

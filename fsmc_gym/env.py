@@ -12,7 +12,7 @@ from gymnasium import spaces
 
 from fsmc_gym.backends import make_backend
 from fsmc_gym.metrics import reward_terms
-from fsmc_gym.model import inverse_kinematics, kinematics_scalar
+from fsmc_gym.model import ArmParams, inverse_kinematics, kinematics_scalar
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.scenario import Scenario, load_scenario
 
@@ -26,9 +26,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     The arm of the paper (Table 1): two links with point masses at their distal ends, joint
     torques as inputs, a task-space disturbance ``T_dx = [4 sin t, 4 sin t]`` N (DESIGN E6), and a
-    nominal model that differs from the true one (lengths +10 %, masses -5 % / -6 %). The agent
-    must make the end effector ``X`` follow ``X_d(t)`` (a 0.2 m circle at 1 rad/s in the paper
-    scenario) with small error and without chattering torques. The true arm is simulated by the
+    nominal model that differs from the true one (lengths +10 % / +12.5 %, masses -5 % / -6.25 %).
+    The agent must make the end effector ``X`` follow ``X_d(t)`` (a 0.2 m circle at 1 rad/s in the
+    paper scenario) with small error and without chattering torques. The true arm is simulated by the
     ``analytic`` backend (exact dynamics, RK4, paper eq. 1-4) or by ``pymunk``.
 
     ## Action Space
@@ -157,7 +157,11 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if unknown:
             raise ValueError(f"reset: unknown option(s) {sorted(unknown)}; known: {sorted(RESET_OPTIONS)}")
         sc = self.scenario
-        self.true_arm = options.get("true_arm") or sc.sample_true_arm(self.np_random)
+        pinned = options.get("true_arm")
+        if pinned is not None and not isinstance(pinned, ArmParams):
+            raise ValueError(f"reset: options['true_arm'] must be an ArmParams, got {type(pinned).__name__} "
+                             f"{pinned!r}; e.g. fsmc_gym.ArmParams(L1=1.0, L2=0.8, m1=10.0, m2=8.0, I1=0.002, I2=0.0016)")
+        self.true_arm = pinned or sc.sample_true_arm(self.np_random)
         self._pf = self.true_arm.floats()
         self.disturbance.reset(self.np_random)
         x0 = np.asarray(self.reference.at(0.0)[:2]) + np.asarray(sc.initial_offset)
@@ -165,6 +169,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.backend.reset(self.true_arm, (float(q0[0]), float(q0[1]), 0.0, 0.0))
         self._t, self._steps, self._u, self._clip_count = 0.0, 0, (0.0, 0.0), 0
         self._trace.clear()
+        if self._renderer is not None:  # a randomized arm is drawn with its own lengths
+            self._renderer.L1, self._renderer.L2 = float(self.true_arm.L1), float(self.true_arm.L2)
         obs = self._observe(self.backend.state)
         info = self._info(self._obs, self.backend.state, 0.0, 0.0, False, (0.0, 0.0))
         if self.render_mode == "human":

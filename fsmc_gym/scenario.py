@@ -112,21 +112,26 @@ class Scenario:
     # ------------------------------------------------------------------ loading
     @classmethod
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "Scenario":
-        """Load ``path`` (or a name in ``configs/scenarios``) and apply keyword ``overrides``."""
+        """Load ``path`` (or a name in ``configs/scenarios``) and apply keyword ``overrides``,
+        nested mappings merged into the file's (``reference={"omega": 2}`` keeps its other keys)."""
         path = resolve_scenario_path(path)
         data = read_mapping(path, ScenarioError, "scenario keys")
-        data.update(overrides)
+        for key, value in overrides.items():
+            data[key] = _merged(key, data.get(key), value)
         return cls.from_dict(data, source=str(path))
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "<dict>") -> "Scenario":
-        """Build from a plain mapping (YAML's shape); nested mappings are merged over the defaults."""
+    def from_dict(cls, data: dict, source: str = "<dict>", base: "Scenario | None" = None) -> "Scenario":
+        """Build from a plain mapping (YAML's shape) over ``base`` (default: the paper scenario):
+        keys not given keep ``base``'s values and nested mappings are merged into ``base``'s
+        (``randomize`` replaces; ``reference``/``disturbance`` of another ``type`` replace)."""
         known = {f.name for f in dataclasses.fields(cls)} - {"source"}
         unknown = sorted(set(data) - known)
         if unknown:
             raise ScenarioError(f"{source}: unknown scenario key(s) {unknown}; known keys: {sorted(known)}")
-        defaults = cls()
-        kwargs: dict[str, Any] = {"source": source}
+        defaults = cls() if base is None else base
+        kwargs: dict[str, Any] = {f: getattr(defaults, f) for f in known} if base is not None else {}
+        kwargs["source"] = source
         for key, value in data.items():
             if key in ("true_arm", "nominal_arm"):
                 value = _arm(value, getattr(defaults, key), f"{source}: {key}")
@@ -141,9 +146,7 @@ class Scenario:
                     value = {}
                 if not isinstance(value, dict):
                     raise ScenarioError(f"{source}: {key} must be a mapping, got {value!r}")
-                default = getattr(defaults, key)
-                if value.get("type", default.get("type")) == default.get("type"):
-                    value = {**default, **value}  # same kind: merge over the defaults
+                value = _merged(key, getattr(defaults, key), value)
                 value = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
             kwargs[key] = value
         try:
@@ -154,71 +157,48 @@ class Scenario:
             raise ScenarioError(f"{source}: {exc}") from None
 
     def replace(self, **overrides: Any) -> "Scenario":
-        """A copy with top-level keys replaced; nested mappings given as dicts are validated."""
-        data = {k: v for k, v in overrides.items()}
-        base = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "source"}
-        for key in ("true_arm", "nominal_arm"):
-            if key in data and isinstance(data[key], dict):
-                data[key] = _arm(data[key], getattr(self, key), f"{self.source} (override): {key}")
-        for key, cls_ in (("reward", RewardConfig), ("termination", TerminationConfig)):
-            if key in data and isinstance(data[key], dict):
-                data[key] = _sub(cls_, data[key], getattr(self, key), f"{self.source} (override): {key}")
-        unknown = sorted(set(data) - set(base))
-        if unknown:
-            raise ScenarioError(f"unknown scenario key(s) {unknown} given as keyword arguments; "
-                                f"known keys: {sorted(base)}")
-        for key in ("initial_offset", "torque_limit", "force_bound"):
-            if key in data:
-                data[key] = _pair(data[key], f"keyword argument {key}")
-        base.update(data)
-        try:
-            return Scenario(**base, source=f"{self.source} with overrides {sorted(data)}")
-        except ScenarioError:
-            raise
-        except (TypeError, ValueError) as exc:
-            raise ScenarioError(f"{self.source} with overrides {sorted(data)}: {exc}") from None
+        """A copy with keys replaced as :meth:`from_dict` does over this scenario."""
+        return Scenario.from_dict(overrides, source=f"{self.source} with overrides {sorted(overrides)}", base=self)
 
     # --------------------------------------------------------------- validation
     def _validate(self) -> None:
         src = self.source
 
-        def positive(name: str, value: Any) -> None:
-            if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) \
-                    or value <= 0:
-                raise ScenarioError(f"{src}: {name} must be a positive number, got {value!r}")
+        def number(name: str, value: Any, low: float = 0.0, strict: bool = True, high: float = math.inf) -> None:
+            """A finite real number (not a bool) in ``(low, high)`` (``[low, high)`` when not strict)."""
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            ok = ok and (value > low if strict else value >= low) and value < high
+            if not ok:
+                what = f"> {low}" if strict else f">= {low}"
+                raise ScenarioError(f"{src}: {name} must be a finite number {what}"
+                                    f"{f' and < {high}' if high < math.inf else ''}, got {value!r}")
 
-        positive("control_period", self.control_period)
-        positive("horizon", self.horizon)
+        number("control_period", self.control_period)
+        number("horizon", self.horizon)
         if self.horizon < self.control_period:
             raise ScenarioError(f"{src}: horizon {self.horizon} is shorter than control_period")
-        if not isinstance(self.settle_time, (int, float)) or not 0 <= self.settle_time:
-            raise ScenarioError(f"{src}: settle_time must be a number >= 0, got {self.settle_time!r}")
-        if self.substeps is not None and (not isinstance(self.substeps, int) or self.substeps < 1):
+        number("settle_time", self.settle_time, strict=False)
+        if self.substeps is not None and (not isinstance(self.substeps, int) or isinstance(self.substeps, bool)
+                                          or self.substeps < 1):
             raise ScenarioError(f"{src}: substeps must be a positive integer or null, got {self.substeps!r}")
         if not isinstance(self.elbow_up, bool):
             raise ScenarioError(f"{src}: elbow_up must be true or false, got {self.elbow_up!r}")
         for name in ("torque_limit", "force_bound"):
             for v in getattr(self, name):
-                positive(name, v)
+                number(name, v)
         for name, value in dataclasses.asdict(self.reward).items():
-            if not isinstance(value, (int, float)) or value < 0 or not math.isfinite(value):
-                raise ScenarioError(f"{src}: reward.{name} must be a number >= 0, got {value!r}")
-        positive("reward.error_scale", self.reward.error_scale)
-        positive("reward.torque_rate_scale", self.reward.torque_rate_scale)
-        positive("termination.max_error", self.termination.max_error)
-        if not 0 <= self.termination.min_abs_sin_q2 < 1:
-            raise ScenarioError(f"{src}: termination.min_abs_sin_q2 must lie in [0, 1)")
+            number(f"reward.{name}", value, strict=name in ("error_scale", "torque_rate_scale"))
+        number("termination.max_error", self.termination.max_error)
+        number("termination.min_abs_sin_q2", self.termination.min_abs_sin_q2, strict=False, high=1.0)
         for key, width in self.randomize.items():
             if key not in ARM_KEYS:
                 raise ScenarioError(f"{src}: randomize.{key} is not an arm parameter; known: {list(ARM_KEYS)}")
-            if not isinstance(width, (int, float)) or not 0 <= width < 1:
-                raise ScenarioError(f"{src}: randomize.{key} must be a relative width in [0, 1), got {width!r}")
+            number(f"randomize.{key} (a relative width)", width, strict=False, high=1.0)
         unknown = set(self.observation_noise) - {"x", "dx"}
         if unknown:
             raise ScenarioError(f"{src}: observation_noise has unknown key(s) {sorted(unknown)}; known: ['dx', 'x']")
         for key, std in self.observation_noise.items():
-            if not isinstance(std, (int, float)) or std < 0:
-                raise ScenarioError(f"{src}: observation_noise.{key} must be a number >= 0, got {std!r}")
+            number(f"observation_noise.{key}", std, strict=False)
         try:
             ref = self.make_reference()
             self.make_disturbance()
@@ -227,11 +207,13 @@ class Scenario:
         from fsmc_gym.trajectories import check_reachable
 
         arms = [self.true_arm]
-        if self.randomize:  # the extreme corners of the randomized box must reach the path too
-            for sign in (-1.0, 1.0):
-                arms.append(self.true_arm.replace(**{k: float(getattr(self.true_arm, k)) * (1 + sign * w)
-                                                     for k, w in self.randomize.items()
-                                                     if k in ("L1", "L2")}))
+        widths = {k: w for k, w in self.randomize.items() if k in ("L1", "L2")}
+        if widths:  # all four corners of the randomized lengths must reach the path too
+            for s1 in (-1.0, 1.0):
+                for s2 in (-1.0, 1.0):
+                    signs = {"L1": s1, "L2": s2}
+                    arms.append(self.true_arm.replace(**{k: float(getattr(self.true_arm, k)) * (1 + signs[k] * w)
+                                                         for k, w in widths.items()}))
         for arm in arms:
             try:
                 check_reachable(ref, arm, self.horizon, self.initial_offset,
@@ -265,6 +247,18 @@ def load_scenario(scenario: "Scenario | str | Path | dict | None" = None, **over
     else:
         raise ScenarioError(f"scenario must be a Scenario, a YAML path, a name or a dict, got {type(scenario)}")
     return base.replace(**overrides) if overrides else base
+
+
+def _merged(key: str, base: Any, override: Any) -> Any:
+    """``override`` merged into ``base`` where both are mappings of the same kind, else ``override``.
+
+    ``randomize`` is always replaced (``{}`` turns randomization off); a ``reference`` or
+    ``disturbance`` of another ``type`` replaces the old one whole."""
+    if not (isinstance(base, dict) and isinstance(override, dict)) or key == "randomize":
+        return override
+    if key in ("reference", "disturbance") and override.get("type", base.get("type")) != base.get("type"):
+        return override
+    return {**base, **override}
 
 
 def _pair(value: Any, where: str) -> tuple:

@@ -114,15 +114,20 @@ def make_reference(spec: dict) -> Reference:
     unknown = set(spec) - known
     if unknown:
         raise ValueError(f"reference ({kind}) has unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
-    for key in ("center", "start", "goal"):
-        if key in spec:
-            spec[key] = tuple(float(v) for v in spec[key])
-            if len(spec[key]) != 2:
-                raise ValueError(f"reference.{key} must be two numbers [x, y], got {spec[key]!r}")
-    for key in ("radius", "width", "height", "duration"):
-        if key in spec and not float(spec[key]) > 0:
-            raise ValueError(f"reference.{key} must be positive, got {spec[key]!r}")
+    for key, value in spec.items():
+        if key in ("center", "start", "goal"):
+            if not isinstance(value, (list, tuple)) or len(value) != 2 or not all(_finite(v) for v in value):
+                raise ValueError(f"reference.{key} must be two finite numbers [x, y], got {value!r}")
+            spec[key] = tuple(float(v) for v in value)
+        elif not _finite(value):
+            raise ValueError(f"reference.{key} must be a finite number, got {value!r}")
+        elif key in ("radius", "width", "height", "duration") and not value > 0:
+            raise ValueError(f"reference.{key} must be positive, got {value!r}")
     return cls(**spec)
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def check_reachable(ref: Reference, params: ArmParams, horizon: float, offset=(0.0, 0.0),

@@ -206,6 +206,12 @@ def test_observation_noise_reaches_only_the_observation():
     assert np.allclose(o["e"], o["x"] - o["x_ref"])
 
 
+def test_pinned_true_arm_must_be_arm_params():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    with pytest.raises(ValueError, match="true_arm.*ArmParams"):
+        env.reset(options={"true_arm": {"m1": 11.0}})
+
+
 def test_pinned_true_arm_option():
     arm = ArmParams(1.05, 0.82, 11.0, 7.0, 9.8, I1=0.002, I2=0.002)
     env = gym.make("TaskSpaceTwoLink-v0")

@@ -129,3 +129,46 @@ def test_band_limited_noise_statistics():
     freqs = np.fft.rfftfreq(f.shape[0], 0.001)
     assert spectrum[freqs > 5.5].sum() < 1e-6 * spectrum.sum()  # band-limited
     assert spectrum[freqs < 2.5].sum() > 0.2 * spectrum.sum()  # and spread over the band
+
+
+@pytest.mark.parametrize("data, key", [
+    ({"disturbance": {"type": "sinusoid", "random_phase": "no"}}, "random_phase"),
+    ({"disturbance": {"type": "sinusoid", "omega": float("nan")}}, "omega"),
+    ({"disturbance": {"type": "sinusoid", "amplitude": 4}}, "amplitude"),
+    ({"disturbance": {"type": "band_limited_noise", "n_components": 2.5}}, "n_components"),
+    ({"reference": {"omega": float("nan")}}, "omega"),
+    ({"reference": {"center": "ab"}}, "center"),
+    ({"settle_time": float("nan")}, "settle_time"),
+    ({"observation_noise": {"x": True}}, "observation_noise.x"),
+    ({"reward": {"tracking_weight": True}}, "reward.tracking_weight"),
+    ({"substeps": True}, "substeps"),
+])
+def test_bad_values_are_named(tmp_path, data, key):
+    path = write(tmp_path, data)
+    with pytest.raises(ScenarioError) as err:
+        Scenario.from_yaml(path)
+    assert key in str(err.value) and str(path) in str(err.value)
+
+
+def test_keyword_overrides_merge_into_a_named_scenario():
+    """An override of one nested key keeps the file's others (not the paper's defaults)."""
+    from fsmc_gym.scenario import load_scenario
+
+    ref = load_scenario("figure_eight", reference={"omega": 2.0}).reference
+    assert ref["type"] == "figure_eight" and ref["omega"] == 2.0 and ref["width"] == 0.2
+    dist = load_scenario("heavy_disturbance", disturbance={"omega": 2.0}).disturbance
+    assert dist["amplitude"] == (40.0, 40.0) and dist["random_phase"] is True and dist["omega"] == 2.0
+    assert load_scenario("measurement_noise", observation_noise={"x": 0.0}).observation_noise == {"x": 0.0, "dx": 0.001}
+    assert load_scenario("randomized", true_arm={"m1": 11.0}).randomize["L2"] == 0.1
+    assert load_scenario("randomized", randomize={}).randomize == {}  # randomize replaces
+    replaced = load_scenario("figure_eight").replace(reference={"omega": 3.0}, horizon=2.0)
+    assert replaced.reference["type"] == "figure_eight" and replaced.horizon == 2.0 and replaced.name == "figure_eight"
+    assert load_scenario("heavy_disturbance", disturbance={"type": "step"}).disturbance == {"type": "step"}
+
+
+def test_mixed_corners_of_randomized_lengths_are_checked(tmp_path):
+    """A path reachable by the both-short and both-long arms but not by a long L1 with a short L2."""
+    path = write(tmp_path, {"reference": {"center": [0.45, 0.0], "radius": 0.05}, "initial_offset": [0.0, 0.0],
+                            "randomize": {"L1": 0.3, "L2": 0.3}})
+    with pytest.raises(ScenarioError, match="reference"):
+        Scenario.from_yaml(path)
