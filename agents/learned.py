@@ -251,8 +251,9 @@ class PPOAgent:
 
     ``PPOAgent(env, path="models/ppo")`` loads ``model.zip``, ``vecnormalize.pkl`` and
     ``agent.json`` from the folder (``path`` may also name the zip inside it; default the shipped
-    ``models/ppo``, ``models/ppo_residual`` for the residual agent). ``env`` is the env
-    the agent will act in (used to check shapes; the residual agent builds its fsmc from it).
+    ``models/ppo``, ``models/ppo_residual`` for the residual agent). ``env`` is the env the agent
+    will act in: it checks the shapes and the torque limit and keeps only the spaces (the residual
+    agent builds its fsmc from it, which keeps only the nominal arm and the limits).
     ``predict(obs)`` takes one ``(21,)`` observation or a batch ``(N, 21)`` and returns
     ``(actions in [-1, 1], None)`` like stable-baselines3.
     """
@@ -280,7 +281,6 @@ class PPOAgent:
             self.path = None
         self.meta = dict(meta or {})
         self.model = model
-        self.env = env
         self.scaler = ObservationScaler.from_dict(self.meta["observation_scaling"]) \
             if "observation_scaling" in self.meta else None
         expected = self.scaler.size if self.scaler is not None else OBS_SIZE
@@ -292,6 +292,8 @@ class PPOAgent:
             rms = vecnormalize.obs_rms
             self._obs_rms = (np.asarray(rms.mean, dtype=np.float64), np.sqrt(np.asarray(rms.var) + vecnormalize.epsilon))
             self._clip_obs = float(vecnormalize.clip_obs)
+        # of the env only its spaces are kept (no reference to it: the agent never reaches the true arm)
+        self.observation_space = self.action_space = None
         if env is not None:
             base = env.unwrapped
             if tuple(env.observation_space.shape) != (OBS_SIZE,) or tuple(env.action_space.shape) != (2,):
@@ -301,6 +303,7 @@ class PPOAgent:
             if trained is not None and not np.allclose(trained, getattr(base, "torque_limit", trained)):
                 raise ValueError(f"{type(self).__name__}: model trained with torque_limit {trained}, "
                                  f"the env has {list(base.torque_limit)}")
+            self.observation_space, self.action_space = env.observation_space, env.action_space
         self._mlp = _numpy_mlp(model.policy)
 
     # ------------------------------------------------------------------ preprocessing

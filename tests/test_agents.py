@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import functools
 import math
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -21,6 +22,7 @@ from fsmc_gym.metrics import run_episode
 from fsmc_gym.model import jacobian, task_bias, task_mass_matrix
 
 NAMES = agents.PAPER_CONTROLLERS
+MODELS = Path(__file__).resolve().parent.parent / "models"
 TABLE2 = {"lam": (50.0, 100.0), "K": (100.0, 200.0), "A": (90.0, 100.0), "gamma": (0.5, 0.5)}
 
 
@@ -208,18 +210,30 @@ def test_predict_shapes_and_errors():
         agent.predict(np.zeros((2, 3, OBS_SIZE)))
 
 
-@pytest.mark.parametrize("name", NAMES)
+LEARNED = {"ppo": MODELS / "ppo", "ppo-residual": MODELS / "ppo_residual"}
+
+
+@pytest.mark.parametrize("name", NAMES + tuple(LEARNED))
 def test_agents_never_read_the_true_arm(name):
-    """Built from an env whose true arm differs, or whose true arm changes later: same actions."""
+    """Built from an env whose true arm differs, or whose true arm changes later: same actions.
+    Also the learned agents (shipped models/ppo, models/ppo_residual), deterministic."""
+    if name in LEARNED:
+        pytest.importorskip("stable_baselines3")
+        if not (LEARNED[name] / "model.zip").is_file():
+            pytest.skip(f"no shipped model in {LEARNED[name]}")
     obs = random_observations(50, seed=5)
     reference = agents.make(name, make_env())
     other_env = make_env(true_arm={"L1": 0.9, "m1": 14.0, "m2": 3.0, "I1": 0.0})
     other = agents.make(name, other_env)
     other_env.unwrapped.true_arm = ArmParams(2.0, 2.0, 1.0, 1.0)
-    np.testing.assert_array_equal(reference.predict(obs)[0], other.predict(obs)[0])
+    np.testing.assert_array_equal(reference.predict(obs, deterministic=True)[0],
+                                  other.predict(obs, deterministic=True)[0])
     for k in (0, 7):
-        np.testing.assert_array_equal(reference.predict(obs[k])[0], other.predict(obs[k])[0])
+        np.testing.assert_array_equal(reference.predict(obs[k], deterministic=True)[0],
+                                      other.predict(obs[k], deterministic=True)[0])
     assert not any(isinstance(v, (Scenario, gym.Env)) for v in vars(other).values())
+    if name == "ppo-residual":  # nor does the fuzzy SMC under the correction
+        assert not any(isinstance(v, (Scenario, gym.Env)) for v in vars(other.controller).values())
 
 
 # ---------------------------------------------------------------- runs on the paper scenario
