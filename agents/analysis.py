@@ -120,7 +120,8 @@ def stability_margins(run, scenario: Scenario | None = None, *, K=None, A=None, 
     Args:
         run: an :class:`AgentRun`, or a mapping with arrays ``t`` ``(T,)``, ``q``, ``dq``, ``xr_ddot``
             ``(T, 2)`` and optionally ``F`` (for ``df_total``), ``disturbance`` (else the scenario's
-            process at its base phase), ``K``, ``A``.
+            process as reset by ``numpy.random.default_rng(0)``: the paper's ``4 sin t`` at its base
+            phase unless the scenario randomizes the phase or draws a random disturbance), ``K``, ``A``.
         scenario: supplies the true and nominal arms, the disturbance and the settle window
             (default the paper scenario); ``true_arm``/``nominal_arm``/``settle_time`` override it
             (an :class:`AgentRun` brings its own arms).
