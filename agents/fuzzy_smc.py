@@ -11,8 +11,8 @@ Per task axis ``i`` the two candidate forces of eq. 36 are ``F_p = F_hat - A s +
 with ``Z = zmf(-gamma, gamma)``, ``S = smf(-gamma, gamma)`` (eq. 38-39, E3) and crisp
 ``[-force_bound, force_bound]`` intervals (eq. 40-41, E5), product t-norm (eq. 43) and weighted
 average (eq. 42). When both rules fire this is ``F = F_hat - A s - K phi(s)``,
-``phi = smf - zmf`` (:func:`agents.base.smooth_sign`). When no rule fires (a candidate out of
-bounds and the other rule's ``s`` membership zero), the agent falls back to
+``phi = smf - zmf`` (:func:`agents.base.smooth_sign`). When no rule fires (either candidate out
+of bounds: both bound tests are antecedents of both rules), the agent falls back to
 ``clip(F_hat - A s - K phi(s), -force_bound, force_bound)`` and flags it in its diagnostics.
 
 ``gamma`` is taken per task axis, like BL-SMC's ``phi`` (the paper's ``gamma_1``, ``gamma_2`` of
