@@ -12,7 +12,7 @@ import fsmc_gym
 from agents.analysis import mass_matrix_rate, record_run, stability_margins, uncertainty
 from agents.paper import METRIC_COLUMNS, STABILITY_COLUMNS, format_table, paper_table, run_paper_controllers
 from fsmc_gym import Scenario
-from fsmc_gym.model import task_mass_matrix
+from fsmc_gym.model import task_bias, task_mass_matrix
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +73,14 @@ def test_stability_margins_of_an_array_mapping_equal_those_of_the_run(ctc_run):
     assert from_arrays.keys() == from_run.keys()
     for key, value in from_run.items():
         np.testing.assert_allclose(from_arrays[key], value, rtol=1e-12, err_msg=key)
-    assert from_run["K_margin_x"] == pytest.approx(100 - from_run["max_abs_df_x"])
+    # oracle: df = F_hat - (Mx xr'' + Hx) with the agent's own F_hat (agents.nominal) and the true arm's
+    # task-space dynamics with the recorded disturbance, over the steps after the settle window
+    d, late = ctc_run.diagnostics, ctc_run.t >= 0.5 - 1e-12
+    true_force = (np.einsum("kij,kj->ki", task_mass_matrix(ctc_run.true_arm, ctc_run.q), d["xr_ddot"])
+                  + task_bias(ctc_run.true_arm, ctc_run.q, ctc_run.dq, ctc_run.disturbance))
+    df = (d["F_hat"] - true_force)[late]
+    for i, (axis, k) in enumerate((("x", 100), ("y", 200))):
+        assert from_run[f"K_margin_{axis}"] == pytest.approx(np.min(k - np.abs(df[:, i])), rel=1e-9, abs=1e-9)
     assert from_run["steps"] == 1000
 
 

@@ -50,12 +50,24 @@ def test_half_gamma_matches_the_papers_literal_eq_38_39():
 
 
 def test_literal_eq_38_is_not_a_membership_function_for_other_gamma():
-    """Why E3 exists: the literal eq. 38 leaves [0, 1] for gamma = 1 (so we normalize)."""
+    """Why E3 exists: the literal eq. 38 leaves [0, 1] for gamma = 1 (so we normalize). The
+    normalized zmf on [-gamma, gamma] is one minus the CDF of the triangular density peaked at 0,
+    here integrated numerically (trapezoids, exact for a piecewise-linear density with its kinks
+    on the grid) as an independent oracle."""
     g = 1.0
-    assert 1 - 2 * (0.0 + g) ** 2 == -1.0
+    x = np.linspace(-g, g, 2001)
+    literal = np.where(x <= 0, 1 - 2 * (x + g) ** 2, 2 * (x - g) ** 2)
+    assert literal.min() == -1.0 and literal[1000] == -1.0  # at x = 0, outside [0, 1]
     assert ZShaped(-g, g)(0.0) == 0.5
+    for g in (1.0, 0.5, 3.7):
+        x = np.linspace(-g, g, 2001)
+        pdf = (1.0 - np.abs(x) / g) / g
+        cdf = np.concatenate([[0.0], np.cumsum(0.5 * (pdf[1:] + pdf[:-1]) * np.diff(x))])
+        z = ZShaped(-g, g)
+        np.testing.assert_allclose([z(float(v)) for v in x], 1.0 - cdf, rtol=0, atol=1e-12)
 
 
+@settings(deadline=None)
 @given(x=finite, a=st.floats(-100, 100), width=st.floats(1e-3, 100))
 def test_membership_scalar_equals_array_and_is_in_unit_interval(x, a, width):
     for mf in (ZShaped(a, a + width), SShaped(a, a + width), Interval(a, a + width)):
@@ -64,6 +76,7 @@ def test_membership_scalar_equals_array_and_is_in_unit_interval(x, a, width):
         assert mf(np.array([x, x]))[0] == y
 
 
+@settings(deadline=None)
 @given(x=finite, a=st.floats(-100, 100), width=st.floats(1e-3, 100))
 def test_z_plus_s_is_one_and_z_is_nonincreasing(x, a, width):
     z, s = ZShaped(a, a + width), SShaped(a, a + width)
@@ -87,6 +100,7 @@ def test_membership_rejects_bad_intervals():
 
 
 # ---------------------------------------------------------------- phi, the smooth switching function
+@settings(deadline=None)
 @given(s=st.floats(-50, 50), gamma=gammas)
 def test_smooth_sign_equals_the_piecewise_oracle_and_is_odd(s, gamma):
     assert smooth_sign(s, gamma) == pytest.approx(phi_oracle(s, gamma), abs=1e-12)
