@@ -198,7 +198,7 @@ class TSKSystem:
             if len(rule.consequent.a) > self.n_inputs:
                 raise ValueError(f"rule {i}'s consequent has {len(rule.consequent.a)} coefficients, "
                                  f"more than the {self.n_inputs} inputs")
-        self._compiled = tuple((rule._scalar_mfs, float(rule.consequent.a0), rule.consequent._terms)
+        self._compiled = tuple((rule._strength_scalar, float(rule.consequent.a0), rule.consequent._terms)
                                for rule in self.rules)
 
     def _inputs(self, x) -> tuple:
@@ -234,15 +234,11 @@ class TSKSystem:
         return y, den
 
     def _evaluate_floats(self, x: Sequence[float]):
-        """The plain-float fast path of :meth:`evaluate`, with the rules' loops inlined."""
+        """The plain-float fast path of :meth:`evaluate` (strengths by :meth:`Rule._strength_scalar`)."""
         num = den = 0.0
-        for mfs, a0, terms in self._compiled:
-            f = 1.0
-            for j, mu in mfs:
-                f *= mu(x[j])
-                if f == 0.0:  # the product stays 0: skip the rest of the rule
-                    break
-            else:
+        for strength, a0, terms in self._compiled:
+            f = strength(x)
+            if f != 0.0:  # a rule that does not fire adds nothing
                 y = a0
                 for j, c in terms:
                     y += c * x[j]
