@@ -11,8 +11,8 @@ Two agents, trained by :mod:`agents.training` and loaded from a model folder::
   normalized joint torque itself (from scratch: no model, no feed-forward).
 * :class:`ResidualPPOAgent` (``"ppo-residual"``): the fuzzy sliding-mode controller (``"fsmc"``)
   plus a learned correction scaled to a fraction of the torque limit,
-  ``a = clip(a_fsmc + fraction * a_ppo, -1, 1)`` (:func:`residual_action`), exactly what
-  :class:`FSMCResidualWrapper` applies during training.
+  ``a = clip(a_fsmc + fraction * a_ppo, -1, 1)`` (:func:`residual_action`), exactly what the
+  batched env of :mod:`agents.training` applies during training.
 
 Observation pre-processing (:class:`ObservationScaler`). The raw observation is in physical units
 (errors of millimetres next to torques of hundreds of N m), so before SB3's optional
@@ -41,8 +41,8 @@ from gymnasium import spaces
 
 from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
 
-__all__ = ["DEFAULT_OBSERVATION_SCALING", "FSMCResidualWrapper", "ObservationScaler", "PPOAgent",
-           "ResidualPPOAgent", "load_agent", "residual_action"]
+__all__ = ["DEFAULT_OBSERVATION_SCALING", "ObservationScaler", "PPOAgent", "ResidualPPOAgent", "load_agent",
+           "residual_action"]
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 MODEL_FILE = "model.zip"
@@ -169,38 +169,6 @@ def make_base_controller(env: gym.Env, name: str = "fsmc", **kwargs):
     import agents
 
     return agents.make(name, env, **kwargs)
-
-
-class FSMCResidualWrapper(gym.Wrapper):
-    """The env as the residual policy sees it: its action is a correction to the fuzzy SMC's.
-
-    At each step the wrapped controller's action ``a_fsmc`` is computed from the latest (raw)
-    observation and the env receives ``residual_action(a_fsmc, a, fraction)``. Observations,
-    rewards and infos pass through unchanged; ``info["base_action"]`` holds ``a_fsmc``.
-    """
-
-    def __init__(self, env: gym.Env, fraction: float = 0.05, base: str = "fsmc", base_kwargs: dict | None = None,
-                 controller=None):
-        super().__init__(env)
-        self.fraction = _check_fraction(fraction)
-        self.controller = controller if controller is not None else make_base_controller(env, base, **(base_kwargs or {}))
-        self._obs = None
-        self._state = None
-        self._start = True
-
-    def reset(self, **kwargs):
-        obs, info = self.env.reset(**kwargs)
-        self._obs, self._state, self._start = obs, None, True
-        return obs, info
-
-    def step(self, action):
-        base, self._state = self.controller.predict(self._obs, state=self._state,
-                                                    episode_start=np.array([self._start]), deterministic=True)
-        self._start = False
-        obs, reward, terminated, truncated, info = self.env.step(residual_action(base, action, self.fraction))
-        info["base_action"] = np.asarray(base, dtype=float)
-        self._obs = obs
-        return obs, reward, terminated, truncated, info
 
 
 # ------------------------------------------------------------------------------------------ agents

@@ -433,7 +433,12 @@ def _vec_wrappers():
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
     class VecResidual(VecEnvWrapper):
-        """Batched :class:`agents.learned.FSMCResidualWrapper`: the env gets ``a_fsmc + fraction * a``."""
+        """The envs as the residual policy sees them: its action is a correction to the base controller's.
+
+        At each step the controller's actions ``a_fsmc`` for the latest (raw) observations are computed
+        and the envs receive ``residual_action(a_fsmc, a, fraction)``; observations, rewards and infos
+        pass through unchanged.
+        """
 
         def __init__(self, venv, controller, fraction: float):
             super().__init__(venv)

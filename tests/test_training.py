@@ -12,9 +12,8 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import fsmc_gym  # noqa: F401,E402  (registers the env)
-from agents.learned import (FSMCResidualWrapper, ObservationScaler, PPOAgent, ResidualPPOAgent,  # noqa: E402
-                            load_agent, residual_action)
-from agents.training import _safe_eval, load_config, train_from_config  # noqa: E402
+from agents.learned import ObservationScaler, PPOAgent, ResidualPPOAgent, load_agent, residual_action  # noqa: E402
+from agents.training import _safe_eval, _vec_wrappers, load_config, train_from_config  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 TINY = """
@@ -205,9 +204,13 @@ class _ConstantController:
 
 
 def test_residual_wrapper_adds_the_scaled_correction():
-    env = FSMCResidualWrapper(gym.make("TaskSpaceTwoLink-v0"), fraction=0.05, controller=_ConstantController())
-    env.reset(seed=0)
-    _, _, _, _, info = env.step(np.array([1.0, -1.0], dtype=np.float32))
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    VecResidual, _ = _vec_wrappers()
+    env = VecResidual(DummyVecEnv([lambda: gym.make("TaskSpaceTwoLink-v0")]), _ConstantController(), 0.05)
+    env.seed(0)
+    env.reset()
+    _, _, _, (info,) = env.step(np.array([[1.0, -1.0]], dtype=np.float32))
     np.testing.assert_allclose(info["torque"], np.array([0.15, 0.05]) * 1500.0)
     np.testing.assert_allclose(residual_action([0.99, -0.99], [1, -1], 0.05), [1.0, -1.0])
 
