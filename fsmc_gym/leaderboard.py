@@ -7,9 +7,11 @@ run at once in the native vector env with batched predictions
 (:func:`fsmc_gym.metrics.run_episodes`); ``workers`` processes run such jobs in parallel. Then it aggregates the cells into ``leaderboard.md``, ``.csv`` and ``.json``
 (stamped with the package version and a hash of the configs) and draws the plots.
 
-Ranking (the rule is printed in ``leaderboard.md``): an agent whose torques chatter (more than
-half of a joint torque's power above the cut-off frequency, averaged over its cells) ranks after
-every agent that does not; within each group agents rank by mean RMSE. Scenarios without any
+Ranking (the rule is printed in ``leaderboard.md``): agents with terminated episodes rank last;
+then an agent whose torques chatter (more than ``chatter_share`` of a joint torque's power above
+the cut-off frequency) ranks after every agent that does not -- over all scenarios, by the number
+of scenarios in which it chatters; within each group agents rank by mean RMSE. The "all scenarios"
+means are over cells, so a scenario run with five seeds weighs five times a deterministic one. Scenarios without any
 randomness (no randomized arm, no random phase, no noise) are run with the first seed only, since
 every seed would give the identical episode.
 """
@@ -78,13 +80,23 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
         raise LeaderboardError(f"{path}: seeds must be integers, got {cfg['seeds']!r}")
     if cfg["backend"] not in ("analytic", "pymunk"):
         raise LeaderboardError(f"{path}: backend must be analytic or pymunk, got {cfg['backend']!r}")
-    if cfg["horizon"] is not None and not (isinstance(cfg["horizon"], (int, float)) and cfg["horizon"] > 0):
-        raise LeaderboardError(f"{path}: horizon must be a positive number, got {cfg['horizon']!r}")
+    def finite(value) -> bool:
+        return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+    if cfg["horizon"] is not None and not (finite(cfg["horizon"]) and cfg["horizon"] > 0):
+        raise LeaderboardError(f"{path}: horizon must be a positive number or null, got {cfg['horizon']!r}")
+    if not (finite(cfg["cutoff_hz"]) and cfg["cutoff_hz"] > 0):
+        raise LeaderboardError(f"{path}: cutoff_hz must be a positive number, got {cfg['cutoff_hz']!r}")
+    if not (finite(cfg["chatter_share"]) and 0 < cfg["chatter_share"] <= 1):
+        raise LeaderboardError(f"{path}: chatter_share must lie in (0, 1], got {cfg['chatter_share']!r}")
     for name in cfg["scenarios"]:
         try:
-            load_scenario(name)
+            sc = _scenario(cfg, name)
         except ValueError as exc:
             raise LeaderboardError(f"{path}: scenarios: {exc}") from None
+        if sc.settle_time >= sc.horizon:
+            raise LeaderboardError(f"{path}: scenario {name!r} with horizon {sc.horizon} s leaves no time after its "
+                                   f"settle_time {sc.settle_time} s for the metrics")
     import agents
 
     known = set(agents.available())
@@ -110,22 +122,36 @@ def _hash(obj: Any) -> str:
 
 
 def _agent_fingerprint(agent: str) -> Any:
-    """What an agent's behaviour depends on: its gain file (merged) or its model files' hashes."""
+    """What an agent's behaviour depends on: its gain file (merged) or, for a learned agent, every
+    file of its model folder and the fuzzy SMC's gains it may build on."""
     import agents
 
     try:
         return agents.load_config(agent)
     except ValueError:
         pass
-    root = Path(__file__).resolve().parent.parent / "models"
-    files = sorted(root.rglob("*")) if root.is_dir() else []
-    return {str(f.relative_to(root)): hashlib.sha256(f.read_bytes()).hexdigest()[:16] for f in files if f.is_file()
-            and f.suffix in (".zip", ".pkl")}
+    root = Path(__file__).resolve().parent.parent / "models" / agent.replace("-", "_")
+    files = sorted(f for f in root.rglob("*") if f.is_file() and f.suffix in (".zip", ".pkl", ".json")) \
+        if root.is_dir() else []
+    return {"files": {str(f.relative_to(root)): hashlib.sha256(f.read_bytes()).hexdigest()[:16] for f in files},
+            "fsmc": agents.load_config("fsmc")}
+
+
+def code_fingerprint() -> str:
+    """A hash of the source of ``fsmc_gym`` and ``agents``: a cell computed by other code is stale."""
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for package in ("fsmc_gym", "agents"):
+        for f in sorted((root / package).rglob("*.py")):
+            digest.update(str(f.relative_to(root)).encode())
+            digest.update(f.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def cells_of(cfg: dict) -> list[dict]:
     """Every (agent, scenario, seed) cell of the config, each with the key of what it depends on."""
     cells = []
+    code = code_fingerprint()
     for scenario_name in cfg["scenarios"]:
         sc = _scenario(cfg, scenario_name)
         seeds = cfg["seeds"] if is_stochastic(sc) else cfg["seeds"][:1]
@@ -133,8 +159,8 @@ def cells_of(cfg: dict) -> list[dict]:
         for agent in cfg["agents"]:
             agent_key = _hash(_agent_fingerprint(agent))
             for seed in seeds:
-                key = _hash([fsmc_gym.__version__, agent, agent_key, scenario_name, sc_key, seed, cfg["backend"],
-                             cfg["cutoff_hz"]])
+                key = _hash([fsmc_gym.__version__, code, agent, agent_key, scenario_name, sc_key, seed,
+                             cfg["backend"], cfg["cutoff_hz"]])
                 cells.append({"agent": agent, "scenario": scenario_name, "seed": seed, "key": key})
     return cells
 

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from fsmc_gym.scenario import Scenario
+
 #: What the paper reports (section 6): max |e| per axis [m] and the chattering band [N m] per joint
 #: (``None``: the paper says "no chattering"; a pair: the band "from a to b").
 PAPER_REPORTED = {
@@ -47,6 +49,19 @@ def chattering_band(torque: np.ndarray, dt: float, cutoff_hz: float = 10.0) -> f
     return float(hi - lo)
 
 
+SETTLE = Scenario().settle_time
+"""The paper scenario's settle window [s]: metrics, bands and the spectra use the steps after it."""
+CUTOFF_HZ = 10.0
+"""The cut-off of the high-frequency power share and band (the metrics' default)."""
+
+
+def _late(rec) -> np.ndarray:
+    """The steps after the settle window (row 0, the reset, excluded), as the metrics take them."""
+    late = rec.t >= SETTLE - 1e-12
+    late[0] = False
+    return late
+
+
 def run(horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
     """The six controllers on the paper scenario, with their runs kept for the figures."""
     from agents.paper import run_paper_controllers
@@ -54,12 +69,11 @@ def run(horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
     rows = run_paper_controllers(horizon, keep_runs=True, backend=backend)
     for row in rows:
         rec = row["run"].episode
-        window = rec.t >= 1.0 - 1e-12
-        window[0] = False
+        window = _late(rec)
         dt = float(rec.t[1] - rec.t[0])
         for j in range(2):
             u = rec.torque[window, j]
-            row[f"band_{j + 1}"] = chattering_band(u, dt) if u.size > 8 else math.nan
+            row[f"band_{j + 1}"] = chattering_band(u, dt, CUTOFF_HZ) if u.size > 8 else math.nan
     return rows
 
 
@@ -122,14 +136,14 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
     fig, axes = plt.subplots(len(recs), 2, figsize=(12, 2.0 * len(recs)), sharex=True, squeeze=False)
     for (name, rec), (ax_x, ax_y) in zip(recs, axes):
         e = rec.error * 1e6
-        late = rec.t >= 1.0
+        late = _late(rec)
         for ax, i, axis in ((ax_x, 0, "X"), (ax_y, 1, "Y")):
             ax.plot(rec.t, e[:, i], lw=0.7)
             span = np.abs(e[late, i]).max() if late.any() else np.abs(e[:, i]).max()
             ax.set_ylim(-1.3 * span, 1.3 * span)
             ax.set_ylabel(f"{name}\ne_{axis} [µm]")
-            ax.axvline(1.0, color="grey", lw=0.5, ls=":")
-    axes[0, 0].set_title("tracking error on X (Figs. 5, 7a, 10); y range fitted after 1 s")
+            ax.axvline(SETTLE, color="grey", lw=0.5, ls=":")
+    axes[0, 0].set_title(f"tracking error on X (Figs. 5, 7a, 10); y range fitted after {SETTLE:g} s")
     axes[0, 1].set_title("tracking error on Y (Figs. 5, 7b, 10)")
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
@@ -156,8 +170,7 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
     for name, rec in recs:
-        late = rec.t >= 1.0
-        late[0] = False
+        late = _late(rec)
         dt = float(rec.t[1] - rec.t[0])
         for j, ax in enumerate(axes):
             u = rec.torque[late, j]
@@ -166,8 +179,8 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
             power = np.abs(np.fft.rfft(u - u.mean())) ** 2 / u.size
             ax.loglog(np.fft.rfftfreq(u.size, dt)[1:], power[1:] + 1e-12, lw=0.6, label=name)
     for j, ax in enumerate(axes):
-        ax.axvline(10.0, color="k", ls=":", lw=1)
-        ax.set(xlabel="frequency [Hz]", title=f"power spectrum of u{j + 1} after 1 s (cut-off 10 Hz dotted)")
+        ax.axvline(CUTOFF_HZ, color="k", ls=":", lw=1)
+        ax.set(xlabel="frequency [Hz]", title=f"power spectrum of u{j + 1} after {SETTLE:g} s (cut-off {CUTOFF_HZ:g} Hz dotted)")
     axes[0].set_ylabel("power [(N m)^2]")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
@@ -189,7 +202,8 @@ def reproduce(out: Path, horizon: float = 10.0, backend: str = "analytic") -> li
     rows = run(horizon, backend=backend)
     figures(rows, out)
     text = ("# The paper's three simulation steps on our paper scenario\n\n"
-            f"Horizon {horizon} s, metrics after the 1 s settle window; the paper's figures in parentheses.\n\n"
+            f"Horizon {horizon} s, metrics after the {SETTLE:g} s settle window; the paper's figures in "
+            "parentheses.\n\n"
             + table(rows) + "\n\n## Oracle stability margins (eq. 32-33, 56-57)\n\n" + stability_table(rows) + "\n")
     (out / "table.md").write_text(text)
     plain = [{k: v for k, v in r.items() if k != "run"} for r in rows]

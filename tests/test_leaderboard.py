@@ -114,3 +114,30 @@ def test_shipped_quick_leaderboard_writes_every_output(tmp_path):
                  *(f"traces_{s}.png" for s in cfg["scenarios"])]:
         assert (out / name).stat().st_size > 0, name
     assert "Quick run" in (out / "leaderboard.md").read_text()
+
+
+@pytest.mark.parametrize("change, needle", [
+    ({"cutoff_hz": "ten"}, "cutoff_hz"),
+    ({"chatter_share": -3}, "chatter_share"),
+    ({"horizon": True}, "horizon"),
+    ({"horizon": 0.5}, "settle_time"),
+])
+def test_bad_values_are_named(tmp_path, change, needle):
+    path = small_config(tmp_path, **change)
+    with pytest.raises(LeaderboardError) as err:
+        load_config(path)
+    assert needle in str(err.value) and str(path) in str(err.value)
+
+
+def test_cell_keys_change_with_what_a_cell_depends_on(tmp_path, monkeypatch):
+    import fsmc_gym.leaderboard as lb
+
+    cfg = load_config(small_config(tmp_path))
+    keys = [c["key"] for c in cells_of(cfg)]
+    assert len(set(keys)) == len(keys)
+    assert [c["key"] for c in cells_of(load_config(small_config(tmp_path, horizon=1.4)))] != keys  # scenario
+    assert [c["key"] for c in cells_of({**cfg, "cutoff_hz": 20.0})] != keys
+    monkeypatch.setattr(lb, "code_fingerprint", lambda: "other code")
+    assert [c["key"] for c in cells_of(cfg)] != keys
+    fp = lb._agent_fingerprint("ppo-residual")
+    assert "agent.json" in fp["files"] and fp["fsmc"]["agent"] == "fsmc"
