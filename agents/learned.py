@@ -39,12 +39,12 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from agents.registry import MODELS_DIR
 from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
 
 __all__ = ["DEFAULT_OBSERVATION_SCALING", "ObservationScaler", "PPOAgent", "ResidualPPOAgent", "load_agent",
            "residual_action"]
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 MODEL_FILE = "model.zip"
 VECNORM_FILE = "vecnormalize.pkl"
 META_FILE = "agent.json"

@@ -24,6 +24,7 @@ __all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "load_config"
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+"""The shipped trained agents (``models/ppo``, ``models/ppo_residual``; :mod:`agents.learned`)."""
 KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in
                                           (ComputedTorqueControl, SlidingModeControl, BoundaryLayerSMC, FuzzySMC)}
 _FACTORIES: dict[str, Callable[..., Any]] = {}
