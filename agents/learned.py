@@ -298,13 +298,17 @@ class PPOAgent:
         action, _ = self.model.predict(z.astype(np.float32), deterministic=deterministic)
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
-    def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
-        """stable-baselines3's ``predict``: ``(actions, state)`` for one or a batch of observations."""
+    def _observation(self, obs) -> np.ndarray:
+        """``obs`` as float64, checked to be one ``(21,)`` observation or a batch ``(N, 21)``."""
         obs = np.asarray(obs, dtype=np.float64)
         if obs.shape[-1] != OBS_SIZE or obs.ndim not in (1, 2):
             raise ValueError(f"{type(self).__name__}.predict: observation of shape {obs.shape}, "
                              f"expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
-        return self.policy_action(obs, deterministic), state
+        return obs
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
+        """stable-baselines3's ``predict``: ``(actions, state)`` for one or a batch of observations."""
+        return self.policy_action(self._observation(obs), deterministic), state
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(path={str(self.path)!r})"
@@ -332,10 +336,7 @@ class ResidualPPOAgent(PPOAgent):
         self.controller = controller
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
-        obs = np.asarray(obs, dtype=np.float64)
-        if obs.shape[-1] != OBS_SIZE or obs.ndim not in (1, 2):
-            raise ValueError(f"{type(self).__name__}.predict: observation of shape {obs.shape}, "
-                             f"expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
+        obs = self._observation(obs)
         base, state = self.controller.predict(obs, state=state, episode_start=episode_start, deterministic=True)
         return residual_action(base, self.policy_action(obs, deterministic), self.fraction), state
 
