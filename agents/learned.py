@@ -140,18 +140,6 @@ class ObservationScaler:
         return cls(data.get("spec"), clip=data.get("clip", 100.0))
 
 
-class ScaledObservation(gym.ObservationWrapper):
-    """Apply an :class:`ObservationScaler` to a single env's observations."""
-
-    def __init__(self, env: gym.Env, scaler: ObservationScaler):
-        super().__init__(env)
-        self.scaler = scaler
-        self.observation_space = scaler.observation_space()
-
-    def observation(self, observation):
-        return self.scaler(observation)
-
-
 def residual_action(base_action: np.ndarray, correction: np.ndarray, fraction: float) -> np.ndarray:
     """``clip(base + fraction * clip(correction, -1, 1), -1, 1)``: the residual agent's action."""
     corr = np.clip(np.asarray(correction, dtype=np.float64), -1.0, 1.0)

@@ -462,7 +462,8 @@ def _vec_wrappers():
             return obs, rewards, dones, infos
 
     class VecScaledObservation(VecEnvWrapper):
-        """Batched :class:`agents.learned.ScaledObservation` (terminal observations included)."""
+        """Applies an :class:`agents.learned.ObservationScaler` to the envs' observations (terminal
+        observations included)."""
 
         def __init__(self, venv, scaler: ObservationScaler):
             super().__init__(venv, observation_space=scaler.observation_space())
