@@ -10,7 +10,7 @@ from gymnasium.vector import AutoresetMode
 import fsmc_gym
 from fsmc_gym.backends.analytic import AnalyticBackend, BatchedAnalyticBackend, rk4_advance
 from fsmc_gym.disturbances import DISTURBANCES, DisturbanceBatch
-from fsmc_gym.model import ArmParams, gravity_terms
+from fsmc_gym.model import ArmParams, dynamics_constants, gravity_terms
 from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
 
 ATOL = 1e-12
@@ -233,7 +233,7 @@ def test_batched_rk4_equals_the_scalar_backend_bitwise():
             single = AnalyticBackend(substeps)
             single.reset(arms[i], states[i])
             assert np.array_equal(new[:, i], single.advance(u[i], float(t[i]), 0.001, dist))
-    one = rk4_advance(arms[0].floats(), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1, DisturbanceBatch(dist, 1))
+    one = rk4_advance(dynamics_constants(arms[0].floats()), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1, DisturbanceBatch(dist, 1))
     single = AnalyticBackend()
     single.reset(arms[0], states[0])
     assert np.array_equal(np.concatenate(one), single.advance(u[0], float(t[0]), 0.001, dist))

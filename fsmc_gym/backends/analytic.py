@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from fsmc_gym.backends.base import DisturbanceFn, JointState
@@ -37,28 +39,8 @@ class AnalyticBackend:
                 force_at_start: tuple | None = None) -> JointState:
         """See :class:`~fsmc_gym.backends.base.Backend`; ``force_at_start``, if the caller has it,
         is ``disturbance(t)`` (saves one evaluation)."""
-        pf, acc = self._dc, joint_acceleration_scalar
-        u1, u2 = float(torque[0]), float(torque[1])
-        q1, q2, w1, w2 = self._state
-        h = dt / self.substeps
-        for k in range(self.substeps):
-            t0 = t + k * h
-            f0 = force_at_start if k == 0 and force_at_start is not None else disturbance(t0)
-            fm = disturbance(t0 + 0.5 * h)
-            f1 = disturbance(t0 + h)
-            a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1])
-            qa1, qa2, wa1, wa2 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * a1, w2 + 0.5 * h * b1
-            a2, b2 = acc(pf, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1])
-            qb1, qb2, wb1, wb2 = q1 + 0.5 * h * wa1, q2 + 0.5 * h * wa2, w1 + 0.5 * h * a2, w2 + 0.5 * h * b2
-            a3, b3 = acc(pf, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1])
-            qc1, qc2, wc1, wc2 = q1 + h * wb1, q2 + h * wb2, w1 + h * a3, w2 + h * b3
-            a4, b4 = acc(pf, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1])
-            s = h / 6.0
-            q1 += s * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1)
-            q2 += s * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2)
-            w1 += s * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-            w2 += s * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-        self._state = (q1, q2, w1, w2)
+        self._state = rk4_advance(self._dc, self._state, float(torque[0]), float(torque[1]), t, dt, self.substeps,
+                                  disturbance, math.cos, math.sin, force_at_start=force_at_start)
         return self._state
 
 
@@ -107,42 +89,40 @@ class TrigCache:
         return self._sin[k]
 
 
-def rk4_advance(pf, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin,
-                start_trig: TrigCache | None = None):
-    """Batched RK4 over ``N`` arms: :meth:`AnalyticBackend.advance`'s expressions on arrays.
+def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin,
+                start_trig: TrigCache | None = None, force_at_start: tuple | None = None) -> tuple:
+    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` with the torques ``(u1, u2)`` held:
+    the one integrator of both analytic backends.
 
-    ``pf`` is ``ArmParams.floats()``'s layout with floats (one arm for all) or arrays of shape
-    ``(N,)``; ``state`` is ``(q1, q2, dq1, dq2)`` of arrays ``(N,)``; ``u1, u2`` the held torques and
-    ``t`` the sub-envs' times, shape ``(N,)``; ``disturbance(t)`` returns ``(fx, fy)`` arrays.
-    The accelerations come from :func:`~fsmc_gym.model.joint_acceleration_scalar` with numpy's
-    ``cos``/``sin``, and the operations run in the scalar path's order, so each row equals the
-    single env's step bitwise (tested). ``start_trig`` (a :class:`TrigCache` of ``state``) serves the
-    first stage's ``cos``/``sin``.
+    ``dc`` is :func:`~fsmc_gym.model.dynamics_constants` of the arm(s); ``state`` is
+    ``(q1, q2, dq1, dq2)``. With ``math.cos``/``math.sin`` everything is a plain float (one arm,
+    :class:`AnalyticBackend`); with numpy's the entries are arrays of shape ``(N,)`` and ``t`` may be
+    one (``dc`` floats for one arm shared by all, or arrays), and each row equals the scalar step
+    bitwise (tested). ``disturbance(t)`` returns ``(fx, fy)``; ``force_at_start`` is
+    ``disturbance(t)`` when the caller has it; ``start_trig`` (a :class:`TrigCache` of ``state``)
+    serves the first stage's ``cos``/``sin``.
     """
     acc = joint_acceleration_scalar
-    pf = dynamics_constants(pf)
     q1, q2, w1, w2 = state
     h = dt / substeps
     for k in range(substeps):
         t0 = t + k * h
-        f0 = disturbance(t0)
+        f0 = force_at_start if k == 0 and force_at_start is not None else disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
         f1 = disturbance(t0 + h)
-        if k == 0 and start_trig is not None:
-            a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1], start_trig.cos, start_trig.sin)
-        else:
-            a1, b1 = acc(pf, q1, q2, w1, w2, u1, u2, f0[0], f0[1], cos, sin)
+        c, s = (start_trig.cos, start_trig.sin) if k == 0 and start_trig is not None else (cos, sin)
+        a1, b1 = acc(dc, q1, q2, w1, w2, u1, u2, f0[0], f0[1], c, s)
         qa1, qa2, wa1, wa2 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * a1, w2 + 0.5 * h * b1
-        a2, b2 = acc(pf, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], cos, sin)
+        a2, b2 = acc(dc, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], cos, sin)
         qb1, qb2, wb1, wb2 = q1 + 0.5 * h * wa1, q2 + 0.5 * h * wa2, w1 + 0.5 * h * a2, w2 + 0.5 * h * b2
-        a3, b3 = acc(pf, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1], cos, sin)
+        a3, b3 = acc(dc, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1], cos, sin)
         qc1, qc2, wc1, wc2 = q1 + h * wb1, q2 + h * wb2, w1 + h * a3, w2 + h * b3
-        a4, b4 = acc(pf, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1], cos, sin)
-        s = h / 6.0
-        q1 = q1 + s * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1)
-        q2 = q2 + s * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2)
-        w1 = w1 + s * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        w2 = w2 + s * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+        a4, b4 = acc(dc, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1], cos, sin)
+        step = h / 6.0
+        q1 = q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1)
+        q2 = q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2)
+        w1 = w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        w2 = w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
     return q1, q2, w1, w2
 
 
@@ -211,7 +191,8 @@ class BatchedAnalyticBackend:
 
     def advance(self, u1, u2, t, dt: float, disturbance) -> np.ndarray:
         """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state."""
-        new = rk4_advance(self.pf, self.rows, u1, u2, t, dt, self.substeps, disturbance, start_trig=self._trig)
+        new = rk4_advance(dynamics_constants(self.pf), self.rows, u1, u2, t, dt, self.substeps, disturbance,
+                          start_trig=self._trig)
         out = np.empty((4, self.n))
         out[0], out[1], out[2], out[3] = new
         self._set_state(out)
