@@ -36,7 +36,6 @@ __all__ = [
     "velocity_terms",
     "gravity_terms",
     "forward_kinematics",
-    "elbow_position",
     "inverse_kinematics",
     "jacobian",
     "jacobian_dot_qdot",
@@ -100,13 +99,6 @@ class ArmParams:
         """Centre-of-mass distance of link 2 [m] (``lc2`` or ``L2``)."""
         return self.L2 if self.lc2 is None else self.lc2
 
-    @property
-    def is_scalar(self) -> bool:
-        return all(np.ndim(getattr(self, f.name)) == 0 for f in fields(self) if getattr(self, f.name) is not None)
-
-    def as_dict(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
     def replace(self, **changes) -> "ArmParams":
         return replace(self, **changes)
 
@@ -167,12 +159,6 @@ def forward_kinematics(p: ArmParams, q) -> np.ndarray:
     x = p.L1 * np.cos(q1) + p.L2 * np.cos(q1 + q2)
     y = p.L1 * np.sin(q1) + p.L2 * np.sin(q1 + q2)
     return np.stack(np.broadcast_arrays(x, y), -1)
-
-
-def elbow_position(p: ArmParams, q) -> np.ndarray:
-    """Position of the elbow joint (end of link 1) [m], shape ``(..., 2)``."""
-    q1, _ = _split(q)
-    return np.stack(np.broadcast_arrays(p.L1 * np.cos(q1), p.L1 * np.sin(q1)), -1)
 
 
 def inverse_kinematics(p: ArmParams, x, elbow_up: bool = True) -> np.ndarray:
