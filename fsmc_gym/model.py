@@ -24,7 +24,7 @@ tested equal to the batched :func:`joint_acceleration`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
