@@ -14,7 +14,7 @@ import inspect
 from pathlib import Path
 from typing import Any, Callable
 
-from fsmc_gym.yaml_config import read_mapping
+from fsmc_gym.files import read_mapping
 
 from agents.base import TaskSpaceAgent
 from agents.fuzzy_smc import FuzzySMC

@@ -55,7 +55,7 @@ import yaml
 
 from agents.learned import (META_FILE, MODEL_FILE, VECNORM_FILE, ObservationScaler, PPOAgent, ResidualPPOAgent,
                             _check_fraction, make_base_controller, residual_action)
-from fsmc_gym.yaml_config import read_mapping
+from fsmc_gym.files import json_default, read_mapping
 
 __all__ = ["TrainConfig", "load_config", "train_from_config", "plot_learning_curve", "make_training_env",
            "evaluation_table", "reference_metrics",
@@ -539,15 +539,7 @@ def save_agent(folder: Path, model, vecnormalize, meta: dict) -> None:
     model.save(folder / MODEL_FILE)
     if vecnormalize is not None:
         vecnormalize.save(str(folder / VECNORM_FILE))
-    (folder / META_FILE).write_text(json.dumps(meta, indent=2, default=_json_default) + "\n")
-
-
-def _json_default(obj):
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    if isinstance(obj, (tuple, np.ndarray)):
-        return list(obj)
-    return repr(obj)
+    (folder / META_FILE).write_text(json.dumps(meta, indent=2, default=json_default) + "\n")
 
 
 def _in_memory_agent(cfg: TrainConfig, model, env, meta: dict, controller=None) -> PPOAgent:
@@ -738,7 +730,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
             f"best_mean_{cfg.eval['best_metric']}": eval_cb.best,
             "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
             "reference": {k: v for k, v in reference.items() if k != "episodes"}}
-    (out / "train_info.json").write_text(json.dumps(info, indent=2, default=_json_default) + "\n")
+    (out / "train_info.json").write_text(json.dumps(info, indent=2, default=json_default) + "\n")
     try:
         plot_learning_curve(out / "eval.csv", out / "learning_curve.png", title=f"{algo} ({cfg.source})",
                             reference=reference.get("metrics"))

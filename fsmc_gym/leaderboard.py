@@ -34,7 +34,7 @@ import numpy as np
 
 import fsmc_gym
 from fsmc_gym.scenario import Scenario, load_scenario
-from fsmc_gym.yaml_config import read_mapping
+from fsmc_gym.files import json_default, read_mapping
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "leaderboard.yaml"
 LEADERBOARD_KEYS = {"agents", "scenarios", "seeds", "backend", "horizon", "cutoff_hz", "chatter_share", "quick"}
@@ -245,18 +245,10 @@ def run_job(job: dict, cfg: dict, cells_dir: str) -> list[dict]:
         if cell["seed"] == cfg["seeds"][0]:  # traces of the first seed, for the plots
             np.savez_compressed(directory / f"{cell['key']}.npz", t=rec.t, error=rec.error, torque=rec.torque)
         tmp = directory / f".{cell['key']}.json.tmp"
-        tmp.write_text(json.dumps(row, default=_json_default))
+        tmp.write_text(json.dumps(row, default=json_default))
         os.replace(tmp, directory / f"{cell['key']}.json")
         rows.append(row)
     return rows
-
-
-def _json_default(obj: Any):
-    if isinstance(obj, (np.floating, np.integer)):
-        return obj.item()
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    raise TypeError(f"not JSON serializable: {type(obj)}")
 
 
 # ----------------------------------------------------------------------------- the run
@@ -428,7 +420,7 @@ def write_outputs(out: Path, cfg: dict, rows: list[dict], table: list[dict]) -> 
     stamp = {"version": fsmc_gym.__version__, "config_hash": config_hash(cfg)}
     (out / "leaderboard.md").write_text(markdown(cfg, table, stamp))
     (out / "leaderboard.json").write_text(json.dumps({**stamp, "config": cfg, "table": table, "cells": rows},
-                                                     indent=1, default=_json_default))
+                                                     indent=1, default=json_default))
     fields = ["scenario", "rank", "agent", "episodes", "terminated", "chatters", "chatters_in"]
     fields += [f for m in METRICS for f in (m, m + "_ci")]
     with open(out / "leaderboard.csv", "w", newline="") as fh:

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fsmc_gym.files import json_default
 from fsmc_gym.scenario import Scenario
 
 #: What the paper reports (section 6): max |e| per axis [m] and the chattering band [N m] per joint
@@ -207,15 +208,7 @@ def reproduce(out: Path, horizon: float = 10.0, backend: str = "analytic") -> li
             + table(rows) + "\n\n## Oracle stability margins (eq. 32-33, 56-57)\n\n" + stability_table(rows) + "\n")
     (out / "table.md").write_text(text)
     plain = [{k: v for k, v in r.items() if k != "run"} for r in rows]
-    (out / "table.json").write_text(json.dumps(plain, indent=1, default=_plain))
+    (out / "table.json").write_text(json.dumps(plain, indent=1, default=json_default))
     print(text)
     print(f"figures and tables written to {out}/")
     return plain
-
-
-def _plain(obj):
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    if isinstance(obj, tuple):
-        return list(obj)
-    return str(obj)

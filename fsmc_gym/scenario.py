@@ -20,7 +20,7 @@ import numpy as np
 from fsmc_gym.disturbances import make_disturbance
 from fsmc_gym.model import ArmParams
 from fsmc_gym.trajectories import make_reference
-from fsmc_gym.yaml_config import read_mapping
+from fsmc_gym.files import read_mapping
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "scenarios"
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")

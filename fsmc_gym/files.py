@@ -1,9 +1,10 @@
-"""Reading the project's YAML config files, with errors that name the file."""
+"""Reading the project's YAML config files (errors name the file) and writing its JSON results."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 
@@ -20,3 +21,14 @@ def read_mapping(path: str | Path, error: type[ValueError] = ValueError, what: s
     if not isinstance(data, dict):
         raise error(f"{path}: the top level must be a mapping of {what}")
     return data
+
+
+def json_default(obj):
+    """``json.dumps``' ``default`` for the project's results: numpy scalars and arrays, tuples, paths."""
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if isinstance(obj, (np.ndarray, tuple)):
+        return list(obj)
+    if isinstance(obj, Path):
+        return str(obj)
+    raise TypeError(f"{type(obj).__name__} is not JSON serializable: {obj!r}")
