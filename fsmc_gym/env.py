@@ -172,7 +172,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if self._renderer is not None:  # a randomized arm is drawn with its own lengths
             self._renderer.L1, self._renderer.L2 = float(self.true_arm.L1), float(self.true_arm.L2)
         obs = self._observe(self.backend.state)
-        info = self._info(self._obs, self.backend.state, 0.0, 0.0, False, (0.0, 0.0))
+        info = self._info(0.0, 0.0, False, (0.0, 0.0))
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -209,9 +209,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
                                                     self._reward)
         terminated = reason is not None
         if terminated:
-            reward -= self.scenario.reward.termination_penalty
+            reward -= self._reward.termination_penalty
         truncated = self._steps >= self.max_episode_steps and not terminated
-        info = self._info(obs, state, tracking, chattering, clipped, self._last_force)
+        info = self._info(tracking, chattering, clipped, self._last_force)
         if terminated:
             info["termination_reason"] = reason
         if self.render_mode == "human":
@@ -256,8 +256,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self._obs = np.array(values)
         return self._obs
 
-    def _info(self, obs: np.ndarray, state, tracking: float, chattering: float, clipped: bool,
-              force) -> dict:
+    def _info(self, tracking: float, chattering: float, clipped: bool, force) -> dict:
         """The step's info; its arrays are views of one new array, shared with nothing returned before."""
         x, y, vx, vy = self._true_task
         o = self._values  # the observation's entries as floats (indexing the array is slower)

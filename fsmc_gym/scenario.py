@@ -241,7 +241,7 @@ def load_scenario(scenario: "Scenario | str | Path | dict | None" = None, **over
     elif isinstance(scenario, Scenario):
         base = scenario
     elif isinstance(scenario, dict):
-        return Scenario.from_dict({**scenario, **overrides}, source="<dict>")
+        base = Scenario.from_dict(scenario, source="<dict>")
     elif isinstance(scenario, (str, Path)):
         return Scenario.from_yaml(scenario, **overrides)
     else:
