@@ -130,7 +130,9 @@ def _agent_fingerprint(agent: str) -> Any:
         return agents.load_config(agent)
     except ValueError:
         pass
-    root = Path(__file__).resolve().parent.parent / "models" / agent.replace("-", "_")
+    from agents.registry import MODELS_DIR
+
+    root = MODELS_DIR / agent.replace("-", "_")
     files = sorted(f for f in root.rglob("*") if f.is_file() and f.suffix in (".zip", ".pkl", ".json")) \
         if root.is_dir() else []
     return {"files": {str(f.relative_to(root)): hashlib.sha256(f.read_bytes()).hexdigest()[:16] for f in files},
@@ -152,14 +154,14 @@ def cells_of(cfg: dict) -> list[dict]:
     """Every (agent, scenario, seed) cell of the config, each with the key of what it depends on."""
     cells = []
     code = code_fingerprint()
+    agent_keys = {agent: _hash(_agent_fingerprint(agent)) for agent in cfg["agents"]}  # reads model files once
     for scenario_name in cfg["scenarios"]:
         sc = _scenario(cfg, scenario_name)
         seeds = cfg["seeds"] if is_stochastic(sc) else cfg["seeds"][:1]
-        sc_key = _hash({k: v for k, v in asdict(sc).items()})
+        sc_key = _hash(asdict(sc))
         for agent in cfg["agents"]:
-            agent_key = _hash(_agent_fingerprint(agent))
             for seed in seeds:
-                key = _hash([fsmc_gym.__version__, code, agent, agent_key, scenario_name, sc_key, seed,
+                key = _hash([fsmc_gym.__version__, code, agent, agent_keys[agent], scenario_name, sc_key, seed,
                              cfg["backend"], cfg["cutoff_hz"]])
                 cells.append({"agent": agent, "scenario": scenario_name, "seed": seed, "key": key})
     return cells
@@ -266,26 +268,28 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
     todo = [c for c in cells if c["key"] not in done]
     bar = _progress(len(cells), len(done), progress)
     computed = 0
-    jobs = jobs_of(todo)
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(run_job, job, cfg, str(cells_dir)) for job in jobs]
-            for fut in as_completed(futures):
-                for row in fut.result():
-                    done[row["key"]] = row
-                    computed += 1
-                    bar.update(1)
-    else:
-        for job in jobs:
-            for row in run_job(job, cfg, str(cells_dir)):
-                done[row["key"]] = row
-                computed += 1
-                bar.update(1)
+    for job_rows in _run_jobs(jobs_of(todo), cfg, str(cells_dir), workers):
+        for row in job_rows:
+            done[row["key"]] = row
+            computed += 1
+            bar.update(1)
     bar.close()
     rows = [done[c["key"]] for c in cells]
     table = aggregate(rows, cfg)
     write_outputs(out, cfg, rows, table)
     return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table}
+
+
+def _run_jobs(jobs: list[dict], cfg: dict, cells_dir: str, workers: int):
+    """The rows of each job as it finishes, in ``workers`` spawned processes or in this one."""
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            futures = [pool.submit(run_job, job, cfg, cells_dir) for job in jobs]
+            for fut in as_completed(futures):
+                yield fut.result()
+    else:
+        for job in jobs:
+            yield run_job(job, cfg, cells_dir)
 
 
 def _progress(total: int, initial: int, enabled: bool):
