@@ -24,9 +24,29 @@ from agents.base import DIAGNOSTIC_KEYS, TaskSpaceAgent, smooth_sign
 from agents.fuzzy_smc import FuzzySMC
 from agents.registry import AgentConfigError, available, load_config, make, register
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
+from fsmc_gym.resources import model_dir
 
 PAPER_CONTROLLERS = ("ctc", "smc", "bl-smc-wide", "bl-smc-mid", "bl-smc-narrow", "fsmc")
 """The six controllers of the paper's three simulation steps (section 6), in table order."""
+
+
+
+def _learned(name: str, class_name: str):
+    """A factory for the trained agent ``name`` (``path`` defaults to its shipped model folder)."""
+
+    def factory(env, path=None, **kwargs):
+        # Deferred on purpose: the learned agents import torch and stable-baselines3 (seconds, and
+        # the optional ``rl`` extra); the classical agents must not pay for them.
+        from agents import learned
+
+        return getattr(learned, class_name)(env, model_dir(name) if path is None else path, **kwargs)
+
+    factory.__doc__ = f"``{class_name}(env, path)``; ``path`` defaults to the shipped ``{model_dir(name).name}``."
+    return factory
+
+
+register("ppo", _learned("ppo", "PPOAgent"))
+register("ppo-residual", _learned("ppo-residual", "ResidualPPOAgent"))
 
 __all__ = ["AgentConfigError", "BoundaryLayerSMC", "ComputedTorqueControl", "DIAGNOSTIC_KEYS", "FuzzySMC",
            "PAPER_CONTROLLERS", "SlidingModeControl", "TaskSpaceAgent", "available", "load_config", "make",

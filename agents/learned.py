@@ -1,6 +1,6 @@
 """Learned agents: PPO (stable-baselines3) policies with the same ``predict`` as the classical agents.
 
-Two agents, trained by :mod:`agents.training` and loaded from a model folder::
+Two agents, trained by :mod:`fsmc_gym.experiments.training` and loaded from a model folder::
 
     models/ppo/                      models/ppo_residual/
       model.zip                        model.zip          the SB3 PPO policy
@@ -12,7 +12,7 @@ Two agents, trained by :mod:`agents.training` and loaded from a model folder::
 * :class:`ResidualPPOAgent` (``"ppo-residual"``): the fuzzy sliding-mode controller (``"fsmc"``)
   plus a learned correction scaled to a fraction of the torque limit,
   ``a = clip(a_fsmc + fraction * a_ppo, -1, 1)`` (:func:`residual_action`), exactly what the
-  batched env of :mod:`agents.training` applies during training.
+  batched env of :mod:`fsmc_gym.experiments.training` applies during training.
 
 Observation pre-processing (:class:`ObservationScaler`). The raw observation is in physical units
 (errors of millimetres next to torques of hundreds of N m), so before SB3's optional
@@ -39,13 +39,16 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from agents.registry import MODELS_DIR
+from agents.registry import make
+from fsmc_gym.resources import model_dir
 from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
 
 __all__ = ["DEFAULT_OBSERVATION_SCALING", "ObservationScaler", "PPOAgent", "ResidualPPOAgent", "load_agent",
            "residual_action"]
 
 MODEL_FILE = "model.zip"
+INFERENCE_ONLY = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
+"""``custom_objects`` of ``PPO.load`` for a model that only predicts."""
 VECNORM_FILE = "vecnormalize.pkl"
 META_FILE = "agent.json"
 
@@ -154,9 +157,7 @@ def _check_fraction(fraction: Any, where: str = "residual.fraction") -> float:
 
 def make_base_controller(env: gym.Env, name: str = "fsmc", **kwargs):
     """The classical controller under the residual, built by the agents registry."""
-    import agents
-
-    return agents.make(name, env, **kwargs)
+    return make(name, env, **kwargs)
 
 
 # ------------------------------------------------------------------------------------------ agents
@@ -215,7 +216,7 @@ class PPOAgent:
     """
 
     name = "ppo"
-    default_path = MODELS_DIR / "ppo"
+    default_path = model_dir("ppo")
 
     def __init__(self, env: gym.Env | None = None, path: str | Path | None = None, *, model=None,
                  vecnormalize=None, meta: dict | None = None, device: str = "cpu"):
@@ -231,7 +232,9 @@ class PPOAgent:
             if vec_file.is_file():
                 with open(vec_file, "rb") as fh:
                     vecnormalize = pickle.load(fh)
-            model = PPO.load(model_file, device=device)
+            # An agent only predicts: its training schedules are not unpickled (they name the
+            # training code that made them, which may since have moved).
+            model = PPO.load(model_file, device=device, custom_objects=INFERENCE_ONLY)
             self.path = folder
         else:
             self.path = None
@@ -309,7 +312,7 @@ class ResidualPPOAgent(PPOAgent):
     """
 
     name = "ppo-residual"
-    default_path = MODELS_DIR / "ppo_residual"
+    default_path = model_dir("ppo-residual")
 
     def __init__(self, env: gym.Env | None = None, path: str | Path | None = None, *, controller=None, **kwargs):
         super().__init__(env, path, **kwargs)

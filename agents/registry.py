@@ -4,8 +4,7 @@ A name is a gain file ``configs/agents/<name>.yaml`` (or a path to one). Its key
 controller kind: ``ctc``, ``smc``, ``bl-smc``, ``fsmc``), optional ``extends`` (another gain file
 whose keys it overrides, e.g. ``table2``, the paper's Table 2) and the gains of the kind. Keyword
 overrides replace gains: ``agents.make("bl-smc", env, phi=(0.15, 0.05))``. Other agents join with
-:func:`register`; the learned ones of :mod:`agents.learned` are registered here as ``ppo`` and
-``ppo-residual`` (``agents.make("ppo", env, path="models/ppo")``, default path ``models/<name>``).
+:func:`register`; the learned ones (``ppo``, ``ppo-residual``) are registered by :mod:`agents`.
 """
 
 from __future__ import annotations
@@ -15,6 +14,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from fsmc_gym.files import read_mapping
+from fsmc_gym.resources import AGENT_CONFIG_DIR
 
 from agents.base import TaskSpaceAgent
 from agents.fuzzy_smc import FuzzySMC
@@ -22,9 +22,7 @@ from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, Sliding
 
 __all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "load_config", "make", "register"]
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "agents"
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
-"""The shipped trained agents (``models/ppo``, ``models/ppo_residual``; :mod:`agents.learned`)."""
+CONFIG_DIR = AGENT_CONFIG_DIR
 KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in
                                           (ComputedTorqueControl, SlidingModeControl, BoundaryLayerSMC, FuzzySMC)}
 _FACTORIES: dict[str, Callable[..., Any]] = {}
@@ -66,18 +64,6 @@ def register(name: str, factory: Callable[..., Any]) -> None:
     _FACTORIES[name] = factory
 
 
-def _learned(class_name: str, folder: str) -> Callable[..., Any]:
-    """A factory for a trained agent of :mod:`agents.learned`, imported when first made."""
-
-    def factory(env: Any, path: str | Path | None = None, **kwargs: Any):
-        from agents import learned
-
-        return getattr(learned, class_name)(env, MODELS_DIR / folder if path is None else path, **kwargs)
-
-    factory.__doc__ = f"``{class_name}(env, path)``; ``path`` defaults to ``models/{folder}``."
-    return factory
-
-
 def available() -> list[str]:
     """The names :func:`make` accepts: gain files with an ``agent`` kind, and registered agents."""
     names = set(_FACTORIES)
@@ -116,6 +102,3 @@ def make(name: str, env: Any, **overrides: Any):
     agent.config_name = str(name)
     return agent
 
-
-register("ppo", _learned("PPOAgent", "ppo"))
-register("ppo-residual", _learned("ResidualPPOAgent", "ppo_residual"))

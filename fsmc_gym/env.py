@@ -284,6 +284,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
         if self._renderer is None:
+            # Deferred on purpose: rendering imports pygame (the optional render extra).
             from fsmc_gym.rendering import ArmRenderer
 
             t = np.linspace(0.0, self.scenario.horizon, 1000)

@@ -19,10 +19,11 @@ import numpy as np
 
 from fsmc_gym.disturbances import make_disturbance
 from fsmc_gym.model import ArmParams
-from fsmc_gym.trajectories import make_reference
+from fsmc_gym.trajectories import check_reachable, make_reference
 from fsmc_gym.files import read_mapping
+from fsmc_gym.resources import SCENARIO_DIR
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs" / "scenarios"
+CONFIG_DIR = SCENARIO_DIR
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
 
 
@@ -204,8 +205,6 @@ class Scenario:
             self.make_disturbance()
         except (TypeError, ValueError) as exc:
             raise ScenarioError(f"{src}: {exc}") from None
-        from fsmc_gym.trajectories import check_reachable
-
         arms = [self.true_arm]
         widths = {k: w for k, w in self.randomize.items() if k in ("L1", "L2")}
         if widths:  # all four corners of the randomized lengths must reach the path too

@@ -48,7 +48,7 @@ def random_observations(n: int, seed: int = 0, scale: float = 1.0) -> np.ndarray
 @functools.lru_cache(maxsize=None)
 def paper_run(name: str, horizon: float = 2.0):
     """One recorded run of ``name`` on the paper scenario (shared by the tests below)."""
-    from agents.analysis import record_run
+    from fsmc_gym.experiments.analysis import record_run
 
     env = make_env(horizon=horizon)
     return record_run(agents.make(name, env), env, seed=0)

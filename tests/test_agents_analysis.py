@@ -9,8 +9,8 @@ import pytest
 
 import agents
 import fsmc_gym
-from agents.analysis import mass_matrix_rate, record_run, stability_margins, uncertainty
-from agents.paper import METRIC_COLUMNS, STABILITY_COLUMNS, format_table, paper_table, run_paper_controllers
+from fsmc_gym.experiments.analysis import mass_matrix_rate, record_run, stability_margins, uncertainty
+from fsmc_gym.experiments.paper import METRIC_COLUMNS, STABILITY_COLUMNS, format_table, paper_table, run_paper_controllers
 from fsmc_gym import Scenario
 from fsmc_gym.model import task_bias, task_mass_matrix
 

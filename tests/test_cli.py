@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from fsmc_gym.cli import build_parser, main
+from fsmc_gym.experiments.cli import build_parser, main
 
 
 def test_every_subcommand_has_help(capsys):

@@ -8,7 +8,7 @@ import time
 import pytest
 import yaml
 
-from fsmc_gym.leaderboard import DEFAULT_CONFIG, LeaderboardError, cells_of, load_config, mean_ci, run_leaderboard
+from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, LeaderboardError, cells_of, load_config, mean_ci, run_leaderboard
 
 SMALL = {"agents": ["ctc", "fsmc"], "scenarios": ["paper", "randomized"], "seeds": [0, 1, 2],
          "horizon": 1.3, "quick": {"horizon": 1.2, "seeds": [0, 1]}}
@@ -53,7 +53,7 @@ def test_killed_run_resumes_without_recomputing(tmp_path):
     config = small_config(tmp_path, horizon=2.0)  # full (not quick): 1 + 3 cells per agent
     total = len(cells_of(load_config(config)))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "fsmc_gym.cli", "leaderboard", "--config", str(config),
+    proc = subprocess.Popen([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--config", str(config),
                              "--out", str(out), "--no-progress"])
     deadline = time.time() + 120
     while time.time() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
@@ -85,10 +85,10 @@ def test_bad_config_is_named(tmp_path, change, needle):
 
 
 def test_bad_cli_arguments_are_named(tmp_path):
-    out = subprocess.run([sys.executable, "-m", "fsmc_gym.cli", "leaderboard", "--workers", "0"],
+    out = subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--workers", "0"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "--workers" in out.stderr and "at least 1" in out.stderr
-    out = subprocess.run([sys.executable, "-m", "fsmc_gym.cli", "leaderboard", "--config", str(tmp_path / "x.yaml")],
+    out = subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--config", str(tmp_path / "x.yaml")],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "x.yaml" in out.stderr
 
@@ -101,7 +101,7 @@ def test_mean_ci_matches_student_t():
 
 def test_shipped_quick_leaderboard_writes_every_output(tmp_path):
     """`fsmc-gym leaderboard --quick` on the shipped suite: every agent (the trained ones too) and scenario."""
-    from fsmc_gym.cli import main
+    from fsmc_gym.experiments.cli import main
 
     out = tmp_path / "board"
     assert main(["leaderboard", "--quick", "--workers", "2", "--out", str(out), "--no-progress"]) == 0
@@ -130,7 +130,7 @@ def test_bad_values_are_named(tmp_path, change, needle):
 
 
 def test_cell_keys_change_with_what_a_cell_depends_on(tmp_path, monkeypatch):
-    import fsmc_gym.leaderboard as lb
+    import fsmc_gym.experiments.leaderboard as lb
 
     cfg = load_config(small_config(tmp_path))
     keys = [c["key"] for c in cells_of(cfg)]

@@ -7,7 +7,7 @@ import pytest
 import yaml
 from nbclient import NotebookClient
 
-from fsmc_gym.leaderboard import run_leaderboard
+from fsmc_gym.experiments.leaderboard import run_leaderboard
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 

@@ -13,7 +13,7 @@ pytest.importorskip("stable_baselines3")
 
 import fsmc_gym  # noqa: F401,E402  (registers the env)
 from agents.learned import ObservationScaler, PPOAgent, ResidualPPOAgent, load_agent, residual_action  # noqa: E402
-from agents.training import _safe_eval, _vec_wrappers, load_config, train_from_config  # noqa: E402
+from fsmc_gym.experiments.training import _safe_eval, _vec_wrappers, load_config, train_from_config  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 TINY = """

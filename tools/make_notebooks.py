@@ -26,7 +26,7 @@ The same run is `fsmc-gym reproduce --out DIR`."""),
 ("code", """import os
 from pathlib import Path
 from IPython.display import Image, Markdown, display
-from fsmc_gym.reproduction import run, figures, table, stability_table
+from fsmc_gym.experiments.reproduction import run, figures, table, stability_table
 
 HORIZON = float(os.environ.get("FSMC_NOTEBOOK_HORIZON", "10.0"))   # the tests run a shorter episode
 OUT = Path(os.environ.get("FSMC_NOTEBOOK_OUT", "../out/reproduction"))

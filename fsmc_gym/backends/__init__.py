@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.backends.base import Backend
+from fsmc_gym.backends.pymunk_backend import PymunkBackend
 
 BACKENDS = ("analytic", "pymunk")
 
@@ -13,8 +14,6 @@ def make_backend(name: str, substeps: int | None = None) -> Backend:
     if name == "analytic":
         return AnalyticBackend(substeps=1 if substeps is None else substeps)
     if name == "pymunk":
-        from fsmc_gym.backends.pymunk_backend import PymunkBackend
-
         return PymunkBackend() if substeps is None else PymunkBackend(substeps=substeps)
     raise ValueError(f"unknown backend {name!r}; choose one of {', '.join(BACKENDS)}")
 

@@ -56,6 +56,10 @@ import yaml
 from agents.learned import (META_FILE, MODEL_FILE, VECNORM_FILE, ObservationScaler, PPOAgent, ResidualPPOAgent,
                             _check_fraction, make_base_controller, residual_action)
 from fsmc_gym.files import json_default, read_mapping
+from fsmc_gym.metrics import run_episode
+from fsmc_gym.sb3 import make_sb3_vec_env
+from fsmc_gym.scenario import load_scenario
+from fsmc_gym.resources import model_dir
 
 __all__ = ["TrainConfig", "load_config", "train_from_config", "plot_learning_curve", "make_training_env",
            "evaluation_table", "reference_metrics",
@@ -63,7 +67,6 @@ __all__ = ["TrainConfig", "load_config", "train_from_config", "plot_learning_cur
 
 ENV_ID = "TaskSpaceTwoLink-v0"
 ALGOS = ("ppo", "ppo-residual")
-REPO_ROOT = Path(__file__).resolve().parent.parent
 #: Keyword arguments of ``stable_baselines3.PPO`` accepted in the YAML.
 PPO_KEYS = ("learning_rate", "n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range",
             "clip_range_vf", "normalize_advantage", "ent_coef", "vf_coef", "max_grad_norm", "use_sde",
@@ -417,7 +420,6 @@ def load_config(algo: str, path: str | Path) -> TrainConfig:
     if "checkpoint_freq" in data:
         cfg.checkpoint_freq = _int(data["checkpoint_freq"], w("checkpoint_freq"), minimum=0)
     # the scenario and its overrides must load (ScenarioError is a ValueError naming the key)
-    from fsmc_gym.scenario import load_scenario
 
     try:
         load_scenario(cfg.scenario, **cfg.env_kwargs)
@@ -486,18 +488,10 @@ def _base_vec_env(cfg: TrainConfig, n_envs: int, seed: int):
     """The un-wrapped batch of envs: the native adapter when available (``vec_env: auto``)."""
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    import fsmc_gym  # noqa: F401  (registers the env)
-
     if cfg.vec_env in ("auto", "native"):
-        try:
-            from fsmc_gym.sb3 import make_sb3_vec_env
-        except ImportError:
-            if cfg.vec_env == "native":
-                raise ValueError(f"{cfg.source}: vec_env 'native' needs fsmc_gym.sb3.make_sb3_vec_env") from None
-        else:
-            venv = make_sb3_vec_env(n_envs, seed, scenario=cfg.scenario, backend=cfg.backend, monitor=False,
-                                    **cfg.env_kwargs)
-            return venv, "native"
+        venv = make_sb3_vec_env(n_envs, seed, scenario=cfg.scenario, backend=cfg.backend, monitor=False,
+                                **cfg.env_kwargs)
+        return venv, "native"
     fns = [lambda: gym.make(ENV_ID, scenario=cfg.scenario, backend=cfg.backend, **cfg.env_kwargs)] * n_envs
     venv = DummyVecEnv(fns)
     venv.seed(seed)
@@ -560,7 +554,6 @@ def _callback_class():
         def __init__(self, cfg: TrainConfig, out: Path, meta_fn, t0: float, reference: dict | None = None):
             super().__init__()
             self.reference = (reference or {}).get("episodes", {})
-            from fsmc_gym.metrics import run_episode
 
             self.cfg, self.out, self.meta_fn, self.t0 = cfg, out, meta_fn, t0
             self.run_episode = run_episode
@@ -662,7 +655,7 @@ def _callback_class():
 
 # ----------------------------------------------------------------------------------------- training
 def _default_out(algo: str) -> Path:
-    return REPO_ROOT / "models" / algo.replace("-", "_")
+    return model_dir(algo)
 
 
 def train_from_config(algo: str, config_path: str | Path, out: str | Path | None = None,
@@ -743,7 +736,6 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
 def reference_metrics(cfg: TrainConfig, agent: str = "fsmc") -> dict:
     """The classical ``agent``'s metrics on the eval scenarios and seeds (the learning curve's dashed
     lines); ``{}`` when the agent cannot be built."""
-    from fsmc_gym.metrics import run_episode
 
     ev = cfg.eval
     overrides = {"horizon": ev["horizon"]} if ev.get("horizon") else {}
@@ -808,16 +800,14 @@ def evaluation_table(models: dict[str, str | Path] | None = None, scenarios: dic
     """A markdown table of the mean metrics (and the worst max error) of ``reference`` and each
     trained model folder over whole deterministic episodes, as in ``models/README.md``::
 
-        python -c "from agents.training import evaluation_table; print(evaluation_table())"
+        python -c "from fsmc_gym.experiments.training import evaluation_table; print(evaluation_table())"
 
     ``models`` maps labels to model folders (default the shipped ``models/ppo`` and
     ``models/ppo_residual``); ``scenarios`` maps scenario names to seeds (default paper: [0],
     randomized: 0-9).
     """
-    from agents.learned import MODELS_DIR, load_agent
-    from fsmc_gym.metrics import run_episode
 
-    models = models or {"ppo": MODELS_DIR / "ppo", "ppo-residual": MODELS_DIR / "ppo_residual"}
+    models = models or {"ppo": model_dir("ppo"), "ppo-residual": model_dir("ppo-residual")}
     scenarios = scenarios or {"paper": [0], "randomized": list(range(10))}
     cols = ["rmse", "max_abs_error", "torque_tv_rate_1", "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2"]
     lines = ["| agent | scenario | episodes | RMSE [um] | max err [um] (worst) | TV rate 1, 2 [N m/s] | "

@@ -4,17 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
+
+import agents
 
 
 def render_episode(agent_name: str, out: Path, scenario: str = "paper", backend: str = "analytic",
                    horizon: float = 2.0, seed: int = 0, path: str | None = None, fps: int = 25) -> Path:
     """Run ``agent_name`` for ``horizon`` s and write a GIF of the arm, the path and the trace at ``fps``."""
-    import gymnasium as gym
-    from PIL import Image
-
-    import agents
-    import fsmc_gym  # noqa: F401
+    from PIL import Image  # deferred on purpose: Pillow comes with the optional plots extra
 
     out = Path(out)
     if out.suffix.lower() != ".gif":

@@ -1,7 +1,7 @@
 """The ``fsmc-gym`` command line: ``evaluate``, ``reproduce``, ``train``, ``leaderboard``, ``render``.
 
-Each sub-command imports what it needs when it runs, so ``fsmc-gym --help`` is instant and the
-environment package never imports the agents at import time.
+The command line sits in the experiments layer, above the agents and the environment core. Only
+``train`` defers its import (stable-baselines3 and torch take seconds), so ``--help`` stays quick.
 """
 
 from __future__ import annotations
@@ -10,6 +10,14 @@ import argparse
 import json
 import sys
 from pathlib import Path
+
+import gymnasium as gym
+
+import agents
+from fsmc_gym.experiments.animation import render_episode
+from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, run_leaderboard
+from fsmc_gym.experiments.reproduction import reproduce
+from fsmc_gym.metrics import run_episode
 
 
 def _metrics_table(rows: list[dict], columns: list[str]) -> str:
@@ -31,12 +39,6 @@ EVAL_COLUMNS = ["agent", "scenario", "seed", "max_abs_error_x", "max_abs_error_y
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    import gymnasium as gym
-
-    import agents
-    import fsmc_gym  # noqa: F401  (registers the env)
-    from fsmc_gym.metrics import run_episode
-
     overrides = {"horizon": args.horizon} if args.horizon else {}
     env = gym.make("TaskSpaceTwoLink-v0", scenario=args.scenario, backend=args.backend, **overrides)
     agent_kwargs = {"path": args.path} if args.path else {}
@@ -53,14 +55,13 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from fsmc_gym.reproduction import reproduce
-
     reproduce(Path(args.out), horizon=args.horizon)
     return 0
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from agents.training import train_from_config
+    # Deferred on purpose: training imports stable-baselines3 and torch (seconds).
+    from fsmc_gym.experiments.training import train_from_config
 
     train_from_config(args.algo, Path(args.config), out=Path(args.out) if args.out else None,
                       timesteps=args.timesteps, seed=args.seed, progress_bar=not args.no_progress)
@@ -68,16 +69,12 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_leaderboard(args: argparse.Namespace) -> int:
-    from fsmc_gym.leaderboard import DEFAULT_CONFIG, run_leaderboard
-
     run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, Path(args.out), quick=args.quick, workers=args.workers,
                     progress=not args.no_progress)
     return 0
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from fsmc_gym.animation import render_episode
-
     render_episode(args.agent, Path(args.out), scenario=args.scenario, backend=args.backend,
                    horizon=args.horizon, seed=args.seed, path=args.path)
     return 0

@@ -1,14 +1,14 @@
 """The paper's three simulation steps (section 6) on our paper scenario: one table, six controllers.
 
-    from agents.paper import run_paper_controllers, paper_table
+    from fsmc_gym.experiments.paper import run_paper_controllers, paper_table
     rows = run_paper_controllers(horizon=10.0)      # list of dicts, one per controller
     print(paper_table(rows))                         # markdown
 
-or ``python -m agents.paper [--horizon 10]``. Each row holds the episode metrics of
+or ``python -m fsmc_gym.experiments.paper [--horizon 10]``. Each row holds the episode metrics of
 :func:`fsmc_gym.metrics.episode_metrics` (after the scenario's settle window), the oracle
-stability margins of :func:`agents.analysis.stability_margins` (eq. 32-33, 56-57) and the
+stability margins of :func:`fsmc_gym.experiments.analysis.stability_margins` (eq. 32-33, 56-57) and the
 saturation after the first 50 ms (DESIGN section 2: none of the paper's controllers may saturate
-then). With ``keep_runs=True`` each row also carries its :class:`~agents.analysis.AgentRun`
+then). With ``keep_runs=True`` each row also carries its :class:`~fsmc_gym.experiments.analysis.AgentRun`
 (``row["run"]``: time series of ``e``, ``u``, ``s``, ``F``, ... for figures).
 
 The paper gives no reference, initial state, integrator or step (DESIGN E8): compare orderings and
@@ -26,7 +26,7 @@ import numpy as np
 
 import fsmc_gym  # noqa: F401  (registers the env)
 from agents import PAPER_CONTROLLERS
-from agents.analysis import record_run, stability_margins
+from fsmc_gym.experiments.analysis import record_run, stability_margins
 from agents.registry import make
 
 __all__ = ["METRIC_COLUMNS", "STABILITY_COLUMNS", "format_table", "main", "paper_table", "run_paper_controllers"]

@@ -32,11 +32,14 @@ from typing import Any
 
 import numpy as np
 
+import agents
 import fsmc_gym
-from fsmc_gym.scenario import Scenario, load_scenario
+from fsmc_gym.metrics import run_episode, run_episodes
+from fsmc_gym.scenario import Scenario, load_scenario, resolve_scenario_path
 from fsmc_gym.files import json_default, read_mapping
+from fsmc_gym.resources import LEADERBOARD_CONFIG, model_dir
 
-DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "leaderboard.yaml"
+DEFAULT_CONFIG = LEADERBOARD_CONFIG
 LEADERBOARD_KEYS = {"agents", "scenarios", "seeds", "backend", "horizon", "cutoff_hz", "chatter_share", "quick"}
 QUICK_KEYS = {"horizon", "seeds", "scenarios", "agents"}
 METRICS = ("max_abs_error", "max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1", "torque_tv_rate_2",
@@ -97,7 +100,6 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
         if sc.settle_time >= sc.horizon:
             raise LeaderboardError(f"{path}: scenario {name!r} with horizon {sc.horizon} s leaves no time after its "
                                    f"settle_time {sc.settle_time} s for the metrics")
-    import agents
 
     known = set(agents.available())
     missing = [a for a in cfg["agents"] if a not in known]
@@ -124,15 +126,13 @@ def _hash(obj: Any) -> str:
 def _agent_fingerprint(agent: str) -> Any:
     """What an agent's behaviour depends on: its gain file (merged) or, for a learned agent, every
     file of its model folder and the fuzzy SMC's gains it may build on."""
-    import agents
 
     try:
         return agents.load_config(agent)
     except ValueError:
         pass
-    from agents.registry import MODELS_DIR
 
-    root = MODELS_DIR / agent.replace("-", "_")
+    root = model_dir(agent)
     files = sorted(f for f in root.rglob("*") if f.is_file() and f.suffix in (".zip", ".pkl", ".json")) \
         if root.is_dir() else []
     return {"files": {str(f.relative_to(root)): hashlib.sha256(f.read_bytes()).hexdigest()[:16] for f in files},
@@ -141,11 +141,11 @@ def _agent_fingerprint(agent: str) -> Any:
 
 def code_fingerprint() -> str:
     """A hash of the source of ``fsmc_gym`` and ``agents``: a cell computed by other code is stale."""
-    root = Path(__file__).resolve().parent.parent
     digest = hashlib.sha256()
-    for package in ("fsmc_gym", "agents"):
-        for f in sorted((root / package).rglob("*.py")):
-            digest.update(str(f.relative_to(root)).encode())
+    for package in (fsmc_gym, agents):
+        root = Path(package.__file__).resolve().parent
+        for f in sorted(root.rglob("*.py")):
+            digest.update(f"{package.__name__}/{f.relative_to(root)}".encode())
             digest.update(f.read_bytes())
     return digest.hexdigest()[:16]
 
@@ -198,8 +198,6 @@ def predict_latency_us(agent_name: str, sc: Scenario, seed: int) -> float:
     """Median time [µs] of one ``predict`` on one observation, over a short single-env episode."""
     import gymnasium as gym
 
-    import agents
-    from fsmc_gym.metrics import run_episode
 
     env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=LATENCY_STEPS * sc.control_period))
     timed = _Timed(agents.make(agent_name, env))
@@ -216,8 +214,6 @@ def run_job(job: dict, cfg: dict, cells_dir: str) -> list[dict]:
     """
     import gymnasium as gym
 
-    import agents
-    from fsmc_gym.metrics import run_episode, run_episodes
 
     try:
         import torch
@@ -361,7 +357,6 @@ def aggregate(rows: list[dict], cfg: dict) -> list[dict]:
 # ----------------------------------------------------------------------------- outputs
 def config_hash(cfg: dict) -> str:
     """A hash of the leaderboard config and every scenario and agent config it names."""
-    from fsmc_gym.scenario import resolve_scenario_path
 
     parts = {"leaderboard": {k: v for k, v in cfg.items() if k != "source"}}
     for s in cfg["scenarios"]:
@@ -432,7 +427,8 @@ def write_outputs(out: Path, cfg: dict, rows: list[dict], table: list[dict]) -> 
         writer.writeheader()
         writer.writerows(table)
     try:
-        from fsmc_gym.leaderboard_plots import plot_leaderboard
+        # Deferred on purpose: the plots import matplotlib (the optional plots extra).
+        from fsmc_gym.experiments.leaderboard_plots import plot_leaderboard
     except ImportError:  # matplotlib missing: tables only
         return
     plot_leaderboard(out, cfg, rows, table)

@@ -26,6 +26,7 @@ import numpy as np
 
 from fsmc_gym.files import json_default
 from fsmc_gym.scenario import Scenario
+from fsmc_gym.experiments.paper import STABILITY_COLUMNS, format_table, run_paper_controllers
 
 #: What the paper reports (section 6): max |e| per axis [m] and the chattering band [N m] per joint
 #: (``None``: the paper says "no chattering"; a pair: the band "from a to b").
@@ -65,7 +66,6 @@ def _late(rec) -> np.ndarray:
 
 def run(horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
     """The six controllers on the paper scenario, with their runs kept for the figures."""
-    from agents.paper import run_paper_controllers
 
     rows = run_paper_controllers(horizon, keep_runs=True, backend=backend)
     for row in rows:
@@ -103,7 +103,6 @@ def table(rows: list[dict]) -> str:
 
 
 def stability_table(rows: list[dict]) -> str:
-    from agents.paper import STABILITY_COLUMNS, format_table
 
     return format_table(rows, STABILITY_COLUMNS)
 

@@ -1,0 +1,77 @@
+"""The layers of README "Architecture": the import contracts hold, the core's contract names every
+core module, and no project import hides inside a function unless deferred on purpose."""
+
+from __future__ import annotations
+
+import ast
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFERRED_MARK = "Deferred on purpose"
+
+
+def _contracts() -> list[dict]:
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
+
+
+def test_import_contracts_hold():
+    exe = Path(sys.executable).with_name("lint-imports")
+    if not exe.exists():
+        exe = shutil.which("lint-imports")
+    assert exe, "import-linter (the dev extra) is not installed"
+    out = subprocess.run([str(exe), "--config", str(ROOT / "pyproject.toml")], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "2 kept, 0 broken" in out.stdout, out.stdout
+
+
+def test_core_contract_names_every_core_module():
+    """A new core module is covered by the contract: the list names every module of fsmc_gym except
+    the experiments layer (and the package's own __init__, which imports only core modules)."""
+    core = next(c for c in _contracts() if "agents" in c["forbidden_modules"])
+    package = ROOT / "fsmc_gym"
+    top = {f"fsmc_gym.{p.stem}" for p in package.glob("*.py") if p.stem != "__init__"}
+    top |= {f"fsmc_gym.{p.name}" for p in package.iterdir() if (p / "__init__.py").is_file()}
+    top.discard("fsmc_gym.experiments")
+    assert set(core["source_modules"]) == top
+
+
+def _function_imports(path: Path):
+    """``(line, module)`` of each project import written inside a function, and whether the line or
+    the comment block right above it says it is deferred on purpose."""
+    lines = path.read_text().splitlines()
+    tree = ast.parse("\n".join(lines))
+    for fn in ast.walk(tree):
+        if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module]
+            else:
+                continue
+            project = [n for n in names if n.split(".")[0] in ("fsmc_gym", "agents")]
+            if not project:
+                continue
+            k = node.lineno - 1
+            context = [lines[k]]
+            while k > 0 and lines[k - 1].strip().startswith("#"):
+                k -= 1
+                context.append(lines[k])
+            yield node.lineno, project, any(DEFERRED_MARK in c for c in context)
+
+
+@pytest.mark.parametrize("package", ["fsmc_gym", "agents"])
+def test_no_hidden_project_imports(package):
+    hidden = [f"{p.relative_to(ROOT)}:{line} imports {names}"
+              for p in sorted((ROOT / package).rglob("*.py"))
+              for line, names, deferred in _function_imports(p) if not deferred]
+    assert not hidden, "project imports inside functions (hoist them, or mark them '# Deferred on purpose: why'):\n" \
+        + "\n".join(hidden)
