@@ -1,0 +1,77 @@
+"""The package works when installed, not only from the checkout (README "Install").
+
+Builds the wheel from a copy of the source tree, installs it (without dependencies) into a fresh
+virtual environment that reuses the project venv's installed dependencies through a ``.pth`` line,
+and, from an empty temporary folder, runs the CLI and loads the shipped data: a named scenario,
+agent gains, the leaderboard suite and the shipped PPO models.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import sysconfig
+import venv
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SKIP = shutil.ignore_patterns(".git", ".venv", "out", "runs", "build", "mutants", "*.egg-info", "__pycache__",
+                              ".pytest_cache", ".hypothesis", "notebooks")
+
+
+def _run(cmd: list[str], cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
+    out = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    assert out.returncode == 0, f"{' '.join(map(str, cmd))} failed ({out.returncode}):\n{out.stdout}\n{out.stderr}"
+    return out
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> Path:
+    """A fresh venv with the built wheel installed; returns its ``bin`` folder."""
+    base = tmp_path_factory.mktemp("wheel")
+    src = base / "src"
+    shutil.copytree(ROOT, src, ignore=SKIP, symlinks=True)
+    dist = base / "dist"
+    _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--quiet", "-w", str(dist), str(src)],
+         cwd=base)
+    wheel = next(dist.glob("fsmc_gym-*.whl"))
+    names = zipfile.ZipFile(wheel).namelist()
+    for data in ("fsmc_gym/configs/scenarios/randomized.yaml", "fsmc_gym/configs/agents/fsmc.yaml",
+                 "fsmc_gym/configs/leaderboard.yaml", "fsmc_gym/models/ppo/model.zip"):
+        assert data in names, f"{data} is not in the wheel"
+    env_dir = base / "venv"
+    venv.EnvBuilder(with_pip=False).create(env_dir)
+    site = Path(sysconfig.get_path("purelib", vars={"base": str(env_dir), "platbase": str(env_dir)}))
+    # The project's dependencies, reused (a plain path line: the editable install's own .pth files
+    # in that folder are not processed, so the checkout stays invisible).
+    (site / "project_deps.pth").write_text(sysconfig.get_path("purelib") + "\n")
+    _run([sys.executable, "-m", "pip", "--python", str(env_dir / "bin" / "python"), "install", "--no-deps",
+          "--no-index", "--quiet", str(wheel)], cwd=base)
+    return env_dir / "bin"
+
+
+def test_cli_evaluates_a_named_scenario_from_the_installed_wheel(installed, tmp_path):
+    out = _run([str(installed / "fsmc-gym"), "evaluate", "fsmc", "--scenario", "randomized", "--episodes", "1",
+                "--horizon", "1.5", "--json"], cwd=tmp_path)
+    assert '"scenario": "randomized"' in out.stdout
+
+
+def test_shipped_data_loads_from_the_installed_wheel(installed, tmp_path):
+    script = """
+import gymnasium as gym, fsmc_gym, agents
+from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG
+assert "site-packages" in fsmc_gym.__file__ and "site-packages" in agents.__file__, (fsmc_gym.__file__, agents.__file__)
+env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized")
+obs, _ = env.reset(seed=0)
+for name in ("fsmc", "ppo", "ppo-residual"):
+    action, _ = agents.make(name, env).predict(obs, deterministic=True)
+    assert action.shape == (2,), name
+assert DEFAULT_CONFIG.is_file() and "site-packages" in str(DEFAULT_CONFIG), DEFAULT_CONFIG
+print("ok")
+"""
+    out = _run([str(installed / "python"), "-c", script], cwd=tmp_path)
+    assert out.stdout.strip().endswith("ok")
