@@ -21,13 +21,13 @@ def test_a_sinusoid_above_the_cutoff_reads_its_rms(freq, amplitude):
 
 def test_a_sinusoid_below_the_cutoff_reads_about_zero():
     u = 40.0 * np.sin(2 * np.pi * 3.0 * T)
-    assert high_frequency_rms(u, DT, 10.0) < 1e-4
+    assert high_frequency_rms(u, DT, 10.0) < 1e-8
 
 
 def test_the_smooth_reference_torque_leaks_nothing():
     """A paper-like slow torque: offset, drift and 1 rad/s harmonics of 100 N m, over 1.4 periods."""
     u = 150.0 + 3.0 * T + 100.0 * np.sin(T + 0.4) + 30.0 * np.cos(2 * T)
-    assert high_frequency_rms(u, DT, 10.0) < 1e-3
+    assert high_frequency_rms(u, DT, 10.0) < 1e-8
 
 
 def test_a_sum_reads_only_its_high_part_between_cutoff_and_twice_it():
@@ -57,7 +57,7 @@ def test_scales_linearly_with_the_chatter_and_not_with_the_slow_torque():
 
 
 def test_bad_input_is_named():
-    assert math.isnan(high_frequency_rms(np.ones(3), DT, 10.0))
+    assert math.isnan(high_frequency_rms(np.ones(15), DT, 10.0))
     with pytest.raises(ValueError, match="1-D"):
         high_frequency_rms(np.ones((4, 4)), DT, 10.0)
     with pytest.raises(ValueError, match="dt"):
