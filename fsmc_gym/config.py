@@ -1,0 +1,423 @@
+"""The one config style: a safe YAML reader and typed field checkers shared by every config file.
+
+Scenarios (:mod:`fsmc_gym.scenario`), agent gain files (:mod:`agents.registry`), the training
+config and the leaderboard suite all read their YAML with :func:`read_yaml` and check their values
+with the checkers below, so a bad value is reported the same way everywhere::
+
+    <source file>: <key.path>: <what was expected>, got <value, at most ~80 characters>
+
+API
+---
+``read_yaml(path, error=ConfigError, what="keys", max_bytes=MAX_FILE_BYTES, max_nodes=MAX_NODES)``
+    The top-level mapping of a YAML file (an empty file is ``{}``). It uses libyaml's
+    ``CSafeLoader`` when PyYAML was built with it (:data:`LIBYAML`), refuses a file larger than
+    ``max_bytes`` before parsing it, a duplicate key in any mapping, and a document whose aliases
+    expand to more than ``max_nodes`` nodes (an "alias bomb"; also any recursive alias).
+``At(source, path=(), error=ConfigError)``
+    Where a value came from. ``at / "key"`` descends; ``at.fail(message, value)`` raises ``error``
+    with the message format above. Every checker takes ``(value, at)`` and returns the typed value.
+Checkers (values -> typed values, or ``at.fail``); factories take the bounds:
+    ``real(low=None, high=None, low_open=False, high_open=False)``: a finite real number (Python
+    int/float or any numpy real scalar; never a bool or a string) -> ``float``;
+    ``positive()``, ``nonnegative()``: shortcuts of :func:`real`;
+    ``integer(low, high)``: an integer in ``[low, high]`` (Python or numpy int, not a bool or a
+    float) -> ``int``;
+    ``pair(item=real())``: two numbers ``[x, y]`` (a list, tuple or shape-(2,) array) or one number
+    for both; a string (``"15"``) or a bool is refused -> ``tuple[float, float]``;
+    ``choice(names)``: one of ``names`` -> ``str``; ``flag()``: ``true``/``false`` -> ``bool``;
+    ``name()``: a short identifier (letters, digits, ``_ . + -``; at most 64 characters) -> ``str``;
+    ``optional(check)``: ``None`` or what ``check`` accepts; ``mapping(known=None)``: a mapping with
+    string keys, of only the ``known`` ones when given -> ``dict``.
+``check_fields(cls, data, at, base=None)``
+    Build the dataclass ``cls`` from the mapping ``data``: unknown keys are refused with the list of
+    known ones, each given key is checked by the checker in its field's metadata
+    (``field(default=..., metadata=checked(positive()))``), keys not given keep ``base``'s values
+    (or the defaults).
+``short_repr(value, limit=80)``
+    A bounded repr for error messages (never the repr of a huge value).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+import re
+import reprlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterable, NoReturn
+
+import numpy as np
+import yaml
+
+__all__ = ["LIBYAML", "MAX_FILE_BYTES", "MAX_NODES", "At", "ConfigError", "check_fields", "checked", "choice",
+           "flag", "integer", "mapping", "name", "nonnegative", "optional", "pair", "positive", "read_yaml",
+           "real", "short_repr"]
+
+LIBYAML: bool = bool(getattr(yaml, "__with_libyaml__", False))
+MAX_FILE_BYTES = 1_000_000  # a config file is a few kB; 1 MB is already absurd
+MAX_NODES = 100_000  # nodes of the document with every alias expanded
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]{0,63}")
+
+Checker = Callable[[Any, "At"], Any]
+
+
+class ConfigError(ValueError):
+    """A config file or value is invalid; the message names the source and the key path."""
+
+
+# ------------------------------------------------------------------------------------------- messages
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 3, 6, 6, 6
+_REPR.maxstring, _REPR.maxother, _REPR.maxlong = 60, 60, 40
+
+
+def short_repr(value: Any, limit: int = 80) -> str:
+    """``repr(value)`` bounded in time and length: nested containers are elided by :mod:`reprlib`
+    and the result cut to ``limit`` characters (an alias bomb's value costs nothing to show)."""
+    try:
+        text = _REPR.repr(value)
+    except Exception:  # a broken __repr__ must not hide the config error
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@dataclass(frozen=True)
+class At:
+    """Where a value sits: its ``source`` (a file or ``<dict>``) and its key ``path``."""
+
+    source: str = "<config>"
+    path: tuple = ()
+    error: type = ConfigError
+
+    def __truediv__(self, key: Any) -> "At":
+        return At(self.source, self.path + (str(key),), self.error)
+
+    @property
+    def key(self) -> str:
+        return ".".join(self.path)
+
+    def fail(self, message: str, *value: Any) -> NoReturn:
+        """Raise :attr:`error`: ``source: key: message[, got value]``."""
+        got = f", got {short_repr(value[0])}" if value else ""
+        where = f"{self.source}: {self.key}: " if self.path else f"{self.source}: "
+        raise self.error(f"{where}{message}{got}")
+
+
+# ------------------------------------------------------------------------------------------- reading
+_BaseLoader = yaml.CSafeLoader if LIBYAML else yaml.SafeLoader
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
+class _DuplicateKey(yaml.YAMLError):
+    """A mapping repeats a key (PyYAML would keep the last silently)."""
+
+
+class _Loader(_BaseLoader):  # type: ignore[misc, valid-type]
+    """The safe loader (libyaml's when available) refusing duplicate mapping keys."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == _MERGE_TAG:
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    hash(key)
+                except TypeError:
+                    continue  # the base class reports unhashable keys
+                if key in seen:
+                    raise _DuplicateKey(f"duplicate key {short_repr(key)} at line {key_node.start_mark.line + 1} "
+                                        f"(first at line {seen[key] + 1})")
+                seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+def _expanded_size(root, limit: int) -> int:
+    """Nodes of the document rooted at ``root`` with every alias expanded (shared nodes counted once
+    per use), without expanding anything: a post-order walk memoized by node identity, stopped as
+    soon as ``limit`` is passed. Raises ValueError for a recursive alias."""
+    size: dict[int, int] = {}
+    on_path: set[int] = set()
+    stack: list = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        ident = id(node)
+        if done:
+            on_path.discard(ident)
+            children = _children(node)
+            total = 1 + sum(size[id(c)] for c in children)
+            size[ident] = total
+            if total > limit:
+                raise OverflowError(total)
+            continue
+        if ident in size:
+            continue
+        if ident in on_path:
+            raise ValueError("a recursive alias (a node that contains itself)")
+        on_path.add(ident)
+        stack.append((node, True))
+        for child in _children(node):
+            if id(child) not in size:
+                if id(child) in on_path:
+                    raise ValueError("a recursive alias (a node that contains itself)")
+                stack.append((child, False))
+    return size[id(root)]
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair_ in node.value for n in pair_]
+    return []
+
+
+def read_yaml(path: str | Path, error: type = ConfigError, what: str = "keys", *,
+              max_bytes: int = MAX_FILE_BYTES, max_nodes: int = MAX_NODES) -> dict:
+    """The mapping at the top of the YAML file ``path`` (``{}`` when empty), read safely; ``error``
+    (naming the file) when it is too large, not valid YAML, has a duplicate key, expands its
+    aliases past ``max_nodes`` nodes, or its top level is not a mapping of ``what``."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise error(f"{path}: {size} bytes is larger than the {max_bytes} bytes allowed for a config file")
+        with open(path, "rb") as fh:
+            raw = fh.read(max_bytes + 1)  # a pipe or a growing file is cut at the limit, too
+    except OSError as exc:
+        raise error(f"{path}: cannot read it: {exc.strerror or exc}") from None
+    if len(raw) > max_bytes:
+        raise error(f"{path}: larger than the {max_bytes} bytes allowed for a config file")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    data = _load(text, path, error, max_nodes)
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise error(f"{path}: the top level must be a mapping of {what}, got {short_repr(data)}")
+    return data
+
+
+def _load(text: str, path: Path, error: type, max_nodes: int) -> Any:
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        try:
+            _expanded_size(node, max_nodes)
+        except OverflowError:
+            raise error(f"{path}: its aliases expand to more than {max_nodes} nodes "
+                        f"(an alias bomb?); write the values out") from None
+        except ValueError as exc:
+            raise error(f"{path}: {exc}") from None
+        return loader.construct_document(node)
+    except _DuplicateKey as exc:
+        raise error(f"{path}: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise error(f"{path}: not valid YAML: {_short_yaml_error(exc)}") from None
+    except RecursionError:
+        raise error(f"{path}: nested too deeply") from None
+    finally:
+        loader.dispose()
+
+
+def _short_yaml_error(exc: yaml.YAMLError) -> str:
+    text = str(exc)
+    return text if len(text) <= 600 else text[:597] + "..."
+
+
+# ------------------------------------------------------------------------------------------- checkers
+def _is_real(value: Any) -> bool:
+    """A Python int/float or a numpy real scalar (any dtype); never a bool (Python or numpy)."""
+    return (isinstance(value, numbers.Real) or isinstance(value, (np.integer, np.floating))) \
+        and not isinstance(value, (bool, np.bool_))
+
+
+def real(low: float | None = None, high: float | None = None, *, low_open: bool = False,
+         high_open: bool = False) -> Checker:
+    """A finite real number in the given range -> ``float``."""
+    lo = "(" if low_open else "["
+    hi = ")" if high_open else "]"
+    if low is None and high is None:
+        what = "a finite number"
+    elif high is None:
+        what = f"a finite number {'>' if low_open else '>='} {low:g}"
+    elif low is None:
+        what = f"a finite number {'<' if high_open else '<='} {high:g}"
+    else:
+        what = f"a finite number in {lo}{low:g}, {high:g}{hi}"
+
+    def check(value: Any, at: At) -> float:
+        if not _is_real(value):
+            at.fail(f"must be {what}", value)
+        v = float(value)
+        ok = math.isfinite(v)
+        if ok and low is not None:
+            ok = v > low if low_open else v >= low
+        if ok and high is not None:
+            ok = v < high if high_open else v <= high
+        if not ok:
+            at.fail(f"must be {what}", value)
+        return v
+
+    check.what = what  # type: ignore[attr-defined]
+    return check
+
+
+def positive() -> Checker:
+    """A finite number > 0."""
+    return real(0.0, low_open=True)
+
+
+def nonnegative() -> Checker:
+    """A finite number >= 0."""
+    return real(0.0)
+
+
+def integer(low: int | None = None, high: int | None = None) -> Checker:
+    """An integer (Python or numpy; not a bool, not a float such as ``2.0``) in ``[low, high]``."""
+    if low is not None and high is not None:
+        what = f"an integer from {low} to {high}"
+    elif low is not None:
+        what = f"an integer >= {low}"
+    elif high is not None:
+        what = f"an integer <= {high}"
+    else:
+        what = "an integer"
+
+    def check(value: Any, at: At) -> int:
+        if not isinstance(value, (numbers.Integral, np.integer)) or isinstance(value, (bool, np.bool_)):
+            at.fail(f"must be {what}", value)
+        v = int(value)
+        if (low is not None and v < low) or (high is not None and v > high):
+            at.fail(f"must be {what}", value)
+        return v
+
+    check.what = what  # type: ignore[attr-defined]
+    return check
+
+
+def pair(item: Checker | None = None, *, scalar: bool = True) -> Checker:
+    """Two numbers ``[x, y]`` each accepted by ``item`` (default: any finite number), or, when
+    ``scalar``, one number for both -> ``(float, float)``. Strings and bools are refused."""
+    item = item or real()
+    what = f"two numbers [x, y]{' or one number' if scalar else ''}, each {getattr(item, 'what', 'valid')}"
+
+    def check(value: Any, at: At) -> tuple:
+        if scalar and _is_real(value):
+            v = item(value, at)
+            return (v, v)
+        if isinstance(value, np.ndarray):
+            if value.shape != (2,):
+                at.fail(f"must be {what}", value)
+            value = value.tolist() if value.dtype.kind in "iuf" else list(value)
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            at.fail(f"must be {what}", value)
+        for v in value:
+            if not _is_real(v):
+                at.fail(f"must be {what}", value)
+        return tuple(item(v, at) for v in value)
+
+    check.what = what  # type: ignore[attr-defined]
+    return check
+
+
+def choice(names: Iterable[str]) -> Checker:
+    """One of ``names`` -> ``str``."""
+    names = tuple(names)
+    what = f"one of {', '.join(names)}"
+
+    def check(value: Any, at: At) -> str:
+        if not isinstance(value, str) or value not in names:
+            at.fail(f"must be {what}", value)
+        return value
+
+    check.what = what  # type: ignore[attr-defined]
+    return check
+
+
+def flag() -> Checker:
+    """``true`` or ``false`` (a Python or numpy bool) -> ``bool``."""
+
+    def check(value: Any, at: At) -> bool:
+        if not isinstance(value, (bool, np.bool_)):
+            at.fail("must be true or false", value)
+        return bool(value)
+
+    check.what = "true or false"  # type: ignore[attr-defined]
+    return check
+
+
+def name() -> Checker:
+    """A short identifier: a letter or digit, then letters, digits, ``_ . + -``; 1 to 64 characters
+    (it names files and table rows, so no spaces, slashes or control characters)."""
+    what = "a name of 1 to 64 letters, digits or _ . + - (starting with a letter or digit)"
+
+    def check(value: Any, at: At) -> str:
+        if not isinstance(value, str) or NAME_PATTERN.fullmatch(value) is None:
+            at.fail(f"must be {what}", value)
+        return value
+
+    check.what = what  # type: ignore[attr-defined]
+    return check
+
+
+def optional(check: Checker) -> Checker:
+    """``None`` (YAML ``null``) or what ``check`` accepts."""
+
+    def checked_or_none(value: Any, at: At) -> Any:
+        return None if value is None else check(value, at)
+
+    checked_or_none.what = f"null or {getattr(check, 'what', 'a valid value')}"  # type: ignore[attr-defined]
+    return checked_or_none
+
+
+def mapping(known: Iterable[str] | None = None) -> Checker:
+    """A mapping with string keys (only ``known`` ones when given) -> a new ``dict``."""
+    known_keys = None if known is None else tuple(known)
+
+    def check(value: Any, at: At) -> dict:
+        if not isinstance(value, dict):
+            at.fail("must be a mapping", value)
+        for key in value:
+            if not isinstance(key, str):
+                at.fail("keys must be strings", key)
+        if known_keys is not None:
+            unknown = sorted(set(value) - set(known_keys))
+            if unknown:
+                at.fail(f"unknown key(s) {unknown}; known: {sorted(known_keys)}")
+        return dict(value)
+
+    check.what = "a mapping"  # type: ignore[attr-defined]
+    return check
+
+
+# ------------------------------------------------------------------------------------ typed dataclasses
+def checked(check: Checker) -> dict:
+    """Field metadata naming the checker of a config dataclass field:
+    ``horizon: float = field(default=10.0, metadata=checked(positive()))``."""
+    return {"check": check}
+
+
+def check_fields(cls: type, data: Any, at: At, base: Any = None) -> Any:
+    """The dataclass ``cls`` built from the mapping ``data`` over ``base`` (or the defaults), each
+    given key checked by its field's ``metadata["check"]`` (fields without one are taken as given;
+    a nested config dataclass is a field whose checker calls :func:`check_fields` itself)."""
+    if isinstance(data, cls):
+        return data
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    data = mapping(fields)(data, at)
+    values = {}
+    for key, value in data.items():
+        check = fields[key].metadata.get("check")
+        values[key] = check(value, at / key) if check is not None else value
+    try:
+        return dataclasses.replace(base, **values) if base is not None else cls(**values)
+    except TypeError as exc:  # a required field missing
+        at.fail(str(exc))
