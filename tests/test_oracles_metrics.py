@@ -1,0 +1,217 @@
+"""Closed-form oracles for every number the project reports (issue 12, item 1).
+
+Each metric of :mod:`fsmc_gym.metrics` is computed on signals built so that its value is known by
+hand, and chosen so that a plausible wrong formula gives a different number: the RMSE over both axes
+is ``sqrt(mean(ex^2 + ey^2))``, not the mean of the error norm (they differ when the norm varies);
+the HF share is checked on a tone between the cut-off and twice the cut-off; the settle window's
+first row and the reset row are given values that would show if they were counted.
+"""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fsmc_gym  # noqa: F401  (registers the env)
+from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share, reward_terms, run_episode
+from fsmc_gym.scenario import RewardConfig
+
+DT = 1e-3
+
+
+def record(e, u=None, saturated=None, reward=None, dt=DT):
+    """An :class:`EpisodeRecord` with rows ``k = 0 .. n-1`` at ``t = k dt`` (row 0 is the reset)."""
+    e = np.asarray(e, dtype=float)
+    n = e.shape[0]
+    zeros = np.zeros(n)
+    u = np.zeros((n, 2)) if u is None else np.asarray(u, dtype=float)
+    return EpisodeRecord(t=np.arange(n) * dt, q=np.zeros((n, 2)), x=e, x_ref=np.zeros((n, 2)),
+                         torque=u, action=u / 1500.0, reward=zeros if reward is None else np.asarray(reward),
+                         tracking=zeros, chattering=zeros,
+                         saturated=np.zeros(n, bool) if saturated is None else np.asarray(saturated, bool),
+                         terminated=False, termination_reason=None, predict_seconds=0.0)
+
+
+# ------------------------------------------------------------------------------------ tracking
+def test_rmse_per_axis_and_over_both_axes_where_the_norm_varies():
+    """``ex = a`` on the first half of the window and 0 on the second, ``ey = b`` on the second half:
+    rmse_x = a / sqrt 2, rmse_y = b / sqrt 2, rmse = sqrt((a^2 + b^2) / 2); the mean of the norm
+    would be (a + b) / 2."""
+    a, b, m, half = 3e-3, 1e-3, 200, 400
+    e = np.full((m + 2 * half, 2), 0.05)  # before the window (t < m dt): large, must not count
+    e[m:m + half] = (a, 0.0)
+    e[m + half:] = (0.0, -b)
+    met = episode_metrics(record(e), DT, settle_time=m * DT)
+    assert met["rmse_x"] == pytest.approx(a / math.sqrt(2), rel=1e-12)
+    assert met["rmse_y"] == pytest.approx(b / math.sqrt(2), rel=1e-12)
+    assert met["rmse"] == pytest.approx(math.sqrt((a * a + b * b) / 2), rel=1e-12)
+    assert abs(met["rmse"] - (a + b) / 2) > 1e-4  # the wrong formula is far off
+
+
+def test_max_error_per_axis_and_of_the_norm():
+    e = np.zeros((50, 2))
+    e[10] = (-3e-3, 0.0)  # |ex| largest, negative
+    e[20] = (0.0, 2e-3)
+    e[30] = (2.5e-3, -3.5e-3)  # the largest norm, but neither axis' largest
+    e[3] = (0.1, 0.1)  # before the settle window
+    met = episode_metrics(record(e), DT, settle_time=5 * DT)
+    assert met["max_abs_error_x"] == 3e-3
+    assert met["max_abs_error_y"] == 3.5e-3
+    assert met["max_abs_error"] == pytest.approx(math.hypot(2.5e-3, 3.5e-3), rel=1e-14)
+
+
+def test_the_settle_window_starts_at_the_settle_time_inclusive():
+    """The row at ``t == settle_time`` is in the window; the row before it is not."""
+    m = 100
+    e = np.zeros((300, 2))
+    e[m] = (4e-3, 0.0)
+    e[m - 1] = (0.0, 9e-3)
+    met = episode_metrics(record(e), DT, settle_time=m * DT)
+    assert met["max_abs_error_x"] == 4e-3 and met["max_abs_error_y"] == 0.0
+
+
+def test_settling_time_is_the_first_time_after_which_the_error_stays_in_the_band():
+    band = 1e-3
+    e = np.zeros((500, 2))
+    e[1:200] = (0.0, 2e-3)
+    e[150] = (0.0, 0.0)  # a dip into the band is not settling
+    e[300] = (0.0, -1e-3)  # |e| == band exactly: still outside (stays *below* the band)
+    met = episode_metrics(record(e), DT, settle_time=0.0, settle_band=band)
+    assert met["settling_time"] == pytest.approx(301 * DT, rel=1e-12)
+    e[300] = 0.0
+    assert episode_metrics(record(e), DT, settle_time=0.0, settle_band=band)["settling_time"] == pytest.approx(200 * DT)
+    # inside from the first step on: the first step's time; outside at the last row: never (inf)
+    assert episode_metrics(record(np.zeros((20, 2))), DT, 0.0, settle_band=band)["settling_time"] == DT
+    e[-1] = (0.0, 2e-3)
+    assert episode_metrics(record(e), DT, 0.0, settle_band=band)["settling_time"] == math.inf
+    # the reset row (k = 0) is not part of the episode: an error there is not "outside"
+    e = np.zeros((20, 2))
+    e[0] = (1.0, 1.0)
+    assert episode_metrics(record(e), DT, 0.0, settle_band=band)["settling_time"] == DT
+
+
+# ------------------------------------------------------------------------------------ chattering
+def test_tv_rate_of_a_ramp_and_of_a_square_wave():
+    """TV rate = sum |du| / span: a ramp of slope c gives c; +-A every step gives 2 A / dt."""
+    n, c, amp = 1001, 37.0, 5.0
+    t = np.arange(n) * DT
+    u = np.stack([c * t, np.where(np.arange(n) % 2, amp, -amp)], -1)
+    u[0] = 0.0  # the reset row: no torque yet
+    met = episode_metrics(record(np.zeros((n, 2)), u), DT, settle_time=0.5)
+    assert met["torque_tv_rate_1"] == pytest.approx(c, rel=1e-9)
+    assert met["torque_tv_rate_2"] == pytest.approx(2 * amp / DT, rel=1e-12)
+    assert met["peak_torque_1"] == pytest.approx(c * (n - 1) * DT) and met["peak_torque_2"] == amp
+
+
+def test_the_reset_row_is_not_in_the_window():
+    """With no settle window (settle_time 0) the reset's zero torque before a constant torque is no jump."""
+    u = np.full((101, 2), (5.0, -7.0))
+    u[0] = 0.0
+    e = np.zeros((101, 2))
+    e[0] = (1.0, 1.0)
+    met = episode_metrics(record(e, u), DT, settle_time=0.0)
+    assert met["torque_tv_rate_1"] == 0.0 and met["torque_tv_rate_2"] == 0.0
+    assert met["max_abs_error_x"] == 0.0 and met["rmse"] == 0.0
+
+
+HF_TONES = ((3.0, 2.0), (15.0, 1.0), (40.0, 0.5))  # (Hz, amplitude): below fc, between fc and 2 fc, above 2 fc
+
+
+def hf_signal(t, dc=7.0):
+    return dc + sum(a * np.sin(2 * np.pi * f * t + 0.3 * f) for f, a in HF_TONES)
+
+
+def test_hf_share_of_a_sum_of_sinusoids_is_the_power_above_the_cutoff():
+    """Whole periods of each tone: the periodogram splits the power exactly, ``A^2 / 2`` per tone;
+    the DC offset is removed. With ``fc = 10`` Hz, 15 Hz and 40 Hz count, 3 Hz does not."""
+    t = np.arange(2000) * DT
+    share = high_frequency_power_share(hf_signal(t), DT, 10.0)
+    assert share == pytest.approx((1.0 + 0.25) / (4.0 + 1.0 + 0.25), rel=1e-9)
+    assert high_frequency_power_share(hf_signal(t), DT, 20.0) == pytest.approx(0.25 / 5.25, rel=1e-9)
+    assert high_frequency_power_share(hf_signal(t), DT, 50.0) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_hf_share_counts_only_frequencies_strictly_above_the_cutoff():
+    t = np.arange(1000) * DT
+    at_cutoff = np.sin(2 * np.pi * 10.0 * t) + np.sin(2 * np.pi * 30.0 * t)
+    assert high_frequency_power_share(at_cutoff, DT, 10.0) == pytest.approx(0.5, rel=1e-9)
+
+
+def test_hf_share_of_degenerate_signals():
+    assert high_frequency_power_share(np.full(100, 3.0), DT, 10.0) == 0.0  # no power at all
+    assert math.isnan(high_frequency_power_share(np.ones(3), DT, 10.0))  # too short for a spectrum
+    assert high_frequency_power_share(np.array([0.0, 1.0, 0.0, 1.0]), DT, 10.0) == pytest.approx(1.0)
+
+
+def test_hf_share_through_the_episode_metrics_with_the_cutoff_given():
+    """The window (1 s after a 0.5 s settle) holds whole periods; joint 2 carries only the 3 Hz tone."""
+    m, n = 500, 1000
+    t = np.arange(m + n) * DT
+    u = np.stack([hf_signal(t), 2.0 * np.sin(2 * np.pi * 3.0 * t)], -1)
+    u[:m] = 1e3  # before the window: would dominate any spectrum that included it
+    met = episode_metrics(record(np.zeros((m + n, 2)), u), DT, settle_time=m * DT, cutoff_hz=10.0)
+    assert met["hf_power_share_1"] == pytest.approx(1.25 / 5.25, rel=1e-9)
+    assert met["hf_power_share_2"] == pytest.approx(0.0, abs=1e-12)
+    met = episode_metrics(record(np.zeros((m + n, 2)), u), DT, settle_time=m * DT, cutoff_hz=20.0)
+    assert met["hf_power_share_1"] == pytest.approx(0.25 / 5.25, rel=1e-9)
+
+
+def test_hf_share_uses_the_records_time_step():
+    """The same samples at half the step: every tone's frequency doubles (3 -> 6, 15 -> 30 Hz)."""
+    t = np.arange(2000) * DT
+    sig = hf_signal(t)
+    assert high_frequency_power_share(sig, DT / 2, 25.0) == pytest.approx(1.25 / 5.25, rel=1e-9)
+
+
+# ------------------------------------------------------------------------------------ actuation, return
+def test_saturated_share_over_the_window():
+    n = 1001
+    sat = np.zeros(n, bool)
+    sat[:400] = True  # before the window, and row 0
+    sat[700:] = True  # 301 of the window's 501 rows
+    met = episode_metrics(record(np.zeros((n, 2)), saturated=sat), DT, settle_time=0.5)
+    assert met["saturated_share"] == pytest.approx(301 / 501, rel=1e-12)
+
+
+def test_episode_return_sums_the_rewards_of_every_step_but_not_the_reset_row():
+    reward = np.arange(11, dtype=float)
+    reward[0] = 100.0
+    met = episode_metrics(record(np.zeros((11, 2)), reward=reward), DT, settle_time=1.0)  # no window at all
+    assert met["episode_return"] == 55.0
+    assert met["episode_length"] == 10
+    assert met["terminated"] is False and met["termination_reason"] is None
+    assert "rmse" not in met  # fewer than two rows in the window: no tracking or torque metric
+
+
+def test_reward_terms_closed_form():
+    rw = RewardConfig(tracking_weight=2.0, chattering_weight=0.5, error_scale=0.004, torque_rate_scale=8.0)
+    tracking, chattering, total = reward_terms(0.002, 4.0, rw)
+    assert tracking == pytest.approx(math.exp(-0.5))
+    assert chattering == pytest.approx(math.tanh(0.5))
+    assert total == pytest.approx(2.0 * math.exp(-0.5) - 0.5 * math.tanh(0.5))
+    arr = reward_terms(np.array([0.0, 0.004]), np.array([0.0, 8.0]), rw, exp=np.exp, tanh=np.tanh)
+    assert np.allclose(arr[2], [2.0, 2.0 * math.exp(-1) - 0.5 * math.tanh(1.0)])
+
+
+class _Constant:
+    def __init__(self, action):
+        self.action = np.asarray(action, dtype=np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        return self.action, state
+
+
+def test_env_return_and_saturated_share_from_a_run():
+    """A constant action at the torque limit on joint 1: every step saturated; the return is the sum of
+    the env's reward, recomputed here from the recorded error and the torque changes by the closed form."""
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.03, settle_time=0.0)
+    rec = run_episode(_Constant([1.0, 0.1]), env, seed=0)
+    rw = env.unwrapped.scenario.reward
+    err = np.linalg.norm(rec.error[1:], axis=1)
+    du = np.linalg.norm(np.diff(rec.torque, axis=0), axis=1)
+    expected = rw.tracking_weight * np.exp(-err / rw.error_scale) - rw.chattering_weight * np.tanh(du / rw.torque_rate_scale)
+    assert rec.metrics["episode_return"] == pytest.approx(expected.sum(), rel=1e-12)
+    assert rec.metrics["saturated_share"] == 1.0
+    rec = run_episode(_Constant([0.9, 0.1]), env, seed=0)
+    assert rec.metrics["saturated_share"] == 0.0
