@@ -1,12 +1,13 @@
-"""Episode metrics, and the one loop that runs any agent with a ``predict`` through an episode.
+"""Episode metrics: their registry, the per-step reward terms and the metrics of one episode.
 
 The metrics answer the paper's two questions, tracking and chattering (paper section 6), on the
-part of the episode after the settle window (DESIGN section 2):
+part of the episode after the settle window (DESIGN section 2; :func:`settle_window`, the one place
+it is computed):
 
 =========================  ==========================================================================
 metric                     definition (``k`` over steps with ``t_k >= settle_time``, ``T`` their span)
 =========================  ==========================================================================
-``max_abs_error_{x,y}``    ``max_k |e_k|`` per task axis [m]
+``max_abs_error_{x,y}``    ``max_k |e_k|`` per task axis [m]; ``max_abs_error`` of the norm ``|e_k|``
 ``rmse_{x,y}``             ``sqrt(mean_k e_k^2)`` per axis [m]; ``rmse`` is the norm over both axes
 ``settling_time``          first time after which ``|e|`` stays below ``settle_band`` (default 1 mm) [s]
 ``torque_tv_rate_{1,2}``   torque total-variation rate ``sum_k |u_k - u_{k-1}| / T`` per joint [N m/s]
@@ -15,19 +16,127 @@ metric                     definition (``k`` over steps with ``t_k >= settle_tim
 ``saturated_share``        share of steps whose action reached the torque limit on some joint
 ``episode_return``         sum of rewards over the whole episode
 ``episode_length``         number of steps; ``terminated`` and ``termination_reason`` say why it ended
+``predict_us``             compute time of one ``predict`` [µs]
 =========================  ==========================================================================
+
+:data:`METRICS` is the registry of these names (unit, display unit and scale, lower-is-better,
+description) that every table reads: the CLI's ``evaluate``, the leaderboard, the reproduction and
+training. A new metric is one entry there plus its line in :func:`episode_metrics`.
+
+The loop that runs an agent through episodes is :mod:`fsmc_gym.evaluation`; ``run_episode`` and
+``run_episodes`` are re-exported here for compatibility.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
 
 import numpy as np
 
+from fsmc_gym.tables import Column
+
+# ----------------------------------------------------------------------------- the registry
+UNIT_SCALES: Mapping[str, Mapping[str, float]] = MappingProxyType({
+    "m": MappingProxyType({"m": 1.0, "mm": 1e3, "µm": 1e6}),
+    "s": MappingProxyType({"s": 1.0, "ms": 1e3}),
+})
+"""Display units reachable from an SI unit, with their scale (a value in ``m`` times 1e3 is in ``mm``)."""
 
 
+@dataclass(frozen=True)
+class Metric:
+    """One episode metric: its name (the key in :attr:`EpisodeRecord.metrics`), SI ``unit`` (``""``:
+    dimensionless), the ``display`` unit tables show it in, whether lower is better (``None``: not a
+    score), a short ``label`` for table headers and a one-line ``description``."""
+
+    name: str
+    unit: str
+    label: str
+    description: str
+    lower_is_better: bool | None = True
+    display: str | None = None
+
+    @property
+    def display_unit(self) -> str:
+        return self.unit if self.display is None else self.display
+
+    def scale(self, unit: str | None = None) -> float:
+        """The factor from :attr:`unit` to ``unit`` (default :attr:`display_unit`)."""
+        unit = self.display_unit if unit is None else unit
+        if unit == self.unit:
+            return 1.0
+        try:
+            return UNIT_SCALES[self.unit][unit]
+        except KeyError:
+            raise ValueError(f"metric {self.name!r} is in {self.unit!r}; it cannot be shown in {unit!r}") from None
+
+    def header(self, unit: str | None = None) -> str:
+        """``label [unit]`` (the label alone for a dimensionless metric)."""
+        unit = self.display_unit if unit is None else unit
+        return f"{self.label} [{unit}]" if unit else self.label
+
+    def column(self, unit: str | None = None, header: str | None = None, digits: int = 4) -> Column:
+        """A :class:`~fsmc_gym.tables.Column` of this metric shown in ``unit`` (default its display unit)."""
+        return Column(self.name, self.header(unit) if header is None else header, scale=self.scale(unit),
+                      digits=digits)
+
+
+def _axes(name: str, unit: str, label: str, description: str, keys: str, **kw) -> list[Metric]:
+    return [Metric(f"{name}_{k}", unit, f"{label} {k}", f"{description} ({'axis' if k in 'xy' else 'joint'} {k})",
+                   **kw) for k in keys]
+
+
+_REGISTRY = [
+    Metric("max_abs_error", "m", "max error", "max over the window of the tracking error's norm |e|", display="mm"),
+    *_axes("max_abs_error", "m", "max abs e", "max over the window of |e| on one task axis", "xy", display="mm"),
+    Metric("rmse", "m", "RMSE", "root mean square of the tracking error's norm over the window", display="mm"),
+    *_axes("rmse", "m", "RMSE", "root mean square of the tracking error on one task axis", "xy", display="mm"),
+    Metric("settling_time", "s", "settling time", "first time after which |e| stays below the settle band"),
+    *_axes("torque_tv_rate", "N m/s", "TV", "torque total-variation rate sum |u_k - u_k-1| / T", "12"),
+    *_axes("hf_power_share", "", "HF", "share of the torque's power above the cut-off frequency", "12"),
+    *_axes("peak_torque", "N m", "peak u", "max over the window of |u|", "12"),
+    Metric("saturated_share", "", "saturated", "share of the window's steps with a torque at its limit"),
+    Metric("episode_return", "", "return", "sum of the rewards over the whole episode", lower_is_better=False),
+    Metric("episode_length", "steps", "steps", "number of steps of the episode", lower_is_better=None),
+    Metric("predict_us", "µs", "µs/action", "compute time of one predict on one observation"),
+]
+METRICS: Mapping[str, Metric] = MappingProxyType({m.name: m for m in _REGISTRY})
+"""Every episode metric by name, in the order tables show them."""
+
+
+def metric(name: str) -> Metric:
+    """The registered :class:`Metric` called ``name``; a ``KeyError`` naming it and the known ones."""
+    try:
+        return METRICS[name]
+    except KeyError:
+        raise KeyError(f"no metric {name!r}; registered: {sorted(METRICS)}") from None
+
+
+# ----------------------------------------------------------------------------- the settle window
+WINDOW_TOLERANCE = 1e-12
+"""Slack [s] on ``t >= settle_time``, so that a step landing on the settle time by rounding counts."""
+
+
+def settle_window(t: np.ndarray, settle_time: float) -> np.ndarray:
+    """The steps whose metrics count: ``t_k >= settle_time``, without row 0 (the reset, before any
+    torque was applied). The one definition of the window (DESIGN section 2)."""
+    window = np.asarray(t) >= settle_time - WINDOW_TOLERANCE
+    if window.size:
+        window[0] = False
+    return window
+
+
+def require_metric_window(horizon: float, settle_time: float, where: str = "the scenario") -> None:
+    """A ``ValueError`` naming ``where`` when ``horizon`` leaves no step after the settle window."""
+    if not horizon > settle_time:
+        raise ValueError(f"{where}: horizon {horizon:g} s leaves no time after the settle window "
+                         f"(settle_time {settle_time:g} s) for the metrics; use a horizon above {settle_time:g} s")
+
+
+# ----------------------------------------------------------------------------- per-step terms
 def reward_terms(error_norm, torque_change_norm, reward, exp=math.exp, tanh=math.tanh):
     """The per-step reward terms of the env's docstring, for floats (``math``) or arrays (``np``).
 
@@ -85,9 +194,9 @@ def settling_time(t: np.ndarray, error_norm: np.ndarray, band: float) -> float:
 
 def episode_metrics(rec: EpisodeRecord, dt: float, settle_time: float, cutoff_hz: float = 10.0,
                     settle_band: float = 1e-3) -> dict:
-    """The metrics of the module docstring's table for one recorded episode."""
-    window = rec.t >= settle_time - 1e-12
-    window[0] = False  # row 0 is the reset: no torque was applied yet
+    """The metrics of the module docstring's table for one recorded episode (with fewer than two
+    steps in the window, only those that do not need it)."""
+    window = settle_window(rec.t, settle_time)
     e = rec.error
     out: dict = {"episode_return": float(rec.reward[1:].sum()), "episode_length": int(rec.t.size - 1),
                  "terminated": bool(rec.terminated), "termination_reason": rec.termination_reason,
@@ -115,9 +224,9 @@ def _saturated(torque: np.ndarray, limit: np.ndarray) -> np.ndarray:
     return np.any(np.abs(torque) >= np.asarray(limit) * (1 - 1e-9), axis=-1)
 
 
-def _record(steps: dict, terminated: bool, reason: str | None, predict_seconds: float, dt: float,
-            settle_time: float, cutoff_hz: float, limit) -> EpisodeRecord:
-    """An :class:`EpisodeRecord` from per-step arrays (row 0: the reset), with its metrics."""
+def record_episode(steps: dict, terminated: bool, reason: str | None, predict_seconds: float, dt: float,
+                   settle_time: float, cutoff_hz: float, limit) -> EpisodeRecord:
+    """An :class:`EpisodeRecord` from per-step arrays (row 0: the reset), with its metrics filled in."""
     torque = np.asarray(steps["torque"], dtype=float)
     rec = EpisodeRecord(t=np.asarray(steps["t"], dtype=float), q=np.asarray(steps["q"]), x=np.asarray(steps["x"]),
                         x_ref=np.asarray(steps["x_ref"]), torque=torque, action=np.asarray(steps["action"]),
@@ -129,83 +238,11 @@ def _record(steps: dict, terminated: bool, reason: str | None, predict_seconds: 
     return rec
 
 
-_INFO_KEYS = ("t", "q", "x", "x_ref", "torque")
+# Re-exported for compatibility (``from fsmc_gym.metrics import run_episode``): the loop lives in
+# fsmc_gym.evaluation, which imports this module; this import comes last, once every name it
+# needs from here is defined.
+from fsmc_gym.evaluation import Predictor, run_episode, run_episodes  # noqa: E402
 
-
-def run_episode(agent, env, seed: int | None = None, deterministic: bool = True,
-                options: dict | None = None, cutoff_hz: float = 10.0) -> EpisodeRecord:
-    """Run ``agent`` (anything with stable-baselines3's ``predict``) for one episode of ``env``.
-
-    Returns the recorded arrays with ``metrics`` filled in by :func:`episode_metrics`.
-    """
-    base = env.unwrapped
-    obs, info = env.reset(seed=seed, options=options)
-    steps = {k: [info[k]] for k in _INFO_KEYS}
-    steps.update(action=[np.zeros(2)], reward=[0.0], tracking=[0.0], chattering=[0.0])
-    state, episode_start = None, np.ones((1,), dtype=bool)
-    predict_seconds = 0.0
-    while True:
-        start = time.perf_counter()
-        action, state = agent.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
-        predict_seconds += time.perf_counter() - start
-        episode_start = np.zeros((1,), dtype=bool)
-        obs, reward, terminated, truncated, info = env.step(action)
-        for k in _INFO_KEYS:
-            steps[k].append(info[k])
-        steps["action"].append(np.asarray(action, dtype=float).reshape(2))
-        steps["reward"].append(float(reward))
-        steps["tracking"].append(info["reward_terms"]["tracking"])
-        steps["chattering"].append(info["reward_terms"]["chattering"])
-        if terminated or truncated:
-            break
-    return _record(steps, terminated, info.get("termination_reason"), predict_seconds, base.dt,
-                   base.scenario.settle_time, cutoff_hz, base.torque_limit)
-
-
-def run_episodes(agent, vec_env, seeds, deterministic: bool = True, cutoff_hz: float = 10.0) -> list[EpisodeRecord]:
-    """One episode per seed, all at once in the native vector env ``vec_env`` (``num_envs == len(seeds)``)
-    with one batched ``predict`` per step: the records :func:`run_episode` would give for each seed.
-
-    Sub-env ``i`` is reset with ``seeds[i]``; its record ends at its first episode end (what the
-    vector env does after that, its autoreset, is not recorded). ``predict_seconds`` of each record
-    is the batch's predict time divided by the number of sub-envs.
-    """
-    base = vec_env.unwrapped
-    n = vec_env.num_envs
-    if len(seeds) != n:
-        raise ValueError(f"run_episodes: {len(seeds)} seeds for a vector env of {n} sub-envs")
-    obs, info = vec_env.reset(seed=[int(s) for s in seeds])
-    rows = {k: [np.array(info[k], copy=True)] for k in _INFO_KEYS}
-    rows.update(action=[np.zeros((n, 2))], reward=[np.zeros(n)], tracking=[np.zeros(n)], chattering=[np.zeros(n)])
-    length = np.zeros(n, dtype=np.int64)
-    terminated_at = np.zeros(n, dtype=bool)
-    reasons: list = [None] * n
-    alive = np.ones(n, dtype=bool)
-    state, episode_start, predict_seconds, k = None, np.ones(n, dtype=bool), 0.0, 0
-    while alive.any():
-        start = time.perf_counter()
-        action, state = agent.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
-        predict_seconds += time.perf_counter() - start
-        episode_start = np.zeros(n, dtype=bool)
-        obs, reward, terminated, truncated, info = vec_env.step(action)
-        k += 1
-        for key in _INFO_KEYS:
-            rows[key].append(np.array(info[key], copy=True))
-        rows["action"].append(np.asarray(action, dtype=float).reshape(n, 2))
-        rows["reward"].append(np.asarray(reward, dtype=float))
-        rows["tracking"].append(np.array(info["reward_terms"]["tracking"], copy=True))
-        rows["chattering"].append(np.array(info["reward_terms"]["chattering"], copy=True))
-        done = (np.asarray(terminated) | np.asarray(truncated)) & alive
-        for i in np.flatnonzero(done).tolist():
-            length[i], terminated_at[i] = k, bool(terminated[i])
-            if terminated[i]:
-                reasons[i] = info["termination_reason"][i]
-        alive &= ~done
-    stacked = {key: np.stack(v) for key, v in rows.items()}
-    return [_record({key: v[: length[i] + 1, i] for key, v in stacked.items()}, terminated_at[i], reasons[i],
-                    predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz, base.torque_limit)
-            for i in range(n)]
-
-
-__all__ = ["EpisodeRecord", "episode_metrics", "high_frequency_power_share", "reward_terms", "run_episode",
-           "run_episodes", "settling_time"]
+__all__ = ["EpisodeRecord", "METRICS", "Metric", "Predictor", "UNIT_SCALES", "episode_metrics",
+           "high_frequency_power_share", "metric", "record_episode", "require_metric_window", "reward_terms",
+           "run_episode", "run_episodes", "settle_window", "settling_time"]
