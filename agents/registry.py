@@ -13,7 +13,7 @@ import inspect
 from pathlib import Path
 from typing import Any, Callable
 
-from fsmc_gym.files import read_mapping
+from fsmc_gym.config import At, ConfigError, choice, nonnegative, optional, pair, positive, read_yaml, real
 from fsmc_gym.resources import AGENT_CONFIG_DIR
 
 from agents.base import TaskSpaceAgent
@@ -29,8 +29,45 @@ _FACTORIES: dict[str, Callable[..., Any]] = {}
 _META_KEYS = ("agent", "extends")
 
 
-class AgentConfigError(ValueError):
+class AgentConfigError(ConfigError):
     """A gain file or an override is invalid; the message names the file and the key."""
+
+
+def _gain_matrix(value: Any, at: At):
+    """``A``: one number, two (a diagonal, Table 2) or a 2x2 nested list of numbers (eq. 19)."""
+    if isinstance(value, (list, tuple)) and len(value) == 2 and all(isinstance(r, (list, tuple)) for r in value):
+        return tuple(pair(real(), scalar=False)(row, at) for row in value)
+    if hasattr(value, "shape") and getattr(value, "shape", None) == (2, 2):
+        return tuple(pair(real(), scalar=False)(list(row), at) for row in value)
+    try:
+        return pair(real())(value, at)
+    except AgentConfigError:
+        at.fail("must be one number, two numbers (a diagonal) or a 2x2 matrix [[a, b], [c, d]]", value)
+
+
+def _extends(value: Any, at: At) -> str:
+    if not isinstance(value, str) or not value or len(value) > 255:
+        at.fail("must be the name of another gain file (or a path to one)", value)
+    return value
+
+
+# The typed checks of a gain file's keys (the agent classes check their values again, e.g. that ``A``
+# is positive definite); keys without a checker here are passed to the class as written.
+GAIN_CHECKS = {
+    "agent": choice(sorted(KINDS)),
+    "extends": optional(_extends),
+    "lam": pair(positive()),  # [1/s] eq. 14
+    "K": pair(nonnegative()),  # [N] eq. 19
+    "A": _gain_matrix,  # [N s/m] eq. 19
+    "phi": pair(positive()),  # [m/s] eq. 34, Table 3
+    "gamma": pair(positive()),  # [m/s] eq. 38-39
+    "force_bound": optional(pair(positive())),  # [N] eq. 40-41
+}
+
+
+def check_gains(data: dict, at: At) -> dict:
+    """``data`` with every key that has a checker in :data:`GAIN_CHECKS` checked and typed."""
+    return {key: GAIN_CHECKS[key](value, at / key) if key in GAIN_CHECKS else value for key, value in data.items()}
 
 
 def _path(name: str | Path) -> Path:
@@ -49,11 +86,12 @@ def load_config(name: str | Path, _seen: tuple = ()) -> dict:
     path = _path(name)
     if path in _seen:
         raise AgentConfigError(f"{path}: 'extends' forms a cycle through {[str(p) for p in _seen]}")
-    data = read_mapping(path, AgentConfigError, "gains")
+    data = read_yaml(path, AgentConfigError, "gains")
     known = set(_META_KEYS).union(*(inspect.signature(cls).parameters for cls in KINDS.values())) - {"env"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise AgentConfigError(f"{path}: unknown key(s) {unknown}; known: {sorted(known)}")
+    data = check_gains(data, At(str(path), (), AgentConfigError))
     base = load_config(data["extends"], _seen + (path,)) if data.get("extends") else {}
     merged = {**base, **{k: v for k, v in data.items() if k != "extends"}}
     return merged
@@ -93,7 +131,7 @@ def make(name: str, env: Any, **overrides: Any):
     if bad:
         raise AgentConfigError(f"{name} ({cls.__name__}) takes no parameter(s) {bad}; it takes {sorted(accepted)}")
     gains = {k: v for k, v in config.items() if k in accepted}
-    gains.update(overrides)
+    gains.update(check_gains(overrides, At(f"{name} (keyword override(s) {sorted(overrides)})", (), AgentConfigError)))
     try:
         agent = cls(env, **gains)
     except (TypeError, ValueError) as exc:  # a missing gain, or a bad value (the message names the key)

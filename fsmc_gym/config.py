@@ -4,7 +4,7 @@ Scenarios (:mod:`fsmc_gym.scenario`), agent gain files (:mod:`agents.registry`),
 config and the leaderboard suite all read their YAML with :func:`read_yaml` and check their values
 with the checkers below, so a bad value is reported the same way everywhere::
 
-    <source file>: <key.path>: <what was expected>, got <value, at most ~80 characters>
+    <source file>: <key.path> must be <what was expected>, got <value, at most ~80 characters>
 
 API
 ---
@@ -33,6 +33,9 @@ Checkers (values -> typed values, or ``at.fail``); factories take the bounds:
     known ones, each given key is checked by the checker in its field's metadata
     (``field(default=..., metadata=checked(positive()))``), keys not given keep ``base``'s values
     (or the defaults).
+``check_instance(obj, at)``
+    Re-check (and normalize, e.g. numpy scalars to ``float``) every checked field of a frozen
+    config dataclass in place; call it from ``__post_init__`` so direct construction is checked too.
 ``short_repr(value, limit=80)``
     A bounded repr for error messages (never the repr of a huge value).
 """
@@ -51,7 +54,7 @@ from typing import Any, Callable, Iterable, NoReturn
 import numpy as np
 import yaml
 
-__all__ = ["LIBYAML", "MAX_FILE_BYTES", "MAX_NODES", "At", "ConfigError", "check_fields", "checked", "choice",
+__all__ = ["LIBYAML", "MAX_FILE_BYTES", "MAX_NODES", "At", "ConfigError", "check_fields", "check_instance", "checked", "choice",
            "flag", "integer", "mapping", "name", "nonnegative", "optional", "pair", "positive", "read_yaml",
            "real", "short_repr"]
 
@@ -99,9 +102,10 @@ class At:
         return ".".join(self.path)
 
     def fail(self, message: str, *value: Any) -> NoReturn:
-        """Raise :attr:`error`: ``source: key: message[, got value]``."""
+        """Raise :attr:`error`: ``source: key message[, got value]`` (``message`` reads on from the
+        key: "must be ...", "has ...", "is ...")."""
         got = f", got {short_repr(value[0])}" if value else ""
-        where = f"{self.source}: {self.key}: " if self.path else f"{self.source}: "
+        where = f"{self.source}: {self.key} " if self.path else f"{self.source}: "
         raise self.error(f"{where}{message}{got}")
 
 
@@ -319,10 +323,15 @@ def pair(item: Checker | None = None, *, scalar: bool = True) -> Checker:
             value = value.tolist() if value.dtype.kind in "iuf" else list(value)
         if not isinstance(value, (list, tuple)) or len(value) != 2:
             at.fail(f"must be {what}", value)
+        out = []
         for v in value:
             if not _is_real(v):
                 at.fail(f"must be {what}", value)
-        return tuple(item(v, at) for v in value)
+            try:
+                out.append(item(v, at))
+            except at.error:
+                at.fail(f"must be {what}", value)
+        return tuple(out)
 
     check.what = what  # type: ignore[attr-defined]
     return check
@@ -387,11 +396,11 @@ def mapping(known: Iterable[str] | None = None) -> Checker:
             at.fail("must be a mapping", value)
         for key in value:
             if not isinstance(key, str):
-                at.fail("keys must be strings", key)
+                at.fail("has a key that is not a string", key)
         if known_keys is not None:
             unknown = sorted(set(value) - set(known_keys))
             if unknown:
-                at.fail(f"unknown key(s) {unknown}; known: {sorted(known_keys)}")
+                at.fail(f"has unknown key(s) {unknown}; known: {sorted(known_keys)}")
         return dict(value)
 
     check.what = "a mapping"  # type: ignore[attr-defined]
@@ -421,3 +430,12 @@ def check_fields(cls: type, data: Any, at: At, base: Any = None) -> Any:
         return dataclasses.replace(base, **values) if base is not None else cls(**values)
     except TypeError as exc:  # a required field missing
         at.fail(str(exc))
+
+
+def check_instance(obj: Any, at: At) -> None:
+    """Check every field of the dataclass instance ``obj`` that has a checker, storing the typed
+    value back (``object.__setattr__``, so frozen dataclasses work): for ``__post_init__``."""
+    for f in dataclasses.fields(obj):
+        check = f.metadata.get("check")
+        if check is not None:
+            object.__setattr__(obj, f.name, check(getattr(obj, f.name), at / f.name))

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from fsmc_gym.config import At, flag, integer, mapping, nonnegative, pair, positive, real
+
 
 class Sinusoid:
     """``T_dx = amplitude * sin(omega t + phase)`` per axis: the paper's ``4 sin t`` (Table 1).
@@ -203,47 +205,38 @@ class DisturbanceBatch:
         return self.process.evaluate_batch(t, self.parts)
 
 
-PAIR_KEYS = ("amplitude", "phase", "magnitude", "std")
-BOOL_KEYS = ("random_phase",)
-INT_KEYS = ("n_components",)
+MAX_COMPONENTS = 1024  # band-limited noise: sinusoids per axis (each costs a sin per RK4 stage)
+
+_PAIR = pair(real(), scalar=False)
+FIELDS = {  # the checked arguments of each kind, as written in a scenario's ``disturbance:``
+    "sinusoid": {"amplitude": _PAIR, "omega": real(), "phase": _PAIR, "random_phase": flag()},
+    "step": {"magnitude": _PAIR, "time": real()},
+    "impulse": {"magnitude": _PAIR, "time": real(), "width": positive()},
+    "band_limited_noise": {"std": pair(nonnegative(), scalar=False), "cutoff_hz": positive(),
+                           "n_components": integer(1, MAX_COMPONENTS)},
+    "none": {},
+}
 
 
-def make_disturbance(spec: dict):
-    """Build a disturbance from ``{"type": name, **arguments}``; bad names, keys or values raise
-    ValueError naming them (pairs are two finite numbers [x, y], flags true or false)."""
-    spec = dict(spec)
+def check_disturbance(spec: dict | None, at: At | None = None) -> dict:
+    """``spec`` (``{"type": name, **arguments}``; ``None`` means ``{"type": "none"}``) checked and
+    normalized: pairs are two finite numbers ``[x, y]``, flags true or false, a noise ``std``
+    >= 0, ``n_components`` at most :data:`MAX_COMPONENTS`; ``at.error`` (default ValueError)
+    names ``disturbance.<key>``."""
+    at = at or At("<disturbance>", ("disturbance",), ValueError)
+    if spec is None:
+        return {"type": "none"}
+    spec = mapping()(spec, at)
     kind = spec.pop("type", "sinusoid")
     if kind not in DISTURBANCES:
-        raise ValueError(f"disturbance.type {kind!r} is unknown; choose one of {', '.join(DISTURBANCES)}")
-    import inspect
-
-    known = set(inspect.signature(DISTURBANCES[kind]).parameters)
-    unknown = set(spec) - known
+        (at / "type").fail(f"is unknown; choose one of {', '.join(DISTURBANCES)}", kind)
+    unknown = sorted(set(spec) - set(FIELDS[kind]))
     if unknown:
-        raise ValueError(f"disturbance ({kind}) has unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
-    for key, value in spec.items():
-        spec[key] = _checked(key, value)
-    return DISTURBANCES[kind](**spec)
+        at.fail(f"has unknown key(s) {unknown} for type {kind}; known: {sorted(FIELDS[kind])}")
+    return {"type": kind, **{key: FIELDS[kind][key](value, at / key) for key, value in spec.items()}}
 
 
-def _finite(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _checked(key: str, value):
-    """One disturbance argument, validated by its kind (ValueError names ``disturbance.key``)."""
-    if key in BOOL_KEYS:
-        if not isinstance(value, bool):
-            raise ValueError(f"disturbance.{key} must be true or false, got {value!r}")
-        return value
-    if key in INT_KEYS:
-        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-            raise ValueError(f"disturbance.{key} must be a positive integer, got {value!r}")
-        return value
-    if key in PAIR_KEYS:
-        if not isinstance(value, (list, tuple)) or len(value) != 2 or not all(_finite(v) for v in value):
-            raise ValueError(f"disturbance.{key} must be two finite numbers [x, y], got {value!r}")
-        return tuple(float(v) for v in value)
-    if not _finite(value):
-        raise ValueError(f"disturbance.{key} must be a finite number, got {value!r}")
-    return float(value)
+def make_disturbance(spec: dict | None, at: At | None = None):
+    """Build a disturbance from ``{"type": name, **arguments}`` (checked as :func:`check_disturbance`)."""
+    spec = check_disturbance(spec, at)
+    return DISTURBANCES[spec.pop("type")](**spec)

@@ -1,26 +1,22 @@
-"""Reading the project's YAML config files (errors name the file) and writing its JSON results."""
+"""Reading the project's YAML config files (errors name the file) and writing its JSON results.
+
+The YAML reading itself is :func:`fsmc_gym.config.read_yaml` (safe, libyaml, size- and
+alias-bounded, duplicate keys refused); :func:`read_mapping` is its name kept for the callers."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
-import yaml
+
+from fsmc_gym.config import read_yaml
 
 
 def read_mapping(path: str | Path, error: type[ValueError] = ValueError, what: str = "keys") -> dict:
     """The mapping in the YAML file ``path`` (an empty file is ``{}``); ``error`` names the file
-    when it is not valid YAML or its top level is not a mapping of ``what``."""
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {exc}") from None
-    if data is None:
-        return {}
-    if not isinstance(data, dict):
-        raise error(f"{path}: the top level must be a mapping of {what}")
-    return data
+    when it is too large, not valid YAML, has a duplicate key or an alias bomb, or its top level is
+    not a mapping of ``what`` (see :func:`fsmc_gym.config.read_yaml`)."""
+    return read_yaml(path, error, what)
 
 
 def json_default(obj):

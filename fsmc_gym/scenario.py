@@ -4,30 +4,53 @@ The defaults are DESIGN.md section 2's paper scenario, also written out in
 ``configs/scenarios/paper.yaml``. A scenario keeps the true arm (what the backends simulate) apart
 from the nominal arm (the paper's Table 1 estimates, what controllers may know).
 
-Every bad key or value raises :class:`ScenarioError` naming the key and the file it came from.
+Every key is checked by the shared validator (:mod:`fsmc_gym.config`): a bad key or value raises
+:class:`ScenarioError` naming the key and the file it came from. Numbers may be Python or numpy
+scalars of any real dtype (stored as ``float``); strings and bools are never numbers. The rules
+beyond each key's type:
+
+- ``horizon`` is a whole number of ``control_period`` s (within 1e-6 of a period);
+- ``substeps`` is at most :data:`MAX_SUBSTEPS`, a band-limited noise's ``n_components`` at most
+  :data:`fsmc_gym.disturbances.MAX_COMPONENTS`;
+- a ``settle_time`` other than the default 1 s must be shorter than ``horizon`` (the default window
+  is not checked, so that short smoke episodes stay possible; code that scores the window refuses
+  an empty one);
+- ``disturbance: null`` means no disturbance (``{type: none}``); ``randomize: null`` means no
+  randomization and ``observation_noise: null`` no noise; ``reference: null`` is refused;
+- ``name`` is 1 to 64 letters, digits or ``_ . + -``;
+- the reference is reachable over the whole horizon by the true arm (and every corner of its
+  randomized lengths), exactly or with a bounded error (:func:`fsmc_gym.trajectories.check_reachable`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from fsmc_gym.disturbances import make_disturbance
+from fsmc_gym.config import (At, ConfigError, check_fields, check_instance, checked, flag, integer, mapping,
+                             nonnegative, optional, pair, positive, real)
+from fsmc_gym.config import name as identifier
+from fsmc_gym.disturbances import check_disturbance, make_disturbance
 from fsmc_gym.model import ArmParams
-from fsmc_gym.trajectories import check_reachable, make_reference
+from fsmc_gym.trajectories import check_reachable, check_reference, make_reference
 from fsmc_gym.files import read_mapping
 from fsmc_gym.resources import SCENARIO_DIR
 
 CONFIG_DIR = SCENARIO_DIR
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
+MAX_SUBSTEPS = 1000  # integrator steps per control period (1 us steps at the paper's 1 ms)
+DEFAULT_SETTLE_TIME = 1.0  # s (DESIGN section 2's metrics window)
+PERIOD_TOLERANCE = 1e-6  # how far horizon / control_period may be from a whole number
+
+_ARM_CHECKS = {"L1": positive(), "L2": positive(), "m1": positive(), "m2": positive(), "g": nonnegative(),
+               "I1": nonnegative(), "I2": nonnegative(), "lc1": optional(positive()), "lc2": optional(positive())}
 
 
-class ScenarioError(ValueError):
+class ScenarioError(ConfigError):
     """A scenario key or value is invalid; the message names the key and the source."""
 
 
@@ -39,19 +62,59 @@ def _disc(m: float, radius: float = 0.02) -> float:
 class RewardConfig:
     """Reward weights and the scales that make its terms unit-free (see the env's docstring)."""
 
-    tracking_weight: float = 1.0
-    chattering_weight: float = 0.1
-    error_scale: float = 0.005  # m: |e| at which the tracking term falls to 1/e
-    torque_rate_scale: float = 10.0  # N m per step: |du| at which tanh(|du|/scale) = 0.76
-    termination_penalty: float = 10.0
+    tracking_weight: float = field(default=1.0, metadata=checked(nonnegative()))
+    chattering_weight: float = field(default=0.1, metadata=checked(nonnegative()))
+    error_scale: float = field(default=0.005, metadata=checked(positive()))  # m: |e| at which the tracking term falls to 1/e
+    torque_rate_scale: float = field(default=10.0, metadata=checked(positive()))  # N m per step: tanh(|du|/scale) = 0.76 at |du| = scale
+    termination_penalty: float = field(default=10.0, metadata=checked(nonnegative()))
 
 
 @dataclass(frozen=True)
 class TerminationConfig:
     """When an episode ends early (see the env's docstring)."""
 
-    min_abs_sin_q2: float = 0.05
-    max_error: float = 0.25  # m
+    min_abs_sin_q2: float = field(default=0.05, metadata=checked(real(0.0, 1.0, high_open=True)))
+    max_error: float = field(default=0.25, metadata=checked(positive()))  # m
+
+
+def _arm(value: Any, at: At) -> ArmParams:
+    """An :class:`ArmParams` with every parameter a checked scalar (stored as ``float``)."""
+    if not isinstance(value, ArmParams):
+        at.fail(f"must be an arm (a mapping of {list(ARM_KEYS)})", value)
+    changes = {key: check(getattr(value, key), at / key) for key, check in _ARM_CHECKS.items()}
+    if all(type(getattr(value, k)) is type(v) for k, v in changes.items()):
+        return value
+    return value.replace(**changes)
+
+
+def _sub(cls):
+    def check(value: Any, at: At):
+        if not isinstance(value, cls):
+            at.fail(f"must be a mapping of {[f.name for f in dataclasses.fields(cls)]}", value)
+        check_instance(value, at)
+        return value
+    return check
+
+
+def _randomize(value: Any, at: At) -> dict:
+    value = mapping()(value, at)
+    for key in value:
+        if key not in ARM_KEYS:
+            (at / key).fail(f"is not an arm parameter; known: {list(ARM_KEYS)}")
+    return {key: real(0.0, 1.0, high_open=True)(w, at / f"{key} (a relative width)") for key, w in value.items()}
+
+
+def _observation_noise(value: Any, at: At) -> dict:
+    value = mapping(("x", "dx"))(value, at)
+    return {key: nonnegative()(std, at / key) for key, std in value.items()}
+
+
+def _reference(value: Any, at: At) -> dict:
+    return check_reference(mapping()(value, at), at)
+
+
+def _disturbance(value: Any, at: At) -> dict:
+    return check_disturbance(value, at)
 
 
 @dataclass(frozen=True)
@@ -62,31 +125,39 @@ class Scenario:
     value uniformly in ``nominal_true * (1 +- width)`` from ``env.np_random``.
     ``observation_noise`` adds Gaussian noise of the given standard deviation to the measured
     ``x`` [m] and ``dx`` [m/s] (and so to ``e``, ``e'``) in the observation only.
+    The rules every key obeys are in the module docstring.
     """
 
-    name: str = "paper"
+    name: str = field(default="paper", metadata=checked(identifier()))
     true_arm: ArmParams = field(default_factory=lambda: ArmParams(1.0, 0.8, 10.0, 8.0, 9.8,
-                                                                  I1=_disc(10.0), I2=_disc(8.0)))
-    nominal_arm: ArmParams = field(default_factory=lambda: ArmParams(1.1, 0.9, 9.5, 7.5, 9.8))
-    randomize: dict = field(default_factory=dict)
+                                                                  I1=_disc(10.0), I2=_disc(8.0)),
+                                metadata=checked(_arm))
+    nominal_arm: ArmParams = field(default_factory=lambda: ArmParams(1.1, 0.9, 9.5, 7.5, 9.8),
+                                   metadata=checked(_arm))
+    randomize: dict = field(default_factory=dict, metadata=checked(_randomize))
     reference: dict = field(default_factory=lambda: {"type": "circle", "center": (1.0, 0.8),
-                                                     "radius": 0.2, "omega": 1.0})
+                                                     "radius": 0.2, "omega": 1.0},
+                            metadata=checked(_reference))
     disturbance: dict = field(default_factory=lambda: {"type": "sinusoid", "amplitude": (4.0, 4.0),
-                                                       "omega": 1.0})
-    initial_offset: tuple = (0.01, -0.01)
-    elbow_up: bool = True
-    control_period: float = 0.001
-    horizon: float = 10.0
-    substeps: int | None = None
-    torque_limit: tuple = (1500.0, 1500.0)
-    force_bound: tuple = (3000.0, 3000.0)
-    observation_noise: dict = field(default_factory=lambda: {"x": 0.0, "dx": 0.0})
-    reward: RewardConfig = field(default_factory=RewardConfig)
-    termination: TerminationConfig = field(default_factory=TerminationConfig)
-    settle_time: float = 1.0
+                                                       "omega": 1.0},
+                              metadata=checked(_disturbance))
+    initial_offset: tuple = field(default=(0.01, -0.01), metadata=checked(pair()))
+    elbow_up: bool = field(default=True, metadata=checked(flag()))
+    control_period: float = field(default=0.001, metadata=checked(positive()))
+    horizon: float = field(default=10.0, metadata=checked(positive()))
+    substeps: int | None = field(default=None, metadata=checked(optional(integer(1, MAX_SUBSTEPS))))
+    torque_limit: tuple = field(default=(1500.0, 1500.0), metadata=checked(pair(positive())))
+    force_bound: tuple = field(default=(3000.0, 3000.0), metadata=checked(pair(positive())))
+    observation_noise: dict = field(default_factory=lambda: {"x": 0.0, "dx": 0.0},
+                                    metadata=checked(_observation_noise))
+    reward: RewardConfig = field(default_factory=RewardConfig, metadata=checked(_sub(RewardConfig)))
+    termination: TerminationConfig = field(default_factory=TerminationConfig,
+                                           metadata=checked(_sub(TerminationConfig)))
+    settle_time: float = field(default=DEFAULT_SETTLE_TIME, metadata=checked(nonnegative()))
     source: str = field(default="<defaults>", compare=False)
 
     def __post_init__(self) -> None:
+        check_instance(self, At(str(self.source), (), ScenarioError))
         self._validate()
 
     @property
@@ -133,29 +204,21 @@ class Scenario:
         defaults = cls() if base is None else base
         kwargs: dict[str, Any] = {f: getattr(defaults, f) for f in known} if base is not None else {}
         kwargs["source"] = source
+        at = At(str(source), (), ScenarioError)
         for key, value in data.items():
             if key in ("true_arm", "nominal_arm"):
-                value = _arm(value, getattr(defaults, key), f"{source}: {key}")
-            elif key == "reward":
-                value = _sub(RewardConfig, value, defaults.reward, f"{source}: reward")
-            elif key == "termination":
-                value = _sub(TerminationConfig, value, defaults.termination, f"{source}: termination")
-            elif key in ("initial_offset", "torque_limit", "force_bound"):
-                value = _pair(value, f"{source}: {key}")
+                value = _arm_from(value, getattr(defaults, key), at / key)
+            elif key in ("reward", "termination"):
+                value = check_fields(type(getattr(defaults, key)), value, at / key, base=getattr(defaults, key))
+            elif key == "reference" and value is None:
+                (at / key).fail("must be a mapping with a type (circle, figure_eight, quintic); null has no meaning")
+            elif key in ("disturbance", "randomize", "observation_noise") and value is None:
+                value = {"disturbance": {"type": "none"}, "randomize": {},
+                         "observation_noise": {"x": 0.0, "dx": 0.0}}[key]
             elif key in ("reference", "disturbance", "randomize", "observation_noise"):
-                if value is None:
-                    value = {}
-                if not isinstance(value, dict):
-                    raise ScenarioError(f"{source}: {key} must be a mapping, got {value!r}")
-                value = _merged(key, getattr(defaults, key), value)
-                value = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
+                value = _merged(key, getattr(defaults, key), mapping()(value, at / key))
             kwargs[key] = value
-        try:
-            return cls(**kwargs)
-        except ScenarioError:
-            raise
-        except (TypeError, ValueError) as exc:
-            raise ScenarioError(f"{source}: {exc}") from None
+        return cls(**kwargs)
 
     def replace(self, **overrides: Any) -> "Scenario":
         """A copy with keys replaced as :meth:`from_dict` does over this scenario."""
@@ -163,48 +226,19 @@ class Scenario:
 
     # --------------------------------------------------------------- validation
     def _validate(self) -> None:
-        src = self.source
-
-        def number(name: str, value: Any, low: float = 0.0, strict: bool = True, high: float = math.inf) -> None:
-            """A finite real number (not a bool) in ``(low, high)`` (``[low, high)`` when not strict)."""
-            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-            ok = ok and (value > low if strict else value >= low) and value < high
-            if not ok:
-                what = f"> {low}" if strict else f">= {low}"
-                raise ScenarioError(f"{src}: {name} must be a finite number {what}"
-                                    f"{f' and < {high}' if high < math.inf else ''}, got {value!r}")
-
-        number("control_period", self.control_period)
-        number("horizon", self.horizon)
-        if self.horizon < self.control_period:
-            raise ScenarioError(f"{src}: horizon {self.horizon} is shorter than control_period")
-        number("settle_time", self.settle_time, strict=False)
-        if self.substeps is not None and (not isinstance(self.substeps, int) or isinstance(self.substeps, bool)
-                                          or self.substeps < 1):
-            raise ScenarioError(f"{src}: substeps must be a positive integer or null, got {self.substeps!r}")
-        if not isinstance(self.elbow_up, bool):
-            raise ScenarioError(f"{src}: elbow_up must be true or false, got {self.elbow_up!r}")
-        for name in ("torque_limit", "force_bound"):
-            for v in getattr(self, name):
-                number(name, v)
-        for name, value in dataclasses.asdict(self.reward).items():
-            number(f"reward.{name}", value, strict=name in ("error_scale", "torque_rate_scale"))
-        number("termination.max_error", self.termination.max_error)
-        number("termination.min_abs_sin_q2", self.termination.min_abs_sin_q2, strict=False, high=1.0)
-        for key, width in self.randomize.items():
-            if key not in ARM_KEYS:
-                raise ScenarioError(f"{src}: randomize.{key} is not an arm parameter; known: {list(ARM_KEYS)}")
-            number(f"randomize.{key} (a relative width)", width, strict=False, high=1.0)
-        unknown = set(self.observation_noise) - {"x", "dx"}
-        if unknown:
-            raise ScenarioError(f"{src}: observation_noise has unknown key(s) {sorted(unknown)}; known: ['dx', 'x']")
-        for key, std in self.observation_noise.items():
-            number(f"observation_noise.{key}", std, strict=False)
-        try:
-            ref = self.make_reference()
-            self.make_disturbance()
-        except (TypeError, ValueError) as exc:
-            raise ScenarioError(f"{src}: {exc}") from None
+        """The rules across keys (module docstring); each key's own type was checked already."""
+        at = At(str(self.source), (), ScenarioError)
+        steps = self.horizon / self.control_period
+        if steps < 1.0 - PERIOD_TOLERANCE:
+            (at / "horizon").fail(f"is shorter than control_period ({self.control_period:g} s)", self.horizon)
+        if abs(steps - round(steps)) > PERIOD_TOLERANCE:
+            (at / "horizon").fail(f"must be a whole number of control periods ({self.control_period:g} s); "
+                                  f"it is {steps:.6g} periods", self.horizon)
+        if self.settle_time != DEFAULT_SETTLE_TIME and self.settle_time >= self.horizon:
+            (at / "settle_time").fail(f"must be shorter than the horizon ({self.horizon:g} s), or no step "
+                                      f"is scored", self.settle_time)
+        ref = self.make_reference()
+        self.make_disturbance()
         arms = [self.true_arm]
         widths = {k: w for k, w in self.randomize.items() if k in ("L1", "L2")}
         if widths:  # all four corners of the randomized lengths must reach the path too
@@ -218,7 +252,7 @@ class Scenario:
                 check_reachable(ref, arm, self.horizon, self.initial_offset,
                                 min_abs_sin_q2=max(2 * self.termination.min_abs_sin_q2, 0.1))
             except ValueError as exc:
-                raise ScenarioError(f"{src}: reference: {exc}") from None
+                (at / "reference").fail(f"is not reachable: {exc}")
 
 
 def resolve_scenario_path(path: str | Path) -> Path:
@@ -260,42 +294,13 @@ def _merged(key: str, base: Any, override: Any) -> Any:
     return {**base, **override}
 
 
-def _pair(value: Any, where: str) -> tuple:
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
-        value = (value, value)
-    try:
-        pair = tuple(float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ScenarioError(f"{where} must be two numbers, got {value!r}") from None
-    if len(pair) != 2 or not all(math.isfinite(v) for v in pair):
-        raise ScenarioError(f"{where} must be two finite numbers, got {value!r}")
-    return pair
-
-
-def _arm(value: Any, default: ArmParams, where: str) -> ArmParams:
+def _arm_from(value: Any, default: ArmParams, at: At) -> ArmParams:
+    """An arm from a mapping of :data:`ARM_KEYS` over ``default`` (each value checked)."""
     if isinstance(value, ArmParams):
         return value
-    if not isinstance(value, dict):
-        raise ScenarioError(f"{where} must be a mapping of {list(ARM_KEYS)}, got {value!r}")
-    unknown = sorted(set(value) - set(ARM_KEYS))
-    if unknown:
-        raise ScenarioError(f"{where}: unknown arm parameter(s) {unknown}; known: {list(ARM_KEYS)}")
-    for key, v in value.items():
-        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool)):
-            raise ScenarioError(f"{where}.{key} must be a number, got {v!r}")
+    value = mapping(ARM_KEYS)(value, at)
+    changes = {key: _ARM_CHECKS[key](v, at / key) for key, v in value.items()}
     try:
-        return default.replace(**value)
+        return default.replace(**changes)
     except ValueError as exc:
-        raise ScenarioError(f"{where}: {exc}") from None
-
-
-def _sub(cls, value: Any, default, where: str):
-    if isinstance(value, cls):
-        return value
-    if not isinstance(value, dict):
-        raise ScenarioError(f"{where} must be a mapping, got {value!r}")
-    known = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(value) - known)
-    if unknown:
-        raise ScenarioError(f"{where}: unknown key(s) {unknown}; known: {sorted(known)}")
-    return dataclasses.replace(default, **value)
+        at.fail(f"is not a valid arm: {exc}")

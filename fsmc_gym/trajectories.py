@@ -4,26 +4,56 @@ The paper gives no reference (DESIGN erratum E8); the paper scenario uses a circ
 has a scalar :meth:`at` (plain floats, for one env's hot path) and a batched :meth:`evaluate` over
 an array of times, tested equal. :func:`check_reachable` verifies, before an episode, that the whole
 path lies in the arm's workspace away from the singularity ``sin q2 = 0``.
+
+Reachability depends on the distance ``rho = |X_d|`` from the base only: with ``c2 = cos q2 =
+(rho^2 - L1^2 - L2^2) / (2 L1 L2)`` (the law of cosines), the path is reachable with ``|sin q2| >=
+s_min`` iff ``rho^2`` stays in ``[L1^2 + L2^2 - 2 L1 L2 c_max, L1^2 + L2^2 + 2 L1 L2 c_max]``,
+``c_max = sqrt(1 - s_min^2)``. Each reference gives the range of ``rho^2`` over ``[0, horizon]``
+by :meth:`radius_squared_range`: in closed form for the circle (the nearest and farthest points of
+the swept arc from the base) and the quintic (a straight segment), and by sampling one period of
+the figure eight densely enough that a bound on ``d^2 rho^2 / d theta^2`` caps the error. None of
+them depends on the horizon's length (a long horizon costs nothing and misses nothing).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
+from fsmc_gym.config import At, check_fields, checked, pair, positive, real
 from fsmc_gym.model import ArmParams
+
+_POINT = checked(pair(real(), scalar=False))
+_LENGTH = checked(positive())
+_REAL = checked(real())
+SAMPLING_TOLERANCE = 1e-10  # m^2: the most a sampled rho^2 range may miss an extremum by
+
+
+class RadiusRange(NamedTuple):
+    """The range of ``rho^2 = |X_d|^2`` [m^2] over a time interval, with the points attaining
+    (or, when sampled, nearest to) each end; a sampled range is widened by its error bound."""
+
+    low: float
+    low_point: tuple
+    high: float
+    high_point: tuple
+
+
+def _rho2(point) -> float:
+    return float(point[0]) ** 2 + float(point[1]) ** 2
 
 
 @dataclass(frozen=True)
 class Circle:
     """``X_d = c + r [cos(w t + p), sin(w t + p)]``: the paper scenario's reference (DESIGN section 2)."""
 
-    center: tuple = (1.0, 0.8)
-    radius: float = 0.2
-    omega: float = 1.0
-    phase: float = 0.0
+    center: tuple = field(default=(1.0, 0.8), metadata=_POINT)
+    radius: float = field(default=0.2, metadata=_LENGTH)
+    omega: float = field(default=1.0, metadata=_REAL)
+    phase: float = field(default=0.0, metadata=_REAL)
 
     def __post_init__(self) -> None:
         r, w = self.radius, self.omega
@@ -45,15 +75,31 @@ class Circle:
         dx = np.stack([-r * w * s, r * w * c], -1)
         return x, dx, np.stack([-r * w * w * c, -r * w * w * s], -1)
 
+    def radius_squared_range(self, horizon: float) -> RadiusRange:
+        """Exact: the arc swept over ``[0, horizon]`` is nearest to and farthest from the base at
+        its ends or where it crosses the line through the base and the centre."""
+        cx, cy = self.center
+        a0, a1 = sorted((self.phase, self.phase + self.omega * horizon))
+        angles = [a0, a1]
+        toward = math.atan2(cy, cx)  # farthest point; toward + pi is the nearest
+        for target in (toward, toward + math.pi):
+            k = math.ceil((a0 - target) / (2 * math.pi))
+            if target + 2 * math.pi * k <= a1:
+                angles.append(target + 2 * math.pi * k)
+        points = [(cx + self.radius * math.cos(a), cy + self.radius * math.sin(a)) for a in angles]
+        low = min(points, key=_rho2)
+        high = max(points, key=_rho2)
+        return RadiusRange(_rho2(low), low, _rho2(high), high)
+
 
 @dataclass(frozen=True)
 class FigureEight:
     """Lissajous figure eight ``X_d = c + [a sin(w t), b sin(2 w t) / 2]``."""
 
-    center: tuple = (1.0, 0.8)
-    width: float = 0.2
-    height: float = 0.2
-    omega: float = 1.0
+    center: tuple = field(default=(1.0, 0.8), metadata=_POINT)
+    width: float = field(default=0.2, metadata=_LENGTH)
+    height: float = field(default=0.2, metadata=_LENGTH)
+    omega: float = field(default=1.0, metadata=_REAL)
 
     def at(self, t: float):
         a, b, w = self.width, self.height, self.omega
@@ -71,15 +117,34 @@ class FigureEight:
         dx = np.stack([a * w * c1, b * w * c2], -1)
         return x, dx, np.stack([-a * w * w * s1, -2.0 * b * w * w * s2], -1)
 
+    def radius_squared_range(self, horizon: float, tolerance: float = SAMPLING_TOLERANCE) -> RadiusRange:
+        """Sampled over one period of ``theta = omega t`` at most (the path is ``2 pi``-periodic in
+        ``theta``), at a spacing ``h`` with ``K h^2 / 8 <= tolerance``, ``K`` a bound on
+        ``|d^2 rho^2 / d theta^2|``; the range is widened by ``K h^2 / 8``, so it holds the true one."""
+        (cx, cy), a, b = self.center, abs(self.width), abs(self.height)
+        span = min(abs(self.omega) * horizon, 2 * math.pi)
+        # rho^2 = g1^2 + g2^2, g1 = cx + a sin th, g2 = cy + b/2 sin 2th:
+        # (rho^2)'' = 2 (g1'^2 + g1 g1'' + g2'^2 + g2 g2''), |g1'|,|g1''| <= a, |g2'| <= b, |g2''| <= 2b
+        curvature = 2 * (a * a + (abs(cx) + a) * a + b * b + (abs(cy) + b / 2) * 2 * b)
+        n = int(min(2_000_000, max(2, math.ceil(span * math.sqrt(curvature / (8 * tolerance))) + 1)))
+        theta = np.linspace(0.0, span, n) * (1.0 if self.omega >= 0 else -1.0)
+        x = np.stack([cx + self.width * np.sin(theta), cy + 0.5 * self.height * np.sin(2 * theta)], -1)
+        rho2 = np.sum(x * x, -1)
+        h = span / (n - 1)
+        margin = curvature * h * h / 8
+        lo, hi = int(np.argmin(rho2)), int(np.argmax(rho2))
+        return RadiusRange(float(rho2[lo]) - margin, tuple(x[lo].tolist()),
+                           float(rho2[hi]) + margin, tuple(x[hi].tolist()))
+
 
 @dataclass(frozen=True)
 class QuinticPointToPoint:
     """Rest-to-rest move from ``start`` to ``goal`` in ``duration`` s along a quintic time law,
     ``X_d = start + (goal - start) (10 tau^3 - 15 tau^4 + 6 tau^5)``, then holding ``goal``."""
 
-    start: tuple = (1.2, 0.8)
-    goal: tuple = (0.9, 1.0)
-    duration: float = 2.0
+    start: tuple = field(default=(1.2, 0.8), metadata=_POINT)
+    goal: tuple = field(default=(0.9, 1.0), metadata=_POINT)
+    duration: float = field(default=2.0, metadata=_LENGTH)
 
     def at(self, t: float):
         tau = min(max(t / self.duration, 0.0), 1.0)
@@ -97,52 +162,61 @@ class QuinticPointToPoint:
         d = np.subtract(self.goal, self.start)
         return (np.asarray(self.start) + p[..., None] * d, dp[..., None] * d, ddp[..., None] * d)
 
+    def radius_squared_range(self, horizon: float) -> RadiusRange:
+        """Exact: the path over ``[0, horizon]`` is the segment from ``start`` to ``X_d(horizon)``
+        (the time law is monotone), nearest to the base at the clamped projection of the base,
+        farthest at an end."""
+        x_end = self.at(horizon)[:2]
+        (sx, sy), (ex, ey) = self.start, x_end
+        dx, dy = ex - sx, ey - sy
+        length2 = dx * dx + dy * dy
+        u = 0.0 if length2 == 0.0 else min(max(-(sx * dx + sy * dy) / length2, 0.0), 1.0)
+        low = (sx + u * dx, sy + u * dy)
+        high = max(((sx, sy), (ex, ey)), key=_rho2)
+        return RadiusRange(_rho2(low), low, _rho2(high), high)
+
 
 REFERENCES = {"circle": Circle, "figure_eight": FigureEight, "quintic": QuinticPointToPoint}
 
 Reference = Circle | FigureEight | QuinticPointToPoint
 
 
-def make_reference(spec: dict) -> Reference:
-    """Build a reference from ``{"type": name, **fields}``; unknown names or fields raise ValueError."""
+def check_reference(spec: dict, at: At | None = None) -> dict:
+    """``spec`` (``{"type": name, **fields}``) checked field by field, values normalized (pairs as
+    tuples of floats); unknown names, keys or bad values raise ``at.error`` (default ValueError)
+    naming ``reference.<key>``."""
+    at = at or At("<reference>", ("reference",), ValueError)
     spec = dict(spec)
     kind = spec.pop("type", "circle")
     if kind not in REFERENCES:
-        raise ValueError(f"reference.type {kind!r} is unknown; choose one of {', '.join(REFERENCES)}")
-    cls = REFERENCES[kind]
-    known = set(cls.__dataclass_fields__)
-    unknown = set(spec) - known
-    if unknown:
-        raise ValueError(f"reference ({kind}) has unknown key(s) {sorted(unknown)}; known: {sorted(known)}")
-    for key, value in spec.items():
-        if key in ("center", "start", "goal"):
-            if not isinstance(value, (list, tuple)) or len(value) != 2 or not all(_finite(v) for v in value):
-                raise ValueError(f"reference.{key} must be two finite numbers [x, y], got {value!r}")
-            spec[key] = tuple(float(v) for v in value)
-        elif not _finite(value):
-            raise ValueError(f"reference.{key} must be a finite number, got {value!r}")
-        elif key in ("radius", "width", "height", "duration") and not value > 0:
-            raise ValueError(f"reference.{key} must be positive, got {value!r}")
-    return cls(**spec)
+        (at / "type").fail(f"is unknown; choose one of {', '.join(REFERENCES)}", kind)
+    ref = check_fields(REFERENCES[kind], spec, at)
+    return {"type": kind, **{key: getattr(ref, key) for key in spec}}
 
 
-def _finite(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+def make_reference(spec: dict, at: At | None = None) -> Reference:
+    """Build a reference from ``{"type": name, **fields}`` (checked as :func:`check_reference`)."""
+    spec = check_reference(spec, at)
+    return REFERENCES[spec.pop("type")](**spec)
 
 
 def check_reachable(ref: Reference, params: ArmParams, horizon: float, offset=(0.0, 0.0),
-                    min_abs_sin_q2: float = 0.1, samples: int = 2001) -> None:
+                    min_abs_sin_q2: float = 0.1) -> None:
     """Raise ValueError unless the path over ``[0, horizon]`` (and its start shifted by ``offset``)
-    lies inside the arm's reach with ``|sin q2| >= min_abs_sin_q2`` everywhere."""
-    t = np.linspace(0.0, horizon, samples)
-    x, _, _ = ref.evaluate(t)
-    x = np.concatenate([x, x[:1] + np.asarray(offset, dtype=float)])
-    c2 = (np.sum(x**2, -1) - params.L1**2 - params.L2**2) / (2.0 * params.L1 * params.L2)
-    worst = int(np.argmax(np.abs(c2)))
-    if np.abs(c2[worst]) > 1.0:
-        raise ValueError(f"reference point {x[worst].round(4).tolist()} is outside the arm's reach "
-                         f"(L1={params.L1}, L2={params.L2})")
-    sin_q2 = np.sqrt(1.0 - c2[worst] ** 2)
-    if sin_q2 < min_abs_sin_q2:
-        raise ValueError(f"reference point {x[worst].round(4).tolist()} is too near the singularity: "
-                         f"|sin q2| = {sin_q2:.3g} < {min_abs_sin_q2}")
+    lies inside the arm's reach with ``|sin q2| >= min_abs_sin_q2`` everywhere (module docstring:
+    exact or error-bounded for every reference, whatever the horizon)."""
+    L1, L2 = float(params.L1), float(params.L2)
+    c_max = math.sqrt(max(0.0, 1.0 - min_abs_sin_q2**2))
+    rng = ref.radius_squared_range(horizon)
+    x0, y0 = ref.at(0.0)[:2]
+    start = (x0 + float(offset[0]), y0 + float(offset[1]))
+    for rho2, point in ((rng.low, rng.low_point), (rng.high, rng.high_point), (_rho2(start), start)):
+        c2 = (rho2 - L1 * L1 - L2 * L2) / (2.0 * L1 * L2)
+        shown = [round(float(v), 4) for v in point]
+        if abs(c2) > 1.0:
+            raise ValueError(f"reference point {shown} is outside the arm's reach (L1={L1}, L2={L2}): "
+                             f"its distance from the base is {math.sqrt(max(rho2, 0.0)):.4g} m, the reach "
+                             f"is [{abs(L1 - L2):.4g}, {L1 + L2:.4g}] m")
+        if abs(c2) > c_max:
+            raise ValueError(f"reference point {shown} is too near the singularity: "
+                             f"|sin q2| = {math.sqrt(1.0 - c2 * c2):.3g} < {min_abs_sin_q2}")
