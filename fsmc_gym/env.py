@@ -14,6 +14,7 @@ from fsmc_gym.backends import make_backend
 from fsmc_gym.metrics import reward_terms
 from fsmc_gym.model import ArmParams, inverse_kinematics, kinematics_scalar
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
+from fsmc_gym.rendering import ArmRenderer, frame_rate, steps_per_frame
 from fsmc_gym.scenario import Scenario, load_scenario
 
 RESET_OPTIONS = frozenset({"true_arm"})
@@ -93,16 +94,35 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     * ``scenario``: a :class:`~fsmc_gym.Scenario`, a YAML path, a name in ``configs/scenarios`` or a
       dict; default the paper scenario. Keyword ``overrides`` replace top-level scenario keys.
     * ``backend``: ``"analytic"`` or ``"pymunk"``.
-    * ``render_mode``: ``"rgb_array"`` or ``"human"`` (needs pygame).
+    * ``render_mode``: ``"rgb_array"``, ``"rgb_array_list"`` or ``"human"`` (needs pygame); see Rendering.
 
     ``reset(seed=..., options={"true_arm": ArmParams})`` may pin the true arm of one episode.
+
+    ## Rendering
+
+    Real time by a documented frame skip (:mod:`fsmc_gym.rendering`): the env draws a frame at reset
+    and at every ``render_every``-th step (20 at the 1 ms step) and declares
+    ``metadata["render_fps"] = 1 / (render_every * dt)`` (50), so ``frames / render_fps`` is the
+    simulated time.
+
+    * ``"rgb_array_list"``: ``render()`` returns the frames drawn since the last call (or reset).
+      ``RecordVideo(gym.make(..., render_mode="rgb_array_list"), folder)`` writes a 10 s video of a 10 s
+      episode from 501 frames (the 19 steps between frames give an empty list, which RecordVideo
+      skips with a one-time warning).
+    * ``"human"``: the window is updated at those frames, paced at ``render_fps``: real time.
+    * ``"rgb_array"``: ``render()`` draws the current state whenever called. Called after every step
+      (as ``RecordVideo`` does in this mode) it gives 1000 frames per second, 20x slow motion at
+      ``render_fps``; call it every ``render_every`` steps, or use ``"rgb_array_list"``.
+
+    The frame: the reference path and the trace, the arm, a legend, the time, ``|e|`` and a magnified
+    error inset; set ``env.unwrapped.agent_name = "fsmc"`` to show an agent's name.
 
     ## Version History
 
     * v0: initial version.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": ["human", "rgb_array", "rgb_array_list"], "render_fps": 50}
 
     def __init__(self, scenario: Scenario | str | dict | None = None, backend: str = "analytic",
                  render_mode: str | None = None, **overrides: Any) -> None:
@@ -133,6 +153,12 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self._obs = np.zeros(OBS_SIZE)
         self._renderer = None
         self._trace: deque = deque(maxlen=4000)
+        #: the real-time frame rule: one frame every render_every steps, at metadata["render_fps"]
+        self.render_every = steps_per_frame(self.dt)
+        self.metadata = {**type(self).metadata, "render_fps": frame_rate(self.dt, self.render_every)}
+        self._frames: list = []  # "rgb_array_list": the frames drawn since the last render()
+        #: shown in the rendered frame when set, e.g. env.unwrapped.agent_name = "fsmc"
+        self.agent_name: str | None = None
 
     def _observation_space(self) -> spaces.Box:
         """Finite bounds wide enough for any state the episode can reach before it ends."""
@@ -173,8 +199,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             self._renderer.L1, self._renderer.L2 = float(self.true_arm.L1), float(self.true_arm.L2)
         obs = self._observe(self.backend.state)
         info = self._info(0.0, 0.0, False, (0.0, 0.0))
-        if self.render_mode == "human":
-            self.render()
+        self._frames = []
+        if self.render_mode is not None:
+            self._render_frame_if_due()
         return obs, info
 
     def step(self, action):
@@ -214,8 +241,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         info = self._info(tracking, chattering, clipped, self._last_force)
         if terminated:
             info["termination_reason"] = reason
-        if self.render_mode == "human":
-            self.render()
+        if self.render_mode is not None:
+            self._render_frame_if_due()
         return obs, reward, terminated, truncated, info
 
     # -------------------------------------------------------------- internals
@@ -283,15 +310,29 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        if self._renderer is None:
-            # Deferred on purpose: rendering imports pygame (the optional render extra).
-            from fsmc_gym.rendering import ArmRenderer
+        if self.render_mode == "rgb_array_list":
+            frames, self._frames = self._frames, []
+            return frames
+        return self._draw()
 
+    def _render_frame_if_due(self) -> None:
+        """The real-time frame rule: at reset and every ``render_every``-th step, ``"human"`` shows a
+        frame and ``"rgb_array_list"`` keeps one (``"rgb_array"`` draws only when asked)."""
+        if self.render_mode in ("human", "rgb_array_list") and self._steps % self.render_every == 0:
+            frame = self._draw()
+            if self.render_mode == "rgb_array_list":
+                self._frames.append(frame)
+
+    def _draw(self):
+        if self._renderer is None:  # pygame is imported here, by the renderer (the optional render extra)
             t = np.linspace(0.0, self.scenario.horizon, 1000)
             path = self.reference.evaluate(t)[0]
-            self._renderer = ArmRenderer(self.render_mode, float(self.true_arm.L1), float(self.true_arm.L2), path)
+            mode = "human" if self.render_mode == "human" else "rgb_array"
+            self._renderer = ArmRenderer(mode, float(self.true_arm.L1), float(self.true_arm.L2), path,
+                                         fps=self.metadata["render_fps"])
         trace = np.asarray(self._trace) if self._trace else np.zeros((0, 2))
-        return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14])
+        return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14], t=self._t,
+                                   error=self._true_error, agent_name=self.agent_name)
 
     def close(self) -> None:
         if self._renderer is not None:
