@@ -446,7 +446,7 @@ def test_record_video_is_real_time_with_bounded_memory(fake_moviepy, tmp_path):
     assert video["fps"] == fps and video["shape"] == (SIZE, SIZE, 3)
     frames = video["frames"]
     assert frames == round(horizon * fps) + 1 == video["distinct"]  # t = 0, 0.02, ..., 1 s
-    assert abs(frames / fps - horizon) <= 1.0 / fps  # the video lasts as long as the episode
+    assert frames / fps == pytest.approx(horizon + 1.0 / fps)  # the episode, plus the last frame's period
     assert max(buffered) == frames  # vs 1001 frames (one per step) without the frame skip
     assert max(buffered) * SIZE * SIZE * 3 < 40e6  # bytes held; 10 s: 501 frames, ~376 MB (not 7.5 GB)
 
@@ -494,4 +494,4 @@ def test_fsmc_gym_render_writes_a_real_time_gif(tmp_path):
             durations.append(gif.info["duration"])
     assert len(durations) == round(horizon * 50) + 1  # the env's frames: t = 0, 0.02, ..., 0.3 s
     assert set(durations) == {20}  # each shown 1 / render_fps s
-    assert abs(sum(durations) / 1000 - horizon) <= 0.02
+    assert sum(durations) == pytest.approx(1000 * horizon + 20)  # one frame period more than the episode
