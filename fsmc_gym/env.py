@@ -331,8 +331,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             self._renderer = ArmRenderer(mode, float(self.true_arm.L1), float(self.true_arm.L2), path,
                                          fps=self.metadata["render_fps"])
         trace = np.asarray(self._trace) if self._trace else np.zeros((0, 2))
-        return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14], t=self._t,
-                                   error=self._true_error, agent_name=self.agent_name)
+        error = getattr(self, "_true_error", None)  # None before the first reset: no error shown
+        return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14], t=self._t, error=error,
+                                   agent_name=self.agent_name)
 
     def close(self) -> None:
         if self._renderer is not None:

@@ -495,3 +495,11 @@ def test_fsmc_gym_render_writes_a_real_time_gif(tmp_path):
     assert len(durations) == round(horizon * 50) + 1  # the env's frames: t = 0, 0.02, ..., 0.3 s
     assert set(durations) == {20}  # each shown 1 / render_fps s
     assert sum(durations) == pytest.approx(1000 * horizon + 20)  # one frame period more than the episode
+
+
+def test_unwrapped_render_before_reset_draws_without_an_error_readout():
+    env = gym.make("TaskSpaceTwoLink-v0", render_mode="rgb_array")
+    frame = env.unwrapped.render()  # the OrderEnforcing wrapper refuses; the env itself draws
+    assert frame.shape == (SIZE, SIZE, 3)
+    assert not _has(_region(frame, env.unwrapped._renderer.inset_rect), ArmRenderer.INSET_BACKGROUND)
+    env.close()
