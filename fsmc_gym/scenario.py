@@ -9,7 +9,7 @@ Every key is checked by the shared validator (:mod:`fsmc_gym.config`): a bad key
 scalars of any real dtype (stored as ``float``); strings and bools are never numbers. The rules
 beyond each key's type:
 
-- ``horizon`` is a whole number of ``control_period`` s (within 1e-6 of a period);
+- ``horizon`` is a whole number of ``control_period`` s (within a thousandth of a period);
 - ``substeps`` is at most :data:`MAX_SUBSTEPS`, a band-limited noise's ``n_components`` at most
   :data:`fsmc_gym.disturbances.MAX_COMPONENTS`;
 - a ``settle_time`` other than the default 1 s must be shorter than ``horizon`` (the default window
@@ -44,7 +44,7 @@ CONFIG_DIR = SCENARIO_DIR
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
 MAX_SUBSTEPS = 1000  # integrator steps per control period (1 us steps at the paper's 1 ms)
 DEFAULT_SETTLE_TIME = 1.0  # s (DESIGN section 2's metrics window)
-PERIOD_TOLERANCE = 1e-6  # how far horizon / control_period may be from a whole number
+PERIOD_TOLERANCE = 1e-3  # how far horizon / control_period may be from a whole number (float32 periods pass)
 
 _ARM_CHECKS = {"L1": positive(), "L2": positive(), "m1": positive(), "m2": positive(), "g": nonnegative(),
                "I1": nonnegative(), "I2": nonnegative(), "lc1": optional(positive()), "lc2": optional(positive())}
