@@ -37,9 +37,9 @@ def _learned(name: str, class_name: str):
     def factory(env, path=None, **kwargs):
         # Deferred on purpose: the learned agents import torch and stable-baselines3 (seconds, and
         # the optional ``rl`` extra); the classical agents must not pay for them.
-        from agents import learned
+        from agents import ppo
 
-        return getattr(learned, class_name)(env, model_dir(name) if path is None else path, **kwargs)
+        return ppo.build(class_name, env, model_dir(name) if path is None else path, **kwargs)
 
     factory.__doc__ = f"``{class_name}(env, path)``; ``path`` defaults to the shipped ``{model_dir(name).name}``."
     return factory

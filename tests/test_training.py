@@ -1,7 +1,11 @@
-"""PPO training from YAML, saving and reloading, config validation, and the shipped models."""
+"""PPO training from YAML, saving and reloading, config validation, and the shipped models.
+
+(Run folders, the shipped-model guard and signals: tests/test_training_runs.py; model folders and
+the stock tools: tests/test_learned.py.)"""
 
 from __future__ import annotations
 
+import csv
 import json
 from pathlib import Path
 
@@ -12,8 +16,12 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import fsmc_gym  # noqa: F401,E402  (registers the env)
-from agents.learned import ObservationScaler, PPOAgent, ResidualPPOAgent, load_agent, residual_action  # noqa: E402
-from fsmc_gym.experiments.training import _safe_eval, _vec_wrappers, load_config, train_from_config  # noqa: E402
+from agents.ppo import ObservationScaler, PPOAgent, ResidualPPOAgent, load_agent, residual_action  # noqa: E402
+from agents.ppo.config import load_config  # noqa: E402
+from agents.ppo.wrappers import VecResidual  # noqa: E402
+from agents.ppo.zoo import parse_python_value  # noqa: E402
+from fsmc_gym.config import At  # noqa: E402
+from fsmc_gym.experiments.training import train_from_config  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
 TINY = """
@@ -30,6 +38,7 @@ TaskSpaceTwoLink-v0:
   gamma: 0.99
   seed: 3
   scenario: paper
+  vec_env: dummy
   env_kwargs: {horizon: 0.5}
   eval: {freq: 1024, scenarios: [paper], seeds: [0], horizon: 0.3}
   checkpoint_freq: 1024
@@ -73,7 +82,7 @@ def trained(tmp_path_factory):
 def test_short_run_trains_and_saves(trained):
     out, info = trained
     assert info["timesteps"] >= 2048
-    for name in ("model.zip", "vecnormalize.pkl", "agent.json", "eval.csv", "config.yaml", "train_info.json",
+    for name in ("model.zip", "vecnormalize.npz", "agent.json", "eval.csv", "config.yaml", "train_info.json",
                  "final/model.zip"):
         assert (out / name).is_file(), name
     assert any((out / "checkpoints").iterdir())
@@ -82,6 +91,8 @@ def test_short_run_trains_and_saves(trained):
     assert lines[0].startswith("timesteps,") and len(lines) >= 3  # header, start, >= 1 later evaluation
     meta = json.loads((out / "agent.json").read_text())
     assert meta["observation_scaling"]["spec"]["t"]["drop"] is True
+    assert meta["normalization"] == {"file": "vecnormalize.npz"}
+    assert not list(out.rglob("*.pkl"))  # no pickle anywhere in the run folder
 
 
 def test_reloaded_model_gives_the_same_deterministic_actions(trained):
@@ -101,7 +112,10 @@ def test_reloaded_model_gives_the_same_deterministic_actions(trained):
     np.testing.assert_allclose(single, batch, rtol=0, atol=1e-6)
     # the numpy fast path equals SB3's own predict on the scaled, normalized observation
     model = PPO.load(out / "model.zip", device="cpu")
-    vecnorm = VecNormalize.load(str(out / "vecnormalize.pkl"), _DummyVec(model))
+    vecnorm = VecNormalize(_DummyVec(model), norm_obs=True)
+    with np.load(out / "vecnormalize.npz") as stats:
+        vecnorm.obs_rms.mean, vecnorm.obs_rms.var = stats["obs_mean"], stats["obs_var"]
+        vecnorm.clip_obs, vecnorm.epsilon = float(stats["clip_obs"]), float(stats["epsilon"])
     scaled = ObservationScaler.from_dict(json.loads((out / "agent.json").read_text())["observation_scaling"])(obs)
     ref, _ = model.predict(vecnorm.normalize_obs(scaled).astype(np.float32), deterministic=True)
     np.testing.assert_allclose(batch, np.clip(ref, -1, 1), rtol=0, atol=1e-5)
@@ -111,11 +125,14 @@ def test_reloaded_model_gives_the_same_deterministic_actions(trained):
 
 
 class _DummyVec:
-    """Just enough of a VecEnv for ``VecNormalize.load``."""
+    """Just enough of a VecEnv for ``VecNormalize``."""
 
     def __init__(self, model):
         self.observation_space, self.action_space, self.num_envs = model.observation_space, model.action_space, 1
         self.render_mode = None
+
+    def get_attr(self, name, indices=None):  # VecEnvWrapper asks for render_mode
+        return [None]
 
 
 def test_agent_runs_an_episode(trained):
@@ -157,7 +174,7 @@ def test_bad_config_names_the_key_and_the_file(tmp_path, body, needle):
 def test_best_metric_accepts_the_lower_is_better_metrics(tmp_path, metric):
     path = tmp_path / "ok.yaml"
     path.write_text(f"eval: {{best_metric: {metric}}}\n")
-    assert load_config("ppo", path).eval["best_metric"] == metric
+    assert load_config("ppo", path).eval.best_metric == metric
 
 
 def test_bad_residual_fraction(tmp_path):
@@ -172,10 +189,14 @@ def test_bad_residual_fraction(tmp_path):
 def test_zoo_strings_parse_safely():
     import torch.nn as nn
 
-    got = _safe_eval("dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.ReLU)", "x")
+    at = At("x.yaml", ("policy_kwargs",))
+    got = parse_python_value("dict(log_std_init=-2, net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.ReLU)", at)
     assert got == {"log_std_init": -2, "net_arch": {"pi": [64, 64], "vf": [64]}, "activation_fn": nn.ReLU}
-    with pytest.raises(ValueError):
-        _safe_eval("open('/etc/passwd')", "x")
+    assert parse_python_value("th.nn.Tanh", at) is nn.Tanh and parse_python_value("2 * -3e-4", at) == -6e-4
+    for bad in ("open('/etc/passwd')", "__import__('os')", "nn.functional", "nn.Module.__subclasses__",
+                "().__class__", "{**x}", "dict(**x)", "'a' * 10**9", "lambda: 0"):
+        with pytest.raises(ValueError, match="x.yaml: policy_kwargs"):
+            parse_python_value(bad, at)
 
 
 @pytest.mark.parametrize("config", ["ppo.yaml", "ppo_residual.yaml"])
@@ -206,7 +227,6 @@ class _ConstantController:
 def test_residual_wrapper_adds_the_scaled_correction():
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    VecResidual, _ = _vec_wrappers()
     env = VecResidual(DummyVecEnv([lambda: gym.make("TaskSpaceTwoLink-v0")]), _ConstantController(), 0.05)
     env.seed(0)
     env.reset()
@@ -247,10 +267,12 @@ def test_residual_run_starts_from_the_fuzzy_smc(tmp_path):
                    .replace("seeds: [0], horizon: 0.3", "seeds: {paper: [0]}, horizon: 1.2"))
     out = tmp_path / "out"
     train_from_config("ppo-residual", cfg, out=out, timesteps=512, progress_bar=False)
-    first = (out / "eval.csv").read_text().splitlines()[1].split(",")
+    with open(out / "eval.csv", newline="") as fh:
+        first = next(csv.DictReader(fh))
     env = gym.make("TaskSpaceTwoLink-v0", horizon=1.2)
     fsmc = run_episode(agents.make("fsmc", env), env, seed=0).metrics
-    assert float(first[4]) == pytest.approx(fsmc["rmse"], rel=1e-12)  # zero-initialized: exactly the fsmc
+    assert int(first["timesteps"]) == 0
+    assert float(first["rmse"]) == pytest.approx(fsmc["rmse"], rel=1e-12)  # zero-initialized: exactly the fsmc
     agent = ResidualPPOAgent(env, path=out / "best")
     obs = _observations(16)
     base, _ = agents.make("fsmc", env).predict(obs, deterministic=True)
