@@ -85,19 +85,20 @@ class Metric:
 
 
 def _axes(name: str, unit: str, label: str, description: str, keys: str, **kw) -> list[Metric]:
-    return [Metric(f"{name}_{k}", unit, f"{label} {k}", f"{description} ({'axis' if k in 'xy' else 'joint'} {k})",
+    """One metric per task axis (``keys = "xy"``) or joint (``"12"``); ``label`` has a ``{}`` for the key."""
+    return [Metric(f"{name}_{k}", unit, label.format(k), f"{description} ({'axis' if k in 'xy' else 'joint'} {k})",
                    **kw) for k in keys]
 
 
 _REGISTRY = [
     Metric("max_abs_error", "m", "max error", "max over the window of the tracking error's norm |e|", display="mm"),
-    *_axes("max_abs_error", "m", "max abs e", "max over the window of |e| on one task axis", "xy", display="mm"),
+    *_axes("max_abs_error", "m", "max abs e_{}", "max over the window of |e| on one task axis", "xy", display="mm"),
     Metric("rmse", "m", "RMSE", "root mean square of the tracking error's norm over the window", display="mm"),
-    *_axes("rmse", "m", "RMSE", "root mean square of the tracking error on one task axis", "xy", display="mm"),
+    *_axes("rmse", "m", "RMSE e_{}", "root mean square of the tracking error on one task axis", "xy", display="mm"),
     Metric("settling_time", "s", "settling time", "first time after which |e| stays below the settle band"),
-    *_axes("torque_tv_rate", "N m/s", "TV", "torque total-variation rate sum |u_k - u_k-1| / T", "12"),
-    *_axes("hf_power_share", "", "HF", "share of the torque's power above the cut-off frequency", "12"),
-    *_axes("peak_torque", "N m", "peak u", "max over the window of |u|", "12"),
+    *_axes("torque_tv_rate", "N m/s", "TV {}", "torque total-variation rate sum |u_k - u_k-1| / T", "12"),
+    *_axes("hf_power_share", "", "HF {}", "share of the torque's power above the cut-off frequency", "12"),
+    *_axes("peak_torque", "N m", "peak u{}", "max over the window of |u|", "12"),
     Metric("saturated_share", "", "saturated", "share of the window's steps with a torque at its limit"),
     Metric("episode_return", "", "return", "sum of the rewards over the whole episode", lower_is_better=False),
     Metric("episode_length", "steps", "steps", "number of steps of the episode", lower_is_better=None),

@@ -103,5 +103,5 @@ def test_run_paper_controllers_and_its_tables():
         assert {k for k, _, _ in METRIC_COLUMNS + STABILITY_COLUMNS} <= row.keys()
         assert not row["saturated_after_grace"] and row["run"].obs.shape == (1200, 21)
     table = paper_table(rows)
-    assert table.count("| fsmc |") == 2 and "max abs e_x [um]" in table
+    assert table.count("| fsmc |") == 2 and "max abs e_x [µm]" in table
     assert format_table(rows[:1], METRIC_COLUMNS[:1]).splitlines()[2].startswith("| ctc | ")

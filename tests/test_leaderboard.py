@@ -1,6 +1,10 @@
-"""The leaderboard: every output written, resumable after a kill, bad configs named."""
+"""The leaderboard: every output written, resumable after a kill, bad configs named, the Student t
+interval right. Faults with real processes (signals, corrupt cells, concurrent runs) are in
+tests/test_leaderboard_faults.py."""
 
+import dataclasses
 import json
+import math
 import subprocess
 import sys
 import time
@@ -9,6 +13,10 @@ import pytest
 import yaml
 
 from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, LeaderboardError, cells_of, load_config, mean_ci, run_leaderboard
+from fsmc_gym.experiments.leaderboard.cells import agent_fingerprint
+from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, student_t_cdf, t_quantile, t_quantile_975
+from fsmc_gym.experiments.leaderboard.report import TABLE_METRICS
+from fsmc_gym.metrics import METRICS
 
 SMALL = {"agents": ["ctc", "fsmc"], "scenarios": ["paper", "randomized"], "seeds": [0, 1, 2],
          "horizon": 1.3, "quick": {"horizon": 1.2, "seeds": [0, 1]}}
@@ -76,6 +84,12 @@ def test_killed_run_resumes_without_recomputing(tmp_path):
     ({"seeds": ["one"]}, "seeds"),
     ({"backend": "bullet"}, "backend"),
     ({"quick": {"horizn": 1}}, "horizn"),
+    ({"agents": [["ctc", "fsmc"]]}, "agents.0"),  # a nested list
+    ({"scenarios": [["paper"]]}, "scenarios.0"),
+    ({"seeds": [[0, 1]]}, "seeds.0"),
+    ({"seeds": [0, -1]}, "seeds.1"),
+    ({"seeds": [0, 1.5]}, "seeds.1"),
+    ({"agents": []}, "agents"),
 ])
 def test_bad_config_is_named(tmp_path, change, needle):
     path = small_config(tmp_path, **change)
@@ -88,15 +102,42 @@ def test_bad_cli_arguments_are_named(tmp_path):
     out = subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--workers", "0"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "--workers" in out.stderr and "at least 1" in out.stderr
-    out = subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--config", str(tmp_path / "x.yaml")],
-                         capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--config", str(tmp_path / "x.yaml"),
+                          "--out", str(tmp_path / "out")], capture_output=True, text=True)
     assert out.returncode == 2 and "x.yaml" in out.stderr
 
 
 def test_mean_ci_matches_student_t():
     m, h = mean_ci([1.0, 2.0, 3.0])
-    assert m == 2.0 and h == pytest.approx(4.303 * 1.0 / 3**0.5)
+    assert m == 2.0 and h == pytest.approx(4.302652729749464 * 1.0 / 3**0.5, rel=1e-10)
     assert mean_ci([5.0]) == (5.0, 0.0)
+    assert all(math.isnan(v) for v in mean_ci([None, float("nan")]))
+
+
+@pytest.mark.parametrize("p", [0.6, 0.9, 0.975, 0.995, 0.9995])
+def test_t_quantile_matches_closed_forms(p):
+    """Student t quantiles in closed form: 1 dof (Cauchy), 2 dof, 4 dof (Hill 1970)."""
+    assert t_quantile(p, 1) == pytest.approx(math.tan(math.pi * (p - 0.5)), rel=1e-10)
+    assert t_quantile(p, 2) == pytest.approx((2 * p - 1) / math.sqrt(2 * p * (1 - p)), rel=1e-10)
+    alpha = 4 * p * (1 - p)
+    q = math.cos(math.acos(math.sqrt(alpha)) / 3) / math.sqrt(alpha)
+    assert t_quantile(p, 4) == pytest.approx(2 * math.sqrt(q - 1), rel=1e-9)
+    assert t_quantile(1 - p, 3) == pytest.approx(-t_quantile(p, 3), rel=1e-12)
+
+
+@pytest.mark.parametrize("dof, published", [(3, 3.182), (5, 2.571), (10, 2.228), (11, 2.201), (20, 2.086),
+                                            (30, 2.042), (60, 2.000), (120, 1.980)])
+def test_t_quantile_975_matches_published_tables(dof, published):
+    assert t_quantile_975(dof) == pytest.approx(published, abs=6e-4)
+
+
+def test_t_quantile_975_tends_to_the_normal_quantile():
+    assert t_quantile_975(10**6) == pytest.approx(1.959963984540054, abs=1e-5)
+    assert student_t_cdf(0.0, 7) == 0.5 and student_t_cdf(t_quantile_975(7), 7) == pytest.approx(0.975, abs=1e-12)
+
+
+def test_board_metrics_come_from_the_registry():
+    assert set(RANKED_METRICS) <= set(METRICS) and set(TABLE_METRICS) <= set(RANKED_METRICS)
 
 
 def test_shipped_quick_leaderboard_writes_every_output(tmp_path):
@@ -129,15 +170,20 @@ def test_bad_values_are_named(tmp_path, change, needle):
     assert needle in str(err.value) and str(path) in str(err.value)
 
 
-def test_cell_keys_change_with_what_a_cell_depends_on(tmp_path, monkeypatch):
-    import fsmc_gym.experiments.leaderboard as lb
-
+def test_cell_keys_change_with_what_a_cell_depends_on(tmp_path):
     cfg = load_config(small_config(tmp_path))
-    keys = [c["key"] for c in cells_of(cfg)]
+    keys = [c.key for c in cells_of(cfg)]
     assert len(set(keys)) == len(keys)
-    assert [c["key"] for c in cells_of(load_config(small_config(tmp_path, horizon=1.4)))] != keys  # scenario
-    assert [c["key"] for c in cells_of({**cfg, "cutoff_hz": 20.0})] != keys
-    monkeypatch.setattr(lb, "code_fingerprint", lambda: "other code")
-    assert [c["key"] for c in cells_of(cfg)] != keys
-    fp = lb._agent_fingerprint("ppo-residual")
+    assert [c.key for c in cells_of(load_config(small_config(tmp_path, horizon=1.4)))] != keys  # scenario
+    assert [c.key for c in cells_of(dataclasses.replace(cfg, cutoff_hz=20.0))] != keys
+    assert [c.key for c in cells_of(cfg, code="other code")] != keys
+    fp = agent_fingerprint("ppo-residual")
     assert "agent.json" in fp["files"] and fp["fsmc"]["agent"] == "fsmc"
+
+
+def test_config_is_a_frozen_dataclass(tmp_path):
+    cfg = load_config(small_config(tmp_path), quick=True)
+    assert cfg.seeds == (0, 1) and cfg.horizon == 1.2 and cfg.quick and cfg.agents == ("ctc", "fsmc")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.seeds = (3,)
+    assert cfg.as_dict()["seeds"] == [0, 1]

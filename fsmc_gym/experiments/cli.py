@@ -2,80 +2,114 @@
 
 The command line sits in the experiments layer, above the agents and the environment core. Only
 ``train`` defers its import (stable-baselines3 and torch take seconds), so ``--help`` stays quick.
+
+Every expected error (a bad value, a missing or unwritable file or folder, a bad config) ends the
+command with a one-line message naming the bad value and exit status 2. A leaderboard stopped by
+SIGINT or SIGTERM keeps its finished cells, says so in one line and exits with 130 or 143.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import signal
 import sys
 from pathlib import Path
 
 import gymnasium as gym
 
 import agents
+from fsmc_gym.evaluation import run_episode
 from fsmc_gym.experiments.animation import render_episode
-from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, run_leaderboard
+from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, LeaderboardInterrupted, run_leaderboard
 from fsmc_gym.experiments.reproduction import reproduce
-from fsmc_gym.metrics import run_episode
+from fsmc_gym.metrics import METRICS, require_metric_window
+from fsmc_gym.tables import Column, rows_table
+
+EVAL_METRICS = ("max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1", "torque_tv_rate_2",
+                "hf_power_share_1", "hf_power_share_2", "saturated_share", "episode_return", "episode_length",
+                "predict_us")
+"""The registered metrics (:data:`fsmc_gym.metrics.METRICS`) that ``evaluate`` prints, in this order."""
+EVAL_COLUMNS = [Column("agent"), Column("scenario"), Column("seed"), *(METRICS[m].column() for m in EVAL_METRICS),
+                Column("termination_reason", "ended by")]
 
 
-def _metrics_table(rows: list[dict], columns: list[str]) -> str:
-    head = "| " + " | ".join(columns) + " |"
-    rule = "|" + "|".join("---" for _ in columns) + "|"
-    body = []
-    for row in rows:
-        cells = []
-        for c in columns:
-            v = row.get(c, "")
-            cells.append(f"{v:.4g}" if isinstance(v, float) else str(v))
-        body.append("| " + " | ".join(cells) + " |")
-    return "\n".join([head, rule, *body])
+class CommandError(ValueError):
+    """A bad command-line value; the message names the option and the value."""
 
 
-EVAL_COLUMNS = ["agent", "scenario", "seed", "max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1",
-                "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2", "saturated_share", "episode_return",
-                "episode_length", "termination_reason", "predict_us"]
+def _output_folder(text: str, option: str = "--out") -> Path:
+    """The folder ``text``, created if needed; a :class:`CommandError` when it cannot be written."""
+    path = Path(text)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CommandError(f"{option} {text!r}: cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise CommandError(f"{option} {text!r}: the folder is not writable")
+    return path
+
+
+def _output_file(text: str, option: str = "--out") -> Path:
+    """The file ``text`` to be written: its folder created if needed, not an existing folder."""
+    path = Path(text)
+    if path.is_dir():
+        raise CommandError(f"{option} {text!r}: is a folder, not a file")
+    _output_folder(str(path.parent), option=f"{option} {text!r}: its folder")
+    return path
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     overrides = {"horizon": args.horizon} if args.horizon else {}
     env = gym.make("TaskSpaceTwoLink-v0", scenario=args.scenario, backend=args.backend, **overrides)
+    sc = env.unwrapped.scenario
     agent_kwargs = {"path": args.path} if args.path else {}
     policy = agents.make(args.agent, env, **agent_kwargs)
+    where = f"--horizon {args.horizon:g}" if args.horizon else f"--scenario {args.scenario!r}"
+    require_metric_window(sc.horizon, sc.settle_time, where)
     rows = []
     for seed in range(args.seed, args.seed + args.episodes):
         rec = run_episode(policy, env, seed=seed)
-        rows.append({"agent": args.agent, "scenario": env.unwrapped.scenario.name, "seed": seed, **rec.metrics})
+        rows.append({"agent": args.agent, "scenario": sc.name, "seed": seed, **rec.metrics})
     if args.json:
         print(json.dumps(rows, indent=2))
     else:
-        print(_metrics_table(rows, EVAL_COLUMNS))
+        print(rows_table(rows, EVAL_COLUMNS))
     return 0
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    reproduce(Path(args.out), horizon=args.horizon)
+    reproduce(_output_folder(args.out), horizon=args.horizon)
     return 0
 
 
 def cmd_train(args: argparse.Namespace) -> int:
     # Deferred on purpose: training imports stable-baselines3 and torch (seconds).
-    from fsmc_gym.experiments.training import train_from_config
+    from fsmc_gym.experiments.training import TrainingInterrupted, train_from_config
 
-    train_from_config(args.algo, Path(args.config), out=Path(args.out) if args.out else None,
-                      timesteps=args.timesteps, seed=args.seed, progress_bar=not args.no_progress)
+    try:
+        train_from_config(args.algo, Path(args.config), out=_output_folder(args.out) if args.out else None,
+                          timesteps=args.timesteps, seed=args.seed, progress_bar=not args.no_progress,
+                          force=args.force)
+    except TrainingInterrupted as stop:  # SIGINT / SIGTERM: a loadable model was saved; one line, no traceback
+        print(f"fsmc-gym train: {stop}", file=sys.stderr)
+        return stop.exit_code
     return 0
 
 
 def cmd_leaderboard(args: argparse.Namespace) -> int:
-    run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, Path(args.out), quick=args.quick, workers=args.workers,
-                    progress=not args.no_progress)
+    try:
+        run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, _output_folder(args.out),
+                        quick=args.quick, workers=args.workers, progress=not args.no_progress)
+    except LeaderboardInterrupted as stop:
+        print(f"fsmc-gym leaderboard: {stop}", file=sys.stderr)
+        return stop.exit_code
     return 0
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    render_episode(args.agent, Path(args.out), scenario=args.scenario, backend=args.backend,
+    render_episode(args.agent, _output_file(args.out), scenario=args.scenario, backend=args.backend,
                    horizon=args.horizon, seed=args.seed, path=args.path)
     return 0
 
@@ -89,7 +123,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="paper", help="a YAML file or a name in configs/scenarios (default paper)")
     p.add_argument("--backend", default="analytic", choices=["analytic", "pymunk"])
     p.add_argument("--episodes", type=_positive_int, default=1)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0, help="the first episode's seed (an integer >= 0)")
     p.add_argument("--horizon", type=_positive_float, default=None, help="override the scenario's horizon [s]")
     p.add_argument("--path", default=None, help="model file for learned agents")
     p.add_argument("--json", action="store_true", help="print JSON instead of a markdown table")
@@ -103,9 +137,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("train", help="train a learned agent from an rl-zoo3-style YAML config")
     p.add_argument("algo", choices=["ppo", "ppo-residual"])
     p.add_argument("--config", required=True, help="hyper-parameter YAML, e.g. configs/agents/ppo.yaml")
-    p.add_argument("--out", default=None, help="output folder (default models/<algo>)")
+    p.add_argument("--out", default=None, help="output folder (default: a new runs/<algo>-<YYYYmmdd-HHMMSS>/)")
+    p.add_argument("--force", action="store_true", help="allow --out inside the shipped models (overwrites them)")
     p.add_argument("--timesteps", type=_positive_int, default=None, help="override n_timesteps")
-    p.add_argument("--seed", type=int, default=None, help="override the config's seed")
+    p.add_argument("--seed", type=_seed, default=None, help="override the config's seed (an integer >= 0)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train)
 
@@ -123,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="paper")
     p.add_argument("--backend", default="analytic", choices=["analytic", "pymunk"])
     p.add_argument("--horizon", type=_positive_float, default=2.0)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=_seed, default=0, help="an integer >= 0")
     p.add_argument("--path", default=None, help="model file for learned agents")
     p.set_defaults(func=cmd_render)
     return parser
@@ -147,13 +182,32 @@ def _positive(kind: type):
 _positive_int, _positive_float = _positive(int), _positive(float)
 
 
+def _seed(text: str) -> int:
+    """An argparse type: a seed, an integer >= 0 (numpy's generators refuse negative seeds)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be an integer >= 0")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        print(f"fsmc-gym {args.command}: error: {exc}", file=sys.stderr)
+    except (ValueError, KeyError, OSError) as exc:  # OSError: a missing, unreadable or unwritable file or folder
+        print(f"fsmc-gym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"fsmc-gym {args.command}: interrupted", file=sys.stderr)
+        return 128 + signal.SIGINT
+
+
+def _one_line(exc: BaseException) -> str:
+    text = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
+    return " ".join(str(text).split()) or type(exc).__name__
 
 
 if __name__ == "__main__":

@@ -26,25 +26,32 @@ import numpy as np
 
 import fsmc_gym  # noqa: F401  (registers the env)
 from agents import PAPER_CONTROLLERS
-from fsmc_gym.experiments.analysis import record_run, stability_margins
 from agents.registry import make
+from fsmc_gym.experiments.analysis import record_run, stability_margins
+from fsmc_gym.metrics import METRICS
+from fsmc_gym.tables import Column, rows_table
 
-__all__ = ["METRIC_COLUMNS", "STABILITY_COLUMNS", "format_table", "main", "paper_table", "run_paper_controllers"]
+__all__ = ["METRIC_COLUMNS", "PAPER_ERROR_UNIT", "STABILITY_COLUMNS", "format_table", "main", "paper_table",
+           "run_paper_controllers"]
 
 SATURATION_GRACE = 0.05  # s: the initial transient in which saturation is allowed (DESIGN section 2)
 
+PAPER_ERROR_UNIT = "µm"
+"""The paper reports its tracking errors in micrometres (section 6)."""
+PAPER_METRICS = ("max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1", "torque_tv_rate_2",
+                 "hf_power_share_1", "hf_power_share_2", "peak_torque_1", "peak_torque_2", "saturated_share")
+"""The registered metrics (:data:`fsmc_gym.metrics.METRICS`) of the paper table, errors in µm."""
+
+
+def _metric_column(name: str) -> tuple[str, str, float]:
+    m = METRICS[name]
+    unit = PAPER_ERROR_UNIT if m.unit == "m" else None
+    return (name, m.header(unit), m.scale(unit))
+
+
 METRIC_COLUMNS: tuple[tuple[str, str, float], ...] = (
-    # (key, header, scale)
-    ("max_abs_error_x", "max abs e_x [um]", 1e6),
-    ("max_abs_error_y", "max abs e_y [um]", 1e6),
-    ("rmse", "RMSE [um]", 1e6),
-    ("torque_tv_rate_1", "TV rate u1 [N m/s]", 1.0),
-    ("torque_tv_rate_2", "TV rate u2 [N m/s]", 1.0),
-    ("hf_power_share_1", "HF share u1", 1.0),
-    ("hf_power_share_2", "HF share u2", 1.0),
-    ("peak_torque_1", "peak u1 [N m]", 1.0),
-    ("peak_torque_2", "peak u2 [N m]", 1.0),
-    ("saturated_share", "saturated share", 1.0),
+    # (key, header, scale): the registered metrics, then what only this table shows
+    *(_metric_column(name) for name in PAPER_METRICS),
     ("peak_demand_after_grace", "peak demand t>50ms [N m]", 1.0),
     ("saturated_after_grace", "saturated t>50ms", 1.0),
 )
@@ -94,26 +101,14 @@ def run_paper_controllers(horizon: float = 10.0, *, names: Sequence[str] = PAPER
     return rows
 
 
-def _fmt(value, scale: float) -> str:
-    if isinstance(value, (bool, np.bool_)):
-        return "yes" if value else "no"
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "-"
-    v = float(value) * scale
-    if v == 0.0:
-        return "0"
-    if abs(v) >= 1e4 or abs(v) < 1e-2:
-        return f"{v:.3g}"
-    return f"{v:.4g}" if abs(v) >= 100 else f"{v:.3g}"
+PAPER_DIGITS = 3
+"""Significant digits of the paper tables."""
 
 
 def format_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, float]] = METRIC_COLUMNS) -> str:
     """A markdown table of ``rows`` (controllers) by ``columns`` ``(key, header, scale)``."""
-    head = "| controller | " + " | ".join(h for _, h, _ in columns) + " |"
-    rule = "|" + "---|" * (len(columns) + 1)
-    body = ["| " + str(r["controller"]) + " | " + " | ".join(_fmt(r.get(k), s) for k, _, s in columns) + " |"
-            for r in rows]
-    return "\n".join([head, rule, *body])
+    return rows_table(rows, [Column("controller"),
+                             *(Column(key, header, scale=scale, digits=PAPER_DIGITS) for key, header, scale in columns)])
 
 
 def paper_table(rows: Sequence[dict] | None = None, horizon: float = 10.0) -> str:

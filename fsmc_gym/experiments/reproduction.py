@@ -24,9 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
+from fsmc_gym.experiments.paper import PAPER_ERROR_UNIT, STABILITY_COLUMNS, format_table, run_paper_controllers
 from fsmc_gym.files import json_default
+from fsmc_gym.metrics import METRICS, settle_window
 from fsmc_gym.scenario import Scenario
-from fsmc_gym.experiments.paper import STABILITY_COLUMNS, format_table, run_paper_controllers
+from fsmc_gym.tables import format_value, markdown_table
 
 #: What the paper reports (section 6): max |e| per axis [m] and the chattering band [N m] per joint
 #: (``None``: the paper says "no chattering"; a pair: the band "from a to b").
@@ -58,10 +60,8 @@ CUTOFF_HZ = 10.0
 
 
 def _late(rec) -> np.ndarray:
-    """The steps after the settle window (row 0, the reset, excluded), as the metrics take them."""
-    late = rec.t >= SETTLE - 1e-12
-    late[0] = False
-    return late
+    """The steps after the settle window, as the metrics take them (:func:`fsmc_gym.metrics.settle_window`)."""
+    return settle_window(rec.t, SETTLE)
 
 
 def run(horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
@@ -79,31 +79,33 @@ def run(horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
 
 
 def table(rows: list[dict]) -> str:
-    """Our figures beside the paper's, markdown."""
-    head = ("| step | controller | max abs e_x [µm] (paper) | max abs e_y [µm] (paper) | RMSE [µm] | "
-            "HF band u1 [N m] (paper) | HF band u2 [N m] (paper) | HF share u1, u2 | TV rate u1, u2 [N m/s] |")
-    lines = [head, "|" + "---|" * 9]
+    """Our figures beside the paper's (in parentheses), markdown; errors in µm as the paper gives them."""
+    err = {k: METRICS[k] for k in ("max_abs_error_x", "max_abs_error_y", "rmse")}
+    scale = {k: m.scale(PAPER_ERROR_UNIT) for k, m in err.items()}
+    headers = ["step", "controller", *(f"{err[k].header(PAPER_ERROR_UNIT)} (paper)" for k in err if k != "rmse"),
+               err["rmse"].header(PAPER_ERROR_UNIT), "HF band u1 [N m] (paper)", "HF band u2 [N m] (paper)",
+               "HF share u1, u2", f"TV rate u1, u2 [{METRICS['torque_tv_rate_1'].display_unit}]"]
+    body = []
     for r in rows:
         name = r["controller"]
         p = PAPER_REPORTED.get(name, {})
 
-        def pair(key: str, scale: float, fmt: str = ".3g") -> str:
-            ours = f"{r[key] * scale:{fmt}}" if math.isfinite(r.get(key, math.nan)) else "-"
-            theirs = p.get(key)
+        def pair(key: str, k: float = 1.0) -> str:
+            ours, theirs = format_value(r.get(key), k, 3), p.get(key)
             if theirs is None:
                 return ours
-            return f"{ours} ({theirs * scale:{fmt}})" if isinstance(theirs, float) else f"{ours} ({theirs})"
+            return f"{ours} ({format_value(theirs, k, 3) if isinstance(theirs, float) else theirs})"
 
-        lines.append(" | ".join([
-            f"| {STEP.get(name, '')}", name, pair("max_abs_error_x", 1e6), pair("max_abs_error_y", 1e6),
-            f"{r['rmse'] * 1e6:.3g}", pair("band_1", 1.0), pair("band_2", 1.0),
-            f"{r['hf_power_share_1']:.3f}, {r['hf_power_share_2']:.3f}",
-            f"{r['torque_tv_rate_1']:.3g}, {r['torque_tv_rate_2']:.3g} |"]))
-    return "\n".join(lines)
+        body.append([STEP.get(name, ""), name, pair("max_abs_error_x", scale["max_abs_error_x"]),
+                     pair("max_abs_error_y", scale["max_abs_error_y"]), format_value(r.get("rmse"), scale["rmse"], 3),
+                     pair("band_1"), pair("band_2"),
+                     f"{r['hf_power_share_1']:.3f}, {r['hf_power_share_2']:.3f}",
+                     f"{format_value(r['torque_tv_rate_1'], 1.0, 3)}, {format_value(r['torque_tv_rate_2'], 1.0, 3)}"])
+    return markdown_table(headers, body)
 
 
 def stability_table(rows: list[dict]) -> str:
-
+    """The oracle stability margins (eq. 32-33, 56-57), markdown."""
     return format_table(rows, STABILITY_COLUMNS)
 
 

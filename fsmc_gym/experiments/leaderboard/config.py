@@ -1,0 +1,115 @@
+"""The leaderboard suite (``configs/leaderboard.yaml``): a typed, frozen, validated config.
+
+======================  ==========================================================================
+key                     meaning
+======================  ==========================================================================
+``agents``              registered agent names (``agents.available()``), a non-empty list
+``scenarios``           scenario names or files, a non-empty list
+``seeds``               non-negative integers, a non-empty list (a deterministic scenario runs the first)
+``backend``             ``analytic`` (default) or ``pymunk``
+``horizon``             episode length [s] for every scenario, or ``null`` for each scenario's own
+``cutoff_hz``           the cut-off of the high-frequency power share [Hz] (default 10)
+``chatter_share``       an agent chatters when a joint's HF share exceeds this, in (0, 1] (default 0.5)
+``quick``               a mapping of ``horizon``, ``seeds``, ``scenarios``, ``agents`` that
+                        ``fsmc-gym leaderboard --quick`` lays over the keys above
+======================  ==========================================================================
+
+Every bad value raises :class:`LeaderboardError` naming the file and the key, through the shared
+checkers of :mod:`fsmc_gym.config`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import agents
+from fsmc_gym.config import At, ConfigError, check_fields, checked, choice, integer, mapping, optional, positive, \
+    read_yaml, real
+from fsmc_gym.metrics import require_metric_window
+from fsmc_gym.resources import LEADERBOARD_CONFIG
+from fsmc_gym.scenario import Scenario, load_scenario
+
+__all__ = ["DEFAULT_CONFIG", "LeaderboardConfig", "LeaderboardError", "load_config"]
+
+DEFAULT_CONFIG = LEADERBOARD_CONFIG
+QUICK_KEYS = ("horizon", "seeds", "scenarios", "agents")
+YAML_KEYS = ("agents", "scenarios", "seeds", "backend", "horizon", "cutoff_hz", "chatter_share", "quick")
+
+
+class LeaderboardError(ConfigError):
+    """A bad leaderboard config or run: the message names the file or folder and the key."""
+
+
+def _strings(value: Any, at: At) -> tuple[str, ...]:
+    """A non-empty list of strings (a nested list or a number is named)."""
+    if not isinstance(value, (list, tuple)) or not value:
+        at.fail("must be a non-empty list of names", value)
+    for i, item in enumerate(value):
+        if not isinstance(item, str) or not item:
+            (at / i).fail("must be a name (a string)", item)
+    return tuple(value)
+
+
+def _seeds(value: Any, at: At) -> tuple[int, ...]:
+    """A non-empty list of non-negative integers."""
+    if not isinstance(value, (list, tuple)) or not value:
+        at.fail("must be a non-empty list of seeds (integers >= 0)", value)
+    check = integer(0)
+    return tuple(check(s, at / i) for i, s in enumerate(value))
+
+
+@dataclass(frozen=True)
+class LeaderboardConfig:
+    """The suite: every agent times every scenario times the seeds (module docstring's table)."""
+
+    agents: tuple[str, ...] = field(metadata=checked(_strings))
+    scenarios: tuple[str, ...] = field(metadata=checked(_strings))
+    seeds: tuple[int, ...] = field(default=(0,), metadata=checked(_seeds))
+    backend: str = field(default="analytic", metadata=checked(choice(("analytic", "pymunk"))))
+    horizon: float | None = field(default=None, metadata=checked(optional(positive())))
+    cutoff_hz: float = field(default=10.0, metadata=checked(positive()))
+    chatter_share: float = field(default=0.5, metadata=checked(real(0.0, 1.0, low_open=True)))
+    source: str = "<config>"
+    quick: bool = False
+
+    def scenario(self, name: str) -> Scenario:
+        """The scenario ``name`` with the suite's horizon laid over it (when one is set)."""
+        return load_scenario(name, **({"horizon": self.horizon} if self.horizon else {}))
+
+    def as_dict(self) -> dict:
+        """The config as plain JSON data (lists for tuples), as ``leaderboard.json`` stores it."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
+
+
+def load_config(path: str | Path, quick: bool = False) -> LeaderboardConfig:
+    """The leaderboard config at ``path``, validated, with its ``quick`` section laid over it if asked."""
+    path = Path(path)
+    at = At(str(path), error=LeaderboardError)
+    if not path.is_file():
+        raise LeaderboardError(f"leaderboard config {str(path)!r} does not exist")
+    data = read_yaml(path, LeaderboardError, "leaderboard keys")
+    mapping(YAML_KEYS)(data, at)
+    quick_part = mapping(QUICK_KEYS)(data.pop("quick", None) or {}, at / "quick")
+    if quick:
+        data.update(quick_part)
+    for key in ("agents", "scenarios"):
+        if key not in data:
+            (at / key).fail("is required (a non-empty list of names)")
+    cfg = check_fields(LeaderboardConfig, {**data, "source": str(path), "quick": bool(quick)}, at)
+    for name in cfg.scenarios:
+        try:
+            sc = cfg.scenario(name)
+        except ValueError as exc:
+            raise LeaderboardError(f"{path}: scenarios: {exc}") from None
+        try:
+            require_metric_window(sc.horizon, sc.settle_time, f"scenario {name!r}")
+        except ValueError as exc:
+            raise LeaderboardError(f"{path}: horizon: {exc}") from None
+    known = set(agents.available())
+    missing = [a for a in cfg.agents if a not in known]
+    if missing:
+        raise LeaderboardError(f"{path}: agents: {missing} are not registered; available: {sorted(known)}")
+    return cfg

@@ -1,0 +1,209 @@
+"""The leaderboard's jobs: the cells of one (agent, scenario), run at once, in this process or in
+worker processes that never outlive it.
+
+Workers are spawned processes of a :class:`~concurrent.futures.ProcessPoolExecutor`. Each one, at
+start (:func:`worker_init`):
+
+* ignores SIGINT: a Ctrl-C in a terminal reaches the whole process group, and the parent decides;
+* asks Linux to send it SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``), and also polls
+  its parent's pid every :data:`PARENT_POLL_SECONDS` (for other systems, and for the race in which
+  the parent died before the ``prctl``), so that a SIGKILL of the parent leaves no worker behind.
+
+When the parent stops early (:class:`KeyboardInterrupt`, which :func:`interrupts_as_keyboard`
+also makes of SIGTERM, or any error), :func:`run_jobs` cancels the queued jobs and terminates the
+running workers before it re-raises: finished cells are on disk already, running ones are lost.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import sys
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
+from dataclasses import dataclass
+from multiprocessing import get_context
+from typing import Iterator, Sequence
+
+import gymnasium as gym
+import numpy as np
+
+import agents
+from fsmc_gym.evaluation import run_episode, run_episodes
+from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore
+from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
+from fsmc_gym.scenario import Scenario
+
+__all__ = ["LATENCY_STEPS", "Job", "Timed", "interrupts_as_keyboard", "jobs_of", "predict_latency_us", "run_job",
+           "run_jobs", "worker_init"]
+
+LATENCY_STEPS = 500
+"""Steps of a single-env episode on which an agent's compute time per action (one observation) is timed."""
+PARENT_POLL_SECONDS = 0.5
+"""How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
+STOP_GRACE_SECONDS = 3.0
+"""How long a terminated worker may take to exit before it is killed."""
+_PR_SET_PDEATHSIG = 1
+
+
+@dataclass(frozen=True)
+class Job:
+    """The cells of one (agent, scenario): their seeds run at once in one vector env."""
+
+    agent: str
+    scenario: str
+    cells: tuple[Cell, ...]
+
+
+def jobs_of(cells: Sequence[Cell]) -> list[Job]:
+    """Cells grouped by (agent, scenario), in the order of their first cell."""
+    groups: dict[tuple[str, str], list[Cell]] = {}
+    for c in cells:
+        groups.setdefault((c.agent, c.scenario), []).append(c)
+    return [Job(agent, scenario, tuple(cs)) for (agent, scenario), cs in groups.items()]
+
+
+# ----------------------------------------------------------------------------- one job
+class Timed:
+    """A predictor whose every ``predict`` call is timed."""
+
+    def __init__(self, agent) -> None:
+        self.agent, self.seconds = agent, []
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        start = time.perf_counter()
+        out = self.agent.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
+        self.seconds.append(time.perf_counter() - start)
+        return out
+
+
+def predict_latency_us(agent_name: str, sc: Scenario, seed: int) -> float:
+    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode."""
+    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=LATENCY_STEPS * sc.control_period))
+    timed = Timed(agents.make(agent_name, env))
+    run_episode(timed, env, seed=seed)
+    return 1e6 * float(np.median(timed.seconds))
+
+
+def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
+    """Evaluate the cells of one job and store each one (:class:`~.cells.CellStore`); returns their rows.
+
+    With the analytic backend all seeds run at once in the native vector env with batched
+    predictions (:func:`fsmc_gym.evaluation.run_episodes`); with pymunk, one env per seed. The agent's
+    compute time per action is timed on one observation at a time, in a short single-env episode.
+    """
+    try:
+        # Deferred on purpose: torch is heavy and only the learned agents need it.
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+    sc = cfg.scenario(job.scenario)
+    seeds = [c.seed for c in job.cells]
+    start = time.perf_counter()
+    if cfg.backend == "analytic":
+        vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(seeds), scenario=sc)
+        policy = agents.make(job.agent, gym.make("TaskSpaceTwoLink-v0", scenario=sc))  # built from one env
+        records = run_episodes(policy, vec, seeds, cutoff_hz=cfg.cutoff_hz)
+        vec.close()
+    else:
+        env = gym.make("TaskSpaceTwoLink-v0", scenario=sc, backend=cfg.backend)
+        policy = agents.make(job.agent, env)
+        records = [run_episode(policy, env, seed=seed, cutoff_hz=cfg.cutoff_hz) for seed in seeds]
+    wall = (time.perf_counter() - start) / len(seeds)
+    latency = predict_latency_us(job.agent, sc, seeds[0])
+    store = CellStore(cells_dir, cfg.seeds[0])
+    rows = []
+    for cell, rec in zip(job.cells, records):
+        row = {**cell.as_dict(), **rec.metrics, "predict_us": latency, "wall_seconds": wall}
+        store.write(cell, row, {"t": rec.t, "error": rec.error, "torque": rec.torque})
+        rows.append(row)
+    return rows
+
+
+# ----------------------------------------------------------------------------- workers
+def worker_init(parent_pid: int) -> None:
+    """The start of every worker process (module docstring): ignore SIGINT, die with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the poll below still holds
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the prctl took effect
+        os._exit(1)
+    threading.Thread(target=_exit_when_orphaned, args=(parent_pid,), name="parent-watch", daemon=True).start()
+
+
+def _exit_when_orphaned(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_SECONDS)
+    os._exit(1)
+
+
+def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, workers: int) -> Iterator[list[dict]]:
+    """The rows of each job as it finishes, in ``workers`` spawned processes or in this one."""
+    if workers <= 1 or len(jobs) <= 1:
+        for job in jobs:
+            yield run_job(job, cfg, cells_dir)
+        return
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=get_context("spawn"),
+                               initializer=worker_init, initargs=(os.getpid(),))
+    finished = False
+    try:
+        futures = [pool.submit(run_job, job, cfg, cells_dir) for job in jobs]
+        for fut in as_completed(futures):
+            yield fut.result()
+        finished = True
+    finally:
+        if finished:
+            pool.shutdown(wait=True)
+        else:
+            _stop(pool)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel the queued jobs and end the running workers now (SIGTERM, then SIGKILL after a grace)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # no public handle in Python < 3.14
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    deadline = time.monotonic() + STOP_GRACE_SECONDS
+    for p in processes:
+        p.join(max(0.0, deadline - time.monotonic()))
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+
+
+# ----------------------------------------------------------------------------- signals
+@contextmanager
+def interrupts_as_keyboard() -> Iterator[dict]:
+    """Within the block, SIGINT and SIGTERM raise :class:`KeyboardInterrupt` (once; a second signal
+    gets the default behaviour). The yielded dict's ``"signal"`` says which one arrived. Outside the
+    main thread, signals cannot be caught: the block runs unchanged."""
+    state: dict = {"signal": None}
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def handler(signum, frame):
+        state["signal"] = signum
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    for s in previous:
+        signal.signal(s, handler)
+    try:
+        yield state
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)

@@ -1,0 +1,66 @@
+"""The leaderboard's plots: tracking error against chattering, and error and torque traces per agent.
+
+This module imports matplotlib at its top: import it only where the plots are wanted."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore  # noqa: E402
+from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig  # noqa: E402
+from fsmc_gym.metrics import METRICS  # noqa: E402
+
+
+def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict]) -> None:
+    """Write ``error_vs_chattering.png`` and ``traces_<scenario>.png`` into ``out``."""
+    rmse, error, tv_unit = METRICS["rmse"], METRICS["max_abs_error"], METRICS["torque_tv_rate_1"].display_unit
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+    for e in (e for e in table if e["scenario"] == "all"):
+        tv = e["torque_tv_rate_1"] + e["torque_tv_rate_2"]
+        if not (math.isfinite(e["rmse"]) and math.isfinite(tv)):
+            continue
+        for ax, x in zip(axes, (tv, max(e["hf_power_share_1"], e["hf_power_share_2"]))):
+            ax.scatter([x], [e["rmse"] * rmse.scale()], s=60)
+            ax.annotate(e["agent"], (x, e["rmse"] * rmse.scale()), textcoords="offset points", xytext=(5, 5))
+    axes[0].set(xscale="log", yscale="log", xlabel=f"torque total-variation rate, joints 1+2 [{tv_unit}]",
+                ylabel=f"RMSE after settling [{rmse.display_unit}]", title="tracking against chattering (all scenarios)")
+    axes[1].set(yscale="log", xlabel=f"max HF power share (> {cfg.cutoff_hz} Hz)", ylabel=rmse.header(),
+                title="tracking against high-frequency torque")
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "error_vs_chattering.png", dpi=110)
+    plt.close(fig)
+
+    store = CellStore(out / "cells", cfg.seeds[0])
+    cells = [Cell(r["agent"], r["scenario"], r["seed"], r["key"]) for r in rows]
+    for scenario in cfg.scenarios:
+        traces = [(c.agent, store.trace_path(c)) for c in cells if c.scenario == scenario and store.has_trace(c)]
+        traces = [(a, p) for a, p in traces if p.is_file()]
+        if not traces:
+            continue
+        fig, axes = plt.subplots(len(traces), 2, figsize=(12, 2.2 * len(traces)), squeeze=False, sharex=True)
+        for (agent, path), (ax_e, ax_u) in zip(traces, axes):
+            data = np.load(path)
+            t, err, torque = data["t"], data["error"], data["torque"]
+            ax_e.plot(t, err[:, 0] * error.scale(), lw=0.8, label="e_x")
+            ax_e.plot(t, err[:, 1] * error.scale(), lw=0.8, label="e_y")
+            ax_e.set_ylabel(f"{agent}\nerror [{error.display_unit}]")
+            ax_u.plot(t[1:], torque[1:, 0], lw=0.6, label="u_1")
+            ax_u.plot(t[1:], torque[1:, 1], lw=0.6, label="u_2")
+            ax_u.set_ylabel("torque [N m]")
+        axes[0, 0].legend(loc="upper right")
+        axes[0, 1].legend(loc="upper right")
+        axes[-1, 0].set_xlabel("t [s]")
+        axes[-1, 1].set_xlabel("t [s]")
+        fig.suptitle(f"error and torque traces, scenario {scenario}, seed {cfg.seeds[0]}")
+        fig.tight_layout()
+        fig.savefig(out / f"traces_{scenario}.png", dpi=90)
+        plt.close(fig)

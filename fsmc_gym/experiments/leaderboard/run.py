@@ -1,0 +1,143 @@
+"""One leaderboard run: lock the output folder, compute the missing cells, write the board.
+
+``run_leaderboard(config, out)`` evaluates each (agent, scenario, seed) cell not yet stored in
+``out/cells/`` (:mod:`.cells`), in ``workers`` processes (:mod:`.jobs`), then aggregates every cell
+(:mod:`.ranking`) into ``leaderboard.md``, ``.csv``, ``.json`` (:mod:`.report`) and the plots
+(:mod:`.plots`, when matplotlib is installed).
+
+* **Resuming.** Finished cells are stored as they come; a run killed at any point is resumed by the
+  same command, which recomputes only the missing and the corrupt cells (a warning names each
+  corrupt file).
+* **Stopping.** SIGINT (Ctrl-C) and SIGTERM stop the run at once: queued jobs are cancelled, running
+  workers terminated, finished cells kept, and :class:`LeaderboardInterrupted` says how many.
+* **One run per folder.** A run holds ``out/.lock`` (:mod:`filelock`) from start to end. A second run
+  into the same folder does not wait: it fails at once with :class:`LeaderboardBusy`, naming the lock
+  file and the pid of the run holding it (written beside it, in ``out/.lock.pid``).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+from pathlib import Path
+
+from filelock import FileLock, Timeout
+
+from fsmc_gym.experiments.leaderboard.cells import CellStore, cells_of
+from fsmc_gym.experiments.leaderboard.config import LeaderboardError, load_config
+from fsmc_gym.experiments.leaderboard.jobs import interrupts_as_keyboard, jobs_of, run_jobs
+from fsmc_gym.experiments.leaderboard.ranking import aggregate
+from fsmc_gym.experiments.leaderboard.report import write_outputs
+
+__all__ = ["LeaderboardBusy", "LeaderboardInterrupted", "run_leaderboard"]
+
+
+class LeaderboardBusy(LeaderboardError):
+    """Another run holds the output folder's lock."""
+
+
+class LeaderboardInterrupted(KeyboardInterrupt):
+    """The run was stopped by a signal; its finished cells are kept. ``signum`` is the signal
+    (``SIGINT`` for a plain :class:`KeyboardInterrupt`); the exit status it calls for is
+    ``128 + signum`` (130, 143)."""
+
+    def __init__(self, signum: int, finished: int, total: int, cells_dir: Path) -> None:
+        self.signum, self.finished, self.total, self.cells_dir = signum, finished, total, cells_dir
+        super().__init__(f"interrupted by {signal.Signals(signum).name}: {finished} of {total} cells are finished "
+                         f"and kept in {cells_dir}; run the same command again to resume")
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
+
+
+def _output_folder(out: Path) -> Path:
+    """``out`` created if needed; a :class:`LeaderboardError` naming it when it is a file or unwritable."""
+    try:
+        (out / "cells").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LeaderboardError(f"--out {str(out)!r}: cannot create the output folder: {exc.strerror or exc}") from None
+    if not os.access(out / "cells", os.W_OK | os.X_OK):
+        raise LeaderboardError(f"--out {str(out)!r}: the output folder is not writable")
+    return out
+
+
+def _lock(out: Path) -> FileLock:
+    """The held lock of ``out`` (module docstring); :class:`LeaderboardBusy` when another run has it."""
+    path = out / ".lock"
+    lock = FileLock(path)
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        try:
+            holder = f"pid {int((out / '.lock.pid').read_text())}"
+        except (OSError, ValueError):
+            holder = "pid unknown"
+        raise LeaderboardBusy(f"another leaderboard run holds {path} ({holder}); wait for it to end, "
+                              "or write to another --out") from None
+    except OSError as exc:
+        raise LeaderboardError(f"--out {str(out)!r}: cannot lock {path}: {exc.strerror or exc}") from None
+    (out / ".lock.pid").write_text(str(os.getpid()))
+    return lock
+
+
+def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, workers: int = 1,
+                    progress: bool = True) -> dict:
+    """Evaluate every cell not yet in ``out/cells`` and write the leaderboard; returns a summary
+    ``{"computed": n, "reused": m, "rows": [...], "table": [...]}``."""
+    cfg = load_config(config, quick=quick)
+    out = _output_folder(Path(out))
+    lock = _lock(out)
+    try:
+        store = CellStore(out / "cells", cfg.seeds[0])
+        store.remove_temporary()
+        cells = cells_of(cfg)
+        done = {c.key: row for c in cells if (row := store.read(c)) is not None}
+        todo = [c for c in cells if c.key not in done]
+        bar = _progress(len(cells), len(done), progress)
+        computed = 0
+        with interrupts_as_keyboard() as caught:
+            try:
+                for job_rows in run_jobs(jobs_of(todo), cfg, str(store.directory), workers):
+                    for row in job_rows:
+                        done[row["key"]] = row
+                        computed += 1
+                        bar.update(1)
+            except KeyboardInterrupt:
+                bar.close()
+                raise LeaderboardInterrupted(caught["signal"] or signal.SIGINT, len(done), len(cells),
+                                             store.directory) from None
+        bar.close()
+        rows = [done[c.key] for c in cells]
+        table = aggregate(rows, cfg)
+        write_outputs(out, cfg, rows, table)
+        _plots(out, cfg, rows, table)
+    finally:
+        (out / ".lock.pid").unlink(missing_ok=True)
+        lock.release()
+    return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table}
+
+
+def _plots(out: Path, cfg, rows: list[dict], table: list[dict]) -> None:
+    try:
+        # Deferred on purpose: the plots import matplotlib (the optional plots extra).
+        from fsmc_gym.experiments.leaderboard.plots import plot_leaderboard
+    except ImportError:  # matplotlib missing: tables only
+        return
+    plot_leaderboard(out, cfg, rows, table)
+
+
+def _progress(total: int, initial: int, enabled: bool):
+    try:
+        # Deferred on purpose: tqdm comes with the rl extra.
+        from tqdm.auto import tqdm
+
+        return tqdm(total=total, initial=initial, desc="leaderboard cells", unit="cell", disable=not enabled)
+    except ImportError:  # pragma: no cover
+        return _NoProgress()
+
+
+class _NoProgress:
+    def update(self, n: int) -> None: ...
+
+    def close(self) -> None: ...
