@@ -23,7 +23,7 @@ from fsmc_gym.scaling import DEFAULT_OBSERVATION_CLIP, ObservationScaler
 __all__ = ["ScaledObservation"]
 
 
-class ScaledObservation(gym.ObservationWrapper):
+class ScaledObservation(gym.ObservationWrapper, gym.utils.RecordConstructorArgs):
     """The observation divided by fixed physical scales, per named slice (time dropped by default).
 
     Args:
@@ -34,11 +34,14 @@ class ScaledObservation(gym.ObservationWrapper):
             gives ``spec`` and ``clip`` (``ScaledObservation(env, **meta["observation_scaling"])``).
         clip: bound of the scaled observation (``None``: none).
 
-    The observation space is ``Box(-clip, clip, (20,), float64)`` with the defaults.
+    The observation space is ``Box(-clip, clip, (20,), float64)`` with the defaults. Its constructor
+    arguments are recorded in the env spec (Gymnasium's ``RecordConstructorArgs``), so
+    ``gym.make(env.spec)`` rebuilds the wrapped env.
     """
 
     def __init__(self, env: gym.Env, spec: dict | None = None, clip: float | None = DEFAULT_OBSERVATION_CLIP):
-        super().__init__(env)
+        gym.utils.RecordConstructorArgs.__init__(self, spec=spec, clip=clip)
+        gym.ObservationWrapper.__init__(self, env)
         self.scaler = ObservationScaler(spec, clip=clip, where="ScaledObservation")
         self.observation_space = self.scaler.observation_space()
 
