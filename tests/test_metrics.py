@@ -1,11 +1,18 @@
-"""Episode metrics against signals whose answers are known in closed form."""
+"""Episode metrics against signals whose answers are known in closed form; the metric registry;
+the evaluation loop (fsmc_gym.evaluation) against the vector env and against its re-export."""
+
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 import gymnasium as gym
 import fsmc_gym  # noqa: F401
-from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share, run_episode, settling_time
+from fsmc_gym.evaluation import Predictor, run_episode, run_episodes
+from fsmc_gym.metrics import (METRICS, EpisodeRecord, episode_metrics, high_frequency_power_share, metric,
+                              require_metric_window, settle_window, settling_time)
+from fsmc_gym.tables import Column, format_value, markdown_table, rows_table
 
 DT = 1e-3
 
@@ -76,7 +83,6 @@ def test_run_episode_records_every_step():
 def test_run_episodes_in_the_vector_env_equals_run_episode():
     """Seeds evaluated at once in the native vector env give each seed's single-env record."""
     import agents
-    from fsmc_gym.metrics import run_episodes
 
     seeds = [3, 8, 21]
     vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, scenario="randomized", horizon=1.2)
@@ -92,9 +98,68 @@ def test_run_episodes_in_the_vector_env_equals_run_episode():
 
 
 def test_run_episodes_stops_each_record_at_its_own_end():
-    from fsmc_gym.metrics import run_episodes
-
     vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, horizon=0.05)
     recs = run_episodes(ConstantAgent(), vec, [0, 1])
     # a constant action cannot hold the arm; both fall the same way and truncate at the horizon
     assert [r.t.size for r in recs] == [51, 51] and not recs[0].terminated
+
+
+# ----------------------------------------------------------------------------- the registry
+def test_every_numeric_metric_of_an_episode_is_registered():
+    t = np.arange(0, 2.0 + DT / 2, DT)
+    e = np.stack([1e-3 * np.sin(t), 1e-3 * np.cos(t)], -1)
+    m = episode_metrics(record(t, e, np.stack([np.sin(t), np.cos(t)], -1)), DT, settle_time=1.0)
+    numeric = {k for k, v in m.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    assert numeric == set(METRICS)
+
+
+def test_registry_units_and_scales():
+    rmse = metric("rmse")
+    assert rmse.unit == "m" and rmse.display_unit == "mm" and rmse.scale() == 1e3 and rmse.scale("µm") == 1e6
+    assert rmse.header() == "RMSE [mm]" and rmse.header("µm") == "RMSE [µm]" and rmse.lower_is_better
+    assert metric("hf_power_share_2").header() == "HF 2" and metric("hf_power_share_2").scale() == 1.0
+    assert metric("episode_return").lower_is_better is False
+    assert all(m.description and m.label for m in METRICS.values())
+    with pytest.raises(ValueError, match="rmse"):
+        rmse.scale("N m")
+    with pytest.raises(KeyError, match="no_such_metric"):
+        metric("no_such_metric")
+    col = metric("max_abs_error_x").column("µm")
+    assert rows_table([{"max_abs_error_x": 1.5e-5}], [col]).splitlines()[2] == "| 15 |"
+
+
+def test_settle_window_excludes_the_reset_and_keeps_the_settle_step():
+    t = np.arange(0, 11) * 0.1  # 0.30000000000000004 lands on the settle time by rounding
+    assert settle_window(t, 0.3).tolist() == [False] * 3 + [True] * 8
+    assert settle_window(t, 0.0).tolist() == [False] + [True] * 10
+    require_metric_window(1.5, 1.0)
+    with pytest.raises(ValueError, match="--horizon 1.*settle_time 1 s"):
+        require_metric_window(1.0, 1.0, "--horizon 1")
+
+
+# ----------------------------------------------------------------------------- the table writer
+def test_markdown_table_and_value_formats():
+    assert markdown_table(["a", "b"], [[1, "x|y"]]) == "| a | b |\n|---|---|\n| 1 | x\\|y |"
+    assert [format_value(v) for v in (True, None, float("nan"), 0.0, 3, 1234.5678, "s")] == \
+        ["yes", "-", "-", "0", "3", "1235", "s"]
+    assert format_value(1.5e-5, 1e6, 3) == "15" and format_value(float("inf"), missing="n/a") == "n/a"
+    assert rows_table([{"k": 2.0}], [Column("k", "K", format=lambda r: f"<{r['k']}>")]).endswith("| <2.0> |")
+    with pytest.raises(ValueError, match="2 cells for 1 columns"):
+        markdown_table(["a"], [[1, 2]])
+
+
+# ----------------------------------------------------------------------------- the evaluation loop
+def test_agents_and_the_test_agent_are_predictors():
+    import agents
+
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=1.1)
+    assert isinstance(ConstantAgent(), Predictor) and isinstance(agents.make("fsmc", env), Predictor)
+    assert not isinstance(object(), Predictor)
+
+
+@pytest.mark.parametrize("first", ["fsmc_gym.evaluation", "fsmc_gym.metrics"])
+def test_metrics_reexports_the_loop_whichever_module_is_imported_first(first):
+    code = (f"import {first}; from fsmc_gym.metrics import run_episode, run_episodes, Predictor; "
+            "import fsmc_gym.evaluation as e; assert run_episode is e.run_episode and run_episodes is e.run_episodes")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr

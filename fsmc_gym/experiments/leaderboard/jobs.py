@@ -206,4 +206,5 @@ def interrupts_as_keyboard() -> Iterator[dict]:
         yield state
     finally:
         for s, h in previous.items():
-            signal.signal(s, h)
+            if h is not None:  # None: a handler installed outside Python, which cannot be restored from here
+                signal.signal(s, h)
