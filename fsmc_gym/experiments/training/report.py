@@ -40,8 +40,7 @@ def evaluation_table(models: dict[str, str | Path] | None = None, scenarios: dic
     rmse, max_err = metric("rmse"), metric("max_abs_error")
     keys = ["rmse", "max_abs_error", "torque_tv_rate_1", "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2"]
     headers = ["agent", "scenario", "episodes", rmse.header("µm"), f"{max_err.header('µm')} (worst)",
-               f"{metric('torque_tv_rate_1').label} 1, 2 [{metric('torque_tv_rate_1').unit}]",
-               f"{metric('hf_power_share_1').label} 1, 2", "terminated"]
+               f"TV rate 1, 2 [{metric('torque_tv_rate_1').display_unit}]", "HF share 1, 2", "terminated"]
     rows = []
     for scen, seeds in scenarios.items():
         env = gym.make(ENV_ID, scenario=scen)
