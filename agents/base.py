@@ -12,72 +12,49 @@ and the **nominal** arm only (never the true one)::
     action = clip(u / torque_limit, -1, 1)
 
 Subclasses supply only the switching term per task axis (:meth:`TaskSpaceAgent._axis_force`).
-The code of :meth:`TaskSpaceAgent._control` runs twice over: on plain Python floats for one
-observation (no numpy, ~µs) and on numpy arrays for a batch ``(N, 21)`` (no Python loop over the
-batch); the two differ only in the elementwise functions they are handed (:data:`SCALAR_OPS`,
-:data:`ARRAY_OPS`) and are tested equal.
+The code of :meth:`TaskSpaceAgent._control` runs on plain Python floats for one observation (no
+numpy, ~µs) and on numpy arrays for a batch ``(N, 21)`` (no Python loop over the batch); the two
+differ only in the ``xp`` namespace they are handed (:data:`fsmc_gym.elementwise.FLOATS`,
+:data:`~fsmc_gym.elementwise.ARRAYS`: the project's one convention) and are tested equal. The
+feed-forward is the model's :func:`fsmc_gym.model.computed_task_force` with the nominal arm.
+
+Bad input: an observation with a non-finite entry that the law reads raises ``ValueError`` naming
+the entries (never a NaN action); gains must be numbers (no strings, no booleans) and ``A`` must be
+positive definite (``s^T A s > 0`` for ``s != 0``: the ``-A s`` term damps the sliding variable).
 """
 
 from __future__ import annotations
 
-import math
+from math import isfinite
 from typing import Any, ClassVar
 
 import numpy as np
 
-from agents.nominal import feedforward
-from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
-from fsmc_gym.scenario import Scenario
+from agents.nominal import NominalSpec, gain_pair
+from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.model import computed_task_force
+from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
 
-__all__ = ["ARRAY_OPS", "SCALAR_OPS", "DIAGNOSTIC_KEYS", "TaskSpaceAgent", "gain_pair", "scenario_of", "smooth_sign"]
+__all__ = ["DIAGNOSTIC_KEYS", "NominalSpec", "TaskSpaceAgent", "gain_pair", "smooth_sign"]
 
 _Q, _DQ = OBS_SLICES["q"].start, OBS_SLICES["dq"].start
 _E, _DE = OBS_SLICES["e"].start, OBS_SLICES["de"].start
 _DDXR = OBS_SLICES["ddx_ref"].start
+_READ = np.array([j for name in ("q", "dq", "e", "de", "ddx_ref") for j in range(OBS_SLICES[name].start,
+                                                                                 OBS_SLICES[name].stop)])
+"""The observation entries the law reads."""
 
 DIAGNOSTIC_KEYS = ("s", "xr_ddot", "F_hat", "switching", "F", "u", "saturated", "fuzzy_fallback")
 """Per-axis (``s`` ... ``F``) or per-joint (``u``, ``saturated``) values of the last ``predict``."""
 
 
-class _ScalarOps:
-    """Elementwise functions on Python floats (the single-observation fast path)."""
-
-    cos = staticmethod(math.cos)
-    sin = staticmethod(math.sin)
-    abs = staticmethod(abs)
-    any = staticmethod(bool)
-
-    @staticmethod
-    def sign(x: float) -> float:
-        """``sgn`` with ``sgn(0) = 0`` (E7)."""
-        return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-
-    @staticmethod
-    def clip(x: float, lo: float, hi: float) -> float:
-        return lo if x < lo else (hi if x > hi else x)
-
-    @staticmethod
-    def where(cond: bool, a: float, b: float) -> float:
-        return a if cond else b
+def _entry_names(index) -> str:
+    names = [f"{name}[{j - OBS_SLICES[name].start}]" for name, _ in OBS_FIELDS
+             for j in range(OBS_SLICES[name].start, OBS_SLICES[name].stop) if j in set(index)]
+    return ", ".join(names)
 
 
-class _ArrayOps:
-    """The same functions on numpy arrays (the batch path)."""
-
-    cos = staticmethod(np.cos)
-    sin = staticmethod(np.sin)
-    abs = staticmethod(np.abs)
-    any = staticmethod(np.any)
-    sign = staticmethod(np.sign)
-    clip = staticmethod(np.clip)
-    where = staticmethod(np.where)
-
-
-SCALAR_OPS = _ScalarOps()
-ARRAY_OPS = _ArrayOps()
-
-
-def smooth_sign(s, gamma: float, xp=SCALAR_OPS):
+def smooth_sign(s, gamma: float, xp=FLOATS):
     """``phi(s) = smf(s) - zmf(s)`` on ``[-gamma, gamma]`` in closed form (DESIGN erratum E4).
 
     ``phi = 2 s / gamma - s |s| / gamma^2`` for ``|s| <= gamma`` and ``sign(s)`` beyond, written as
@@ -87,52 +64,38 @@ def smooth_sign(s, gamma: float, xp=SCALAR_OPS):
     return z * (2.0 - xp.abs(z))
 
 
-def scenario_of(env: Any) -> Scenario:
-    """The :class:`~fsmc_gym.Scenario` of an env (wrapped or not), or ``env`` if it is one."""
-    if isinstance(env, Scenario):
-        return env
-    scenario = getattr(getattr(env, "unwrapped", env), "scenario", None)
-    if not isinstance(scenario, Scenario):
-        raise TypeError(f"expected a TaskSpaceTwoLink env or a Scenario, got {type(env).__name__}")
-    return scenario
-
-
-def gain_pair(value: Any, name: str, positive: bool = False, nonnegative: bool = False) -> tuple:
-    """Two floats per task axis (or joint) from one number or a pair, validated."""
-    try:
-        arr = np.broadcast_to(np.asarray(value, dtype=float), (2,))
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be one number or two, got {value!r}") from None
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be two finite numbers, got {value!r}")
-    if positive and np.any(arr <= 0):
-        raise ValueError(f"{name} must be positive, got {value!r}")
-    if nonnegative and np.any(arr < 0):
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
-    return tuple(float(v) for v in arr)
-
-
 def _gain_matrix(value: Any, name: str) -> np.ndarray:
-    """A 2x2 gain: two numbers mean a diagonal matrix (Table 2), a nested pair a full one (eq. 19)."""
+    """A 2x2 positive definite gain: two numbers mean a diagonal matrix (Table 2), a nested pair a
+    full one (eq. 19); positive definite means ``s^T A s > 0`` for every ``s != 0``."""
     try:
+        gain_pair(1.0 if isinstance(value, (list, tuple)) and value and isinstance(value[0], (list, tuple))
+                  else value, name)  # strings and booleans are refused here, by name
+        if isinstance(value, (list, tuple)):
+            for row in value:
+                if isinstance(row, (list, tuple)):
+                    gain_pair(row, name)
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be two numbers (a diagonal) or a 2x2 matrix, got {value!r}") from None
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be two numbers (a diagonal) or a 2x2 matrix, got {value!r}: {exc}") from None
     if arr.shape in ((), (2,)):
         arr = np.diag(np.broadcast_to(arr, (2,)))
     if arr.shape != (2, 2) or not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be two numbers (a diagonal) or a finite 2x2 matrix, got {value!r}")
+    if not np.all(np.linalg.eigvalsh(0.5 * (arr + arr.T)) > 0):
+        raise ValueError(f"{name} = {arr.tolist()} is not positive definite (s^T {name} s <= 0 for some s); "
+                         f"the -{name} s term of eq. 19 must damp the sliding variable")
     return arr
 
 
 class TaskSpaceAgent:
     """Base of the paper's task-space controllers: ``predict`` and the common law (module doc).
 
-    Built from an env (or its :class:`~fsmc_gym.Scenario`), of which it keeps only the nominal
-    arm, the torque limit and the task-space force bound; the true arm is never read.
+    It reads only a :class:`~agents.nominal.NominalSpec` (the nominal arm, the torque limit and the
+    task-space force bound), built from an env or its :class:`~fsmc_gym.Scenario`; the true arm is
+    never read.
 
     Args:
-        env: a ``TaskSpaceTwoLink`` env (wrapped or not) or a Scenario.
+        env: a ``TaskSpaceTwoLink`` env (single or vector, wrapped or not), a Scenario or a NominalSpec.
         lam: sliding-surface slopes ``lam = diag(lam_x, lam_y)`` [1/s] (eq. 14).
         A: the linear gain ``A`` [N s/m], two numbers for a diagonal or a 2x2 matrix (eq. 19).
     """
@@ -141,14 +104,14 @@ class TaskSpaceAgent:
     parameters: ClassVar[tuple[str, ...]] = ("lam", "A")
 
     def __init__(self, env: Any, *, lam, A) -> None:
-        scenario = scenario_of(env)
-        self.nominal_arm = scenario.nominal_arm
-        self.torque_limit = gain_pair(scenario.torque_limit, "torque_limit", positive=True)
-        self.force_bound = gain_pair(scenario.force_bound, "force_bound", positive=True)
+        self.nominal = spec = NominalSpec.of(env)
+        self.nominal_arm = spec.nominal_arm
+        self.torque_limit = spec.torque_limit
+        self.force_bound = spec.force_bound
         self.lam = gain_pair(lam, "lam", positive=True)
         self.A = _gain_matrix(A, "A")
         self.config_name: str | None = None
-        self._pf = self.nominal_arm.floats()
+        self._dc = spec.constants
         self._A4 = tuple(float(v) for v in self.A.ravel())
         self._raw: tuple | None = None
         self._batch: int | None = None
@@ -165,9 +128,13 @@ class TaskSpaceAgent:
         Returns ``(action, state)``: ``action`` has shape ``(2,)`` or ``(N, 2)`` in ``[-1, 1]``
         (``u / torque_limit``, clipped; float64), ``state`` is passed through (the controllers are
         stateless). ``episode_start`` and ``deterministic`` are accepted and ignored.
+        ``ValueError`` if an entry the law reads (``q``, ``dq``, ``e``, ``de``, ``ddx_ref``) is not finite.
         """
         if type(observation) is np.ndarray and observation.shape == (OBS_SIZE,):
-            out = self._control(observation.tolist(), SCALAR_OPS)
+            o = observation.tolist()
+            out = self._control(o, FLOATS)
+            if not (isfinite(out[0]) and isfinite(out[1])) or not isfinite(sum(o)):
+                self._check_finite(observation[None])
             self._raw, self._batch = out, None
             return np.array((out[0], out[1])), state
         obs = np.asarray(observation, dtype=float)
@@ -175,9 +142,21 @@ class TaskSpaceAgent:
             return self.predict(obs, state, episode_start, deterministic)
         if obs.ndim != 2 or obs.shape[1] != OBS_SIZE:
             raise ValueError(f"observation has shape {obs.shape}; expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
-        out = self._control(np.ascontiguousarray(obs.T), ARRAY_OPS)
+        if not np.isfinite(obs.sum()):
+            self._check_finite(obs)
+        out = self._control(np.ascontiguousarray(obs.T), ARRAYS)
         self._raw, self._batch = out, obs.shape[0]
         return np.stack((out[0], out[1]), -1), state
+
+    @staticmethod
+    def _check_finite(obs: np.ndarray) -> None:
+        """``ValueError`` naming the non-finite entries the law reads (rows of a batch too)."""
+        bad = ~np.isfinite(obs[:, _READ])
+        if bad.any():
+            rows = np.flatnonzero(bad.any(1))
+            where = "" if obs.shape[0] == 1 else f" in row(s) {rows[:10].tolist()} of the batch"
+            raise ValueError(f"observation entries {_entry_names(_READ[bad.any(0)])} are not finite{where}; "
+                             "a controller cannot act on them (reset the env)")
 
     @property
     def diagnostics(self) -> dict[str, np.ndarray]:
@@ -217,9 +196,8 @@ class TaskSpaceAgent:
         s2 = de2 + l2 * e2
         xr1 = o[_DDXR] - l1 * de1                     # eq. 17, E2
         xr2 = o[_DDXR + 1] - l2 * de2
-        q12 = q1 + q2
-        fh1, fh2, j11, j12, j21, j22 = feedforward(self._pf, xp.cos(q1), xp.sin(q1), xp.cos(q12), xp.sin(q12),
-                                                   o[_DQ], o[_DQ + 1], xr1, xr2)  # eq. 20
+        fh1, fh2, j11, j12, j21, j22 = computed_task_force(self._dc, q1, q2, o[_DQ], o[_DQ + 1], xr1, xr2,
+                                                           xp)  # eq. 20, nominal arm
         a11, a12, a21, a22 = self._A4
         fe1 = fh1 - (a11 * s1 + a12 * s2)
         fe2 = fh2 - (a21 * s1 + a22 * s2)

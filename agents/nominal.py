@@ -1,55 +1,81 @@
-"""The nominal-model feed-forward of the task-space controllers, in closed form (paper eq. 5-12, 20).
+"""What a classical controller may know of the task: the nominal spec (paper Table 1; DESIGN section 3).
 
-:func:`feedforward` computes ``F_hat = Mx_hat(q) x_r'' + Hx_hat(q, q')`` (paper eq. 20, with the
-nominal parameters and no disturbance) and the nominal Jacobian ``J_hat(q)`` (eq. 5) that maps the
-task force to joint torques, ``u = J_hat^T F`` (eq. 9). It never forms ``Mx_hat`` itself::
+A controller reads the **nominal** arm (the paper's estimates, never the true one), the joint torque
+limits (to normalize its action) and the task-space force bounds (the fuzzy SMC's eq. 40-41), and
+nothing else of the scenario. :class:`NominalSpec` holds exactly these, built from an env (wrapped
+or not) or a :class:`~fsmc_gym.Scenario` by :meth:`NominalSpec.of`.
 
-    F_hat = J^-T [ M J^-1 (x_r'' - J' q') + V q' + G ]
-          = J^-T M J^-1 x_r'' + J^-T (V q' + G) - Mx J' q'  =  Mx x_r'' + Hx     (eq. 11-12)
-
-with the closed-form inverse of the 2x2 Jacobian (``det J = L1 L2 sin q2``).
-
-The body is plain arithmetic (``+ - * /``) on its arguments, so the same code runs on Python
-floats (one observation: no numpy at all) and on numpy arrays (a batch, elementwise); only the
-trigonometric functions are supplied by the caller (``math`` or ``numpy``). It is tested equal to
-:func:`fsmc_gym.model.task_mass_matrix` and :func:`fsmc_gym.model.task_bias`.
+The feed-forward ``F_hat = Mx_hat(q) x_r'' + Hx_hat(q, q')`` (paper eq. 20) and ``J_hat`` are the
+model's own :func:`fsmc_gym.model.computed_task_force` with the nominal arm's constants
+(:attr:`NominalSpec.constants`): the arm's mathematics is written once, in :mod:`fsmc_gym.model`.
 """
 
 from __future__ import annotations
 
-__all__ = ["feedforward"]
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fsmc_gym.model import ArmParams
+from fsmc_gym.scenario import Scenario
+
+__all__ = ["NominalSpec", "gain_pair"]
 
 
-def feedforward(pf: tuple, c1, s1, c12, s12, dq1, dq2, xr1, xr2):
-    """``(F_hat_x, F_hat_y, J11, J12, J21, J22)`` of the arm ``pf = ArmParams.floats()``.
+def _reject_non_numbers(value: Any, name: str) -> None:
+    """Strings and booleans are not numbers (``"15"`` would become (1, 5), ``True`` 1): refuse them."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "fiu":
+            raise ValueError(f"{name} must be numbers, got {value!r} (dtype {value.dtype})")
+        return
+    if isinstance(value, (list, tuple)):
+        for item in value:
+            _reject_non_numbers(item, name)
+        return
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"{name} must be numbers, got {value!r} (a {type(value).__name__})")
 
-    Arguments are ``cos q1, sin q1, cos(q1 + q2), sin(q1 + q2)``, the joint velocities and the
-    reference acceleration ``x_r''`` (paper eq. 17, E2), each a float or an array (all of one kind).
-    """
-    L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
-    s2 = s12 * c1 - c12 * s1  # sin q2, cos q2 from the angle-difference identities
-    c2 = c12 * c1 + s12 * s1
-    # nominal Jacobian J (eq. 5) and det J = L1 L2 sin q2
-    j11 = -L1 * s1 - L2 * s12
-    j12 = -L2 * s12
-    j21 = L1 * c1 + L2 * c12
-    j22 = L2 * c12
-    det = L1 * L2 * s2
-    # b = x_r'' - J' q' (eq. 6), then the joint acceleration qdd_r = J^-1 b
-    w1 = dq1 * dq1
-    w12 = (dq1 + dq2) * (dq1 + dq2)
-    b1 = xr1 + L1 * c1 * w1 + L2 * c12 * w12
-    b2 = xr2 + L1 * s1 * w1 + L2 * s12 * w12
-    a1 = (j22 * b1 - j12 * b2) / det
-    a2 = (j11 * b2 - j21 * b1) / det
-    # computed torque tau = M qdd_r + V q' + G (eq. 1)
-    k = m2 * L1 * r2
-    m22 = m2 * r2 * r2 + I2
-    m12 = m22 + k * c2
-    m11 = m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22 + 2.0 * k * c2
-    h = k * s2
-    g2 = m2 * g * r2 * c12
-    t1 = m11 * a1 + m12 * a2 - h * (2.0 * dq1 * dq2 + dq2 * dq2) + (m1 * r1 + m2 * L1) * g * c1 + g2
-    t2 = m12 * a1 + m22 * a2 + h * dq1 * dq1 + g2
-    # F_hat = J^-T tau
-    return (j22 * t1 - j21 * t2) / det, (j11 * t2 - j12 * t1) / det, j11, j12, j21, j22
+
+def gain_pair(value: Any, name: str, positive: bool = False, nonnegative: bool = False) -> tuple:
+    """Two floats per task axis (or joint) from one number or a pair, validated (no strings, no bools)."""
+    _reject_non_numbers(value, name)
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=float), (2,))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be one number or two, got {value!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be two finite numbers, got {value!r}")
+    if positive and np.any(arr <= 0):
+        raise ValueError(f"{name} must be positive, got {value!r}")
+    if nonnegative and np.any(arr < 0):
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return tuple(float(v) for v in arr)
+
+
+@dataclass(frozen=True)
+class NominalSpec:
+    """The nominal arm, the torque limits [N m] and the task-space force bounds [N] per axis."""
+
+    nominal_arm: ArmParams
+    torque_limit: tuple
+    force_bound: tuple
+    constants: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.nominal_arm, ArmParams):
+            raise TypeError(f"NominalSpec.nominal_arm must be an ArmParams, got {type(self.nominal_arm).__name__}")
+        object.__setattr__(self, "torque_limit", gain_pair(self.torque_limit, "torque_limit", positive=True))
+        object.__setattr__(self, "force_bound", gain_pair(self.force_bound, "force_bound", positive=True))
+        object.__setattr__(self, "constants", self.nominal_arm.constants())
+
+    @classmethod
+    def of(cls, source: Any) -> "NominalSpec":
+        """The spec of a ``TaskSpaceTwoLink`` env (single or vector, wrapped or not), a Scenario, or a spec."""
+        if isinstance(source, NominalSpec):
+            return source
+        scenario = source if isinstance(source, Scenario) else getattr(getattr(source, "unwrapped", source),
+                                                                       "scenario", None)
+        if not isinstance(scenario, Scenario):
+            raise TypeError(f"expected a TaskSpaceTwoLink env, a Scenario or a NominalSpec, got {type(source).__name__}")
+        return cls(scenario.nominal_arm, scenario.torque_limit, scenario.force_bound)

@@ -12,7 +12,9 @@ its closed form, DESIGN erratum E5).
 
 Every membership function and the engine take either plain Python floats (the single-observation
 fast path, no numpy) or numpy arrays of any shape (a batch; evaluated without Python loops over
-the batch). Both paths are tested equal.
+the batch). A membership function is written once, :meth:`MembershipFunction.degree` with the
+``xp`` namespace of :mod:`fsmc_gym.elementwise` (the project's one convention for floats vs
+arrays); both paths are tested equal.
 
 Membership functions (DESIGN erratum E3: the paper's eq. 38-39 are the standard Z/S shapes only
 for ``gamma = 1/2``; these are the normalized standard forms on ``[a, b]``):
@@ -30,6 +32,8 @@ from dataclasses import dataclass, field
 from typing import Sequence, Union
 
 import numpy as np
+
+from fsmc_gym.elementwise import ARRAYS, FLOATS
 
 Value = Union[float, np.ndarray]
 
@@ -52,19 +56,19 @@ class MembershipFunction:
     """A membership function ``mu(x) in [0, 1]``; ``mu(x)`` takes a float or an array."""
 
     def __call__(self, x: Value) -> Value:
-        return self.scalar(x) if _is_scalar(x) else self.array(np.asarray(x, dtype=float))
+        return self.degree(x, FLOATS) if _is_scalar(x) else self.degree(np.asarray(x, dtype=float), ARRAYS)
 
-    def scalar(self, x: float) -> float:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def array(self, x: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+    def degree(self, x: Value, xp) -> Value:  # pragma: no cover - abstract
+        """``mu(x)`` elementwise, with ``xp`` = :data:`~fsmc_gym.elementwise.FLOATS` or ``ARRAYS``."""
         raise NotImplementedError
 
 
 @dataclass(frozen=True)
 class ZShaped(MembershipFunction):
     """Standard Z-shaped (spline) membership on ``[a, b]``, ``a < b`` (E3; paper eq. 38 with
-    ``a = -gamma``, ``b = gamma``): 1 below ``a``, 0 above ``b``, C1, ``zmf((a+b)/2) = 1/2``."""
+    ``a = -gamma``, ``b = gamma``): 1 below ``a``, 0 above ``b``, C1, ``zmf((a+b)/2) = 1/2``.
+
+    With ``z = clip((x - a) / (b - a), 0, 1)``: ``1 - 2 z^2`` for ``z <= 1/2``, ``2 (1 - z)^2`` beyond."""
 
     a: float
     b: float
@@ -73,24 +77,10 @@ class ZShaped(MembershipFunction):
         if not (math.isfinite(self.a) and math.isfinite(self.b) and self.a < self.b):
             raise ValueError(f"ZShaped needs finite a < b, got a={self.a!r}, b={self.b!r}")
 
-    def scalar(self, x: float) -> float:
-        a, b = self.a, self.b
-        if x <= a:
-            return 1.0
-        if x >= b:
-            return 0.0
-        if x <= 0.5 * (a + b):
-            z = (x - a) / (b - a)
-            return 1.0 - 2.0 * z * z
-        z = (x - b) / (b - a)
-        return 2.0 * z * z
-
-    def array(self, x: np.ndarray) -> np.ndarray:
-        a, b = self.a, self.b
-        lo = (x - a) / (b - a)
-        hi = (x - b) / (b - a)
-        inner = np.where(x <= 0.5 * (a + b), 1.0 - 2.0 * lo * lo, 2.0 * hi * hi)
-        return np.where(x <= a, 1.0, np.where(x >= b, 0.0, inner))
+    def degree(self, x, xp):
+        z = xp.clip((x - self.a) / (self.b - self.a), 0.0, 1.0)
+        w = 1.0 - z
+        return xp.where(z <= 0.5, 1.0 - 2.0 * z * z, 2.0 * w * w)
 
 
 @dataclass(frozen=True)
@@ -104,11 +94,8 @@ class SShaped(MembershipFunction):
     def __post_init__(self) -> None:
         object.__setattr__(self, "_z", ZShaped(self.a, self.b))
 
-    def scalar(self, x: float) -> float:
-        return 1.0 - self._z.scalar(x)
-
-    def array(self, x: np.ndarray) -> np.ndarray:
-        return 1.0 - self._z.array(x)
+    def degree(self, x, xp):
+        return 1.0 - self._z.degree(x, xp)
 
 
 @dataclass(frozen=True)
@@ -122,11 +109,8 @@ class Interval(MembershipFunction):
         if not self.lo <= self.hi:
             raise ValueError(f"Interval needs lo <= hi, got lo={self.lo!r}, hi={self.hi!r}")
 
-    def scalar(self, x: float) -> float:
-        return 1.0 if self.lo <= x <= self.hi else 0.0
-
-    def array(self, x: np.ndarray) -> np.ndarray:
-        return ((x >= self.lo) & (x <= self.hi)).astype(float)
+    def degree(self, x, xp):
+        return xp.where(x >= self.lo, xp.where(x <= self.hi, 1.0, 0.0), 0.0)
 
 
 @dataclass(frozen=True)
@@ -159,7 +143,7 @@ class Rule:
         object.__setattr__(self, "antecedents", tuple(self.antecedents))
         active = tuple((j, mf) for j, mf in enumerate(self.antecedents) if mf is not None)
         object.__setattr__(self, "_active", active)
-        object.__setattr__(self, "_scalar_mfs", tuple((j, mf.scalar) for j, mf in active))
+        object.__setattr__(self, "_scalar_mfs", tuple((j, mf.degree) for j, mf in active))
 
     def strength(self, x: Sequence[Value]) -> Value:
         """Firing strength, the product t-norm of the membership degrees (paper eq. 43)."""
@@ -173,7 +157,7 @@ class Rule:
     def _strength_scalar(self, x: Sequence[float]) -> float:
         f = 1.0
         for j, mu in self._scalar_mfs:
-            f *= mu(x[j])
+            f *= mu(x[j], FLOATS)
             if f == 0.0:  # the product stays 0: skip the rest
                 return 0.0
         return f

@@ -2,22 +2,25 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import deque
+from math import hypot, isfinite
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
+from gymnasium.error import ResetNeeded
 
 from fsmc_gym.backends import make_backend
-from fsmc_gym.metrics import reward_terms
-from fsmc_gym.model import ArmParams, inverse_kinematics, kinematics_scalar
-from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
+from fsmc_gym.episode import RESET_OPTIONS, TERMINATION_REASONS, EpisodeRules, action_array
+from fsmc_gym.model import task_state
+from fsmc_gym.observation import OBS_SIZE
 from fsmc_gym.rendering import ArmRenderer, frame_rate, steps_per_frame
 from fsmc_gym.scenario import Scenario, load_scenario
 
-RESET_OPTIONS = frozenset({"true_arm"})
+__all__ = ["RESET_OPTIONS", "TaskSpaceTwoLinkEnv"]
 
 
 class TaskSpaceTwoLinkEnv(gym.Env):
@@ -40,8 +43,12 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(low, high, (21,), float64)`` with finite bounds wide enough for any state reached before the
-    episode ends (torque: the torque limit; t: [0, horizon]); unpack it by name with
+    ``Box(low, high, (21,), float64)`` whose bounds come from the scenario and always contain the
+    observation (:mod:`fsmc_gym.episode`): ``q`` and ``dq`` the state bound (``|q'_i| <=
+    max_joint_speed``, 100 rad/s), ``x``, ``dx``, ``e``, ``de`` twice the largest arm's reach, the
+    velocities it gives and the noise (limited to 8 standard deviations), the reference's entries their
+    largest values at the control instants of the horizon, torque the torque limit, t ``[0, horizon]``;
+    unpack it by name with
     :func:`fsmc_gym.unpack`:
 
     | index | name      | unit   | meaning                                         |
@@ -81,11 +88,17 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     ## Episode End
 
-    Terminated, with ``info["termination_reason"]``, when the state stops being finite
-    (``"state_not_finite"``; the observation keeps the last finite state), when ``|sin q2|`` falls
-    below ``termination.min_abs_sin_q2`` (``"near_singularity"``) or when the end effector is more
-    than ``termination.max_error`` from the reference (``"left_workspace"``). Truncated at the
-    horizon: ``max_episode_steps = horizon / control_period`` (10 000 in the paper scenario).
+    Terminated, with ``info["termination_reason"]``, checked in this order: the new state is not
+    finite (``"state_not_finite"``) or outside the state bound, ``|q'_i| > max_joint_speed`` or
+    ``|q_i| > 2 pi + max_joint_speed * horizon`` (``"state_bound"``; in both cases the observation keeps
+    the last state inside the bound), ``|sin q2|`` falls below ``termination.min_abs_sin_q2``
+    (``"near_singularity"``), the end effector is more than ``termination.max_error`` from the
+    reference (``"left_workspace"``). Truncated at the horizon: ``max_episode_steps = horizon /
+    control_period`` (10 000 in the paper scenario), which the registered spec carries (``gym.make``
+    adds the ``TimeLimit`` of 10 000 steps; it and the env truncate at the same step). The env's
+    ``spec.max_episode_steps`` is its scenario's; for a scenario with another horizon pass it to
+    ``gym.make(..., max_episode_steps=scenario.max_episode_steps)`` so that the ``TimeLimit`` agrees
+    (:func:`fsmc_gym.make_env` does).
 
     ## Arguments
 
@@ -123,6 +136,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "rgb_array_list"], "render_fps": 50}
+    _spec: EnvSpec | None = None
 
     def __init__(self, scenario: Scenario | str | dict | None = None, backend: str = "analytic",
                  render_mode: str | None = None, **overrides: Any) -> None:
@@ -132,24 +146,22 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
-        self.reference = sc.make_reference()
+        self.rules = rules = EpisodeRules(sc)
+        self.reference = rules.reference
         self.disturbance = sc.make_disturbance()
-        self.dt = float(sc.control_period)
-        self.max_episode_steps = sc.max_episode_steps
-        self.torque_limit = np.asarray(sc.torque_limit, dtype=float)
-        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.observation_space = self._observation_space()
-        self._umax = tuple(float(v) for v in sc.torque_limit)
-        self._reward = sc.reward
-        term = sc.termination
-        self._term_consts = (term.min_abs_sin_q2, term.max_error)
-        self._noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
+        self.dt = rules.dt
+        self.max_episode_steps = rules.max_episode_steps
+        self.torque_limit = rules.torque_limit
+        self.action_space = rules.action_space
+        self.observation_space = rules.observation_space
+        self._noisy = bool(rules.noise[0] or rules.noise[1])
         self.true_arm = sc.true_arm
-        self._pf = self.true_arm.floats()
+        self._dc = self.true_arm.constants()
         self._t = 0.0
         self._steps = 0
         self._u = (0.0, 0.0)
         self._clip_count = 0
+        self._ready = False  # a reset has succeeded
         self._obs = np.zeros(OBS_SIZE)
         self._renderer = None
         self._trace: deque = deque(maxlen=4000)
@@ -160,146 +172,129 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         #: shown in the rendered frame when set, e.g. env.unwrapped.agent_name = "fsmc"
         self.agent_name: str | None = None
 
-    def _observation_space(self) -> spaces.Box:
-        """Finite bounds wide enough for any state the episode can reach before it ends."""
-        sc = self.scenario
-        reach = 2.0 * float(np.max(sc.true_arm.L1) + np.max(sc.true_arm.L2)) * (1 + max(sc.randomize.values(), default=0))
-        bounds = {"q": 1e4, "dq": 1e4, "x": reach, "dx": 1e4, "e": 2 * reach, "de": 1e4,
-                  "x_ref": reach, "dx_ref": 1e4, "ddx_ref": 1e4}
-        high = np.empty(OBS_SIZE)
-        for name, bound in bounds.items():
-            high[OBS_SLICES[name]] = bound
-        high[OBS_SLICES["torque"]] = self.torque_limit
-        high[OBS_SLICES["t"]] = sc.horizon + sc.control_period
-        low = -high
-        low[OBS_SLICES["t"]] = 0.0
-        return spaces.Box(low, high, dtype=np.float64)
+    @property
+    def spec(self) -> EnvSpec | None:
+        """The registered spec with this scenario's own step limit (``horizon / control_period``)."""
+        spec = self._spec
+        if spec is not None and spec.max_episode_steps != self.max_episode_steps:
+            spec = self._spec = dataclasses.replace(spec, max_episode_steps=self.max_episode_steps)
+        return spec
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        self._spec = value
 
     # ---------------------------------------------------------------- episode
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode (see Starting State). Atomic: a bad option or a true arm that cannot start
+        raises :class:`~fsmc_gym.episode.ResetError` and leaves the env, its generator included,
+        exactly as it was (the previous episode goes on)."""
+        pinned = self.rules.reset_arm(options)  # bad options fail here, before anything changes
+        saved = (self._np_random, self._np_random_seed,
+                 None if self._np_random is None else self._np_random.bit_generator.state)
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = set(options) - RESET_OPTIONS
-        if unknown:
-            raise ValueError(f"reset: unknown option(s) {sorted(unknown)}; known: {sorted(RESET_OPTIONS)}")
-        sc = self.scenario
-        pinned = options.get("true_arm")
-        if pinned is not None and not isinstance(pinned, ArmParams):
-            raise ValueError(f"reset: options['true_arm'] must be an ArmParams, got {type(pinned).__name__} "
-                             f"{pinned!r}; e.g. fsmc_gym.ArmParams(L1=1.0, L2=0.8, m1=10.0, m2=8.0, I1=0.002, I2=0.0016)")
-        self.true_arm = pinned or sc.sample_true_arm(self.np_random)
-        self._pf = self.true_arm.floats()
+        try:
+            arm = pinned or self.scenario.sample_true_arm(self.np_random)
+            state = self.rules.initial_state(arm)
+        except BaseException:
+            self._np_random, self._np_random_seed = saved[0], saved[1]
+            if saved[0] is not None:
+                saved[0].bit_generator.state = saved[2]
+            raise
+        self.true_arm = arm
+        self._dc = arm.constants()
         self.disturbance.reset(self.np_random)
-        x0 = np.asarray(self.reference.at(0.0)[:2]) + np.asarray(sc.initial_offset)
-        q0 = inverse_kinematics(self.true_arm, x0, elbow_up=sc.elbow_up)
-        self.backend.reset(self.true_arm, (float(q0[0]), float(q0[1]), 0.0, 0.0))
+        self.backend.reset(arm, state)
         self._t, self._steps, self._u, self._clip_count = 0.0, 0, (0.0, 0.0), 0
+        self._ready = True
         self._trace.clear()
         if self._renderer is not None:  # a randomized arm is drawn with its own lengths
-            self._renderer.L1, self._renderer.L2 = float(self.true_arm.L1), float(self.true_arm.L2)
+            self._renderer.L1, self._renderer.L2 = float(arm.L1), float(arm.L2)
         obs = self._observe(self.backend.state)
-        info = self._info(0.0, 0.0, False, (0.0, 0.0))
+        info = self._info(0.0, 0.0, False)
         self._frames = []
         if self.render_mode is not None:
             self._render_frame_if_due()
         return obs, info
 
     def step(self, action):
-        a0, a1 = self._validate_action(action)
-        clipped = not (-1.0 <= a0 <= 1.0 and -1.0 <= a1 <= 1.0)
+        if not self._ready:
+            raise ResetNeeded("call reset() (successfully) before step()")
+        if type(action) is np.ndarray and action.shape == (2,) and action.dtype.kind == "f":
+            a0, a1 = action.tolist()
+        else:
+            a0, a1 = action_array(action, (2,)).tolist()
+        if not (isfinite(a0) and isfinite(a1)):
+            raise ValueError(f"action {[a0, a1]} is not finite; the env's state is unchanged")
+        rules = self.rules
+        u1, u2, clipped = rules.torques(a0, a1)
         if clipped:
             self._clip_count += 1
-            a0, a1 = min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
-        u = (a0 * self._umax[0], a1 * self._umax[1])
-        prev_state, prev_u = self.backend.state, self._u
+        prev_state, (pu1, pu2) = self.backend.state, self._u
         try:
-            state = self.backend.advance(u, self._t, self.dt, self.disturbance, self._last_force)
+            state = self.backend.advance((u1, u2), self._t, self.dt, self.disturbance, self._last_force)
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
             state = (math.nan,) * 4
-        self._t = (self._steps + 1) * self.dt
         self._steps += 1
-        self._u = u
-        reason = None
-        isfinite = math.isfinite
-        if not (isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])):
-            reason, state = "state_not_finite", prev_state
+        self._t = self._steps * self.dt
+        self._u = (u1, u2)
+        bounded, finite = rules.in_bounds(*state), True
+        if not bounded:  # the episode ends with the last state inside the bound
+            finite = isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])
+            state = prev_state
             self.backend.reset(self.true_arm, prev_state)
         obs = self._observe(state)
         ex, ey = self._true_error
-        err = math.hypot(ex, ey)
-        if reason is None:
-            if abs(math.sin(state[1])) < self._term_consts[0]:
-                reason = "near_singularity"
-            elif err > self._term_consts[1]:
-                reason = "left_workspace"
-        tracking, chattering, reward = reward_terms(err, math.hypot(u[0] - prev_u[0], u[1] - prev_u[1]),
-                                                    self._reward)
-        terminated = reason is not None
-        if terminated:
-            reward -= self._reward.termination_penalty
-        truncated = self._steps >= self.max_episode_steps and not terminated
-        info = self._info(tracking, chattering, clipped, self._last_force)
-        if terminated:
-            info["termination_reason"] = reason
+        err = hypot(ex, ey)
+        code = rules.termination(bounded, finite, self._sin_q2, err)
+        tracking, chattering, reward = rules.reward(err, hypot(u1 - pu1, u2 - pu2), code)
+        info = self._info(tracking, chattering, clipped)
+        if code:
+            info["termination_reason"] = TERMINATION_REASONS[code]
         if self.render_mode is not None:
             self._render_frame_if_due()
-        return obs, reward, terminated, truncated, info
+        return obs, reward, code != 0, rules.truncated(self._steps, code), info
 
     # -------------------------------------------------------------- internals
-    def _validate_action(self, action) -> tuple[float, float]:
-        """Two finite numbers, or ``ValueError`` before any state changes (bad input loses nothing)."""
-        if isinstance(action, np.ndarray) and action.shape == (2,) and action.dtype.kind == "f":
-            a0, a1 = action.tolist()
-        else:
-            try:
-                arr = np.asarray(action)
-            except Exception as exc:  # ragged sequences and the like
-                raise ValueError(f"action {action!r} is not a numeric array of shape (2,): {exc}") from None
-            if arr.dtype.kind not in "fiu" or arr.dtype == object:
-                raise ValueError(f"action {action!r} is not numeric (dtype {arr.dtype}); expected 2 floats in [-1, 1]")
-            if arr.shape != (2,):
-                raise ValueError(f"action has shape {arr.shape}, expected (2,)")
-            a0, a1 = float(arr[0]), float(arr[1])
-        if not (math.isfinite(a0) and math.isfinite(a1)):
-            raise ValueError(f"action {[a0, a1]} is not finite; the env's state is unchanged")
-        return a0, a1
-
     def _observe(self, state) -> np.ndarray:
+        """The observation of ``state`` now; keeps the noise-free task state, the true error, the
+        disturbance force and ``sin q2`` for the rules, and the step's values for :meth:`_info`."""
         q1, q2, dq1, dq2 = state
-        x, y, vx, vy = kinematics_scalar(self._pf, q1, q2, dq1, dq2)
-        rx, ry, rvx, rvy, rax, ray = self.reference.at(self._t)
-        self._true_error = (x - rx, y - ry)
+        x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
+        t = self._t
+        ref = self.reference.at(t)
+        self._true_error = (x - ref[0], y - ref[1])
         self._true_task = (x, y, vx, vy)
-        self._last_force = self.disturbance(self._t)
-        nx, ndx = self._noise
-        if nx or ndx:
-            n = self.np_random.normal(size=4)
-            x, y, vx, vy = x + nx * n[0], y + nx * n[1], vx + ndx * n[2], vy + ndx * n[3]
+        fx, fy = self._last_force = self.disturbance(t)
+        if self._noisy:
+            nx, ny, nvx, nvy = self.rules.measurement_noise(self.np_random.normal(size=4).tolist())
+            xm, ym, vxm, vym = x + nx, y + ny, vx + nvx, vy + nvy
+        else:
+            xm, ym, vxm, vym = x, y, vx, vy
         if self.render_mode is not None:
-            self._trace.append(self._true_task[:2])
-        self._values = values = (q1, q2, dq1, dq2, x, y, vx, vy, x - rx, y - ry, vx - rvx, vy - rvy,
-                                 rx, ry, rvx, rvy, rax, ray, self._u[0], self._u[1], self._t)
-        # a new array each step, never written to after it is returned (kept for render)
-        self._obs = np.array(values)
+            self._trace.append((x, y))
+        u1, u2 = self._u
+        # one new array a step: the observation and, after it, the info's arrays (no overlap)
+        self._buf = np.array(EpisodeRules.observation(q1, q2, dq1, dq2, xm, ym, vxm, vym, ref, u1, u2, t)
+                             + (q1, q2, dq1, dq2, x, y, vx, vy) + tuple(ref) + (u1, u2, fx, fy))
+        self._obs = self._buf[:OBS_SIZE]
         return self._obs
 
-    def _info(self, tracking: float, chattering: float, clipped: bool, force) -> dict:
-        """The step's info; its arrays are views of one new array, shared with nothing returned before."""
-        x, y, vx, vy = self._true_task
-        o = self._values  # the observation's entries as floats (indexing the array is slower)
-        v = np.array((o[0], o[1], o[2], o[3], x, y, vx, vy, o[12], o[13], o[14], o[15], o[16], o[17],
-                      o[18], o[19], force[0], force[1]))
+    def _info(self, tracking: float, chattering: float, clipped: bool) -> dict:
+        """The step's info; its arrays are views of the step's new array that do not overlap the
+        observation's, shared with nothing returned before."""
+        v = self._buf
         return {
             "t": self._t,
-            "q": v[0:2],
-            "dq": v[2:4],
-            "x": v[4:6],
-            "dx": v[6:8],
-            "x_ref": v[8:10],
-            "dx_ref": v[10:12],
-            "ddx_ref": v[12:14],
-            "torque": v[14:16],
-            "disturbance": v[16:18],
+            "q": v[21:23],
+            "dq": v[23:25],
+            "x": v[25:27],
+            "dx": v[27:29],
+            "x_ref": v[29:31],
+            "dx_ref": v[31:33],
+            "ddx_ref": v[33:35],
+            "torque": v[35:37],
+            "disturbance": v[37:39],
             "reward_terms": {"tracking": tracking, "chattering": chattering},
             "action_clipped": clipped,
             "clip_count": self._clip_count,

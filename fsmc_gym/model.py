@@ -14,38 +14,74 @@ Each link is a body of mass ``m_i`` whose centre of mass lies ``lc_i`` from its 
 (default ``lc_i = L_i``: the paper's point mass at the distal end) with moment of inertia ``I_i``
 about that centre of mass (default 0: the paper's point mass).
 
-Every function is pure and batched over leading axes: ``q`` and ``dq`` have shape ``(..., 2)``;
-parameters are scalars or arrays that broadcast against ``q[..., 0]`` (so a batch of randomized
-arms is a :class:`ArmParams` whose fields are arrays of shape ``(N,)``). Matrices come back with
-shape ``(..., 2, 2)``. :func:`joint_acceleration_scalar` is the plain-float fast path for one arm,
-tested equal to the batched :func:`joint_acceleration`.
+**Written once, on floats and on arrays.** Each formula is one *term function* of the arm's
+constants ``dc`` (:func:`dynamics_constants`), the angles' ``cos``/``sin`` (:func:`angles`) and the
+joint velocities, in plain arithmetic, so it runs on Python floats (one arm: the single env's
+backend, a classical agent's ``predict`` on one observation) and elementwise on numpy arrays of any
+shape (the vector env, a batch of observations); only :func:`angles` calls the ``xp`` namespace of
+:mod:`fsmc_gym.elementwise`. Three composites take the joint state ``(q1, q2, dq1, dq2)`` and
+``xp``: :func:`forward_dynamics` (the analytic backends, with the true arm), :func:`task_state`
+(the envs' observation, true arm) and :func:`computed_task_force` (the agents' feed-forward, with
+the nominal arm). They are written as compositions of the term functions and run as flat copies
+made by :func:`fsmc_gym.inline.inline` (the same operations without the calls; tested bitwise
+equal to the composition, ``f.__wrapped__``):
+
+====================================  ===============================================  =========
+term function                         value                                            paper
+====================================  ===============================================  =========
+:func:`mass_terms`                    ``M11, M12, M22``                                eq. 1
+:func:`velocity_torques`              ``V(q, q') q'``                                  eq. 1
+:func:`gravity_torques`               ``G(q)``                                         eq. 1
+:func:`jacobian_terms`                ``J11, J12, J21, J22``; ``X = FK(q) = (J21, -J11)``  eq. 5
+:func:`jacobian_dot_qdot_terms`       ``J'(q, q') q'``                                 eq. 6
+:func:`forward_dynamics`              ``q'' = M^-1 (u - V q' - G - J^T T_dx)``         eq. 4, E6
+:func:`task_state`                    ``X, X'`` and ``sin q2``                         eq. 5
+:func:`computed_task_force`           ``F = Mx a + Hx`` (no disturbance) and ``J``     eq. 11-12, 20
+:func:`potential_energy`              ``m g y`` summed over the links                  --
+====================================  ===============================================  =========
+
+The matrix functions (:func:`mass_matrix`, :func:`jacobian`, :func:`task_mass_matrix`, ...) are the
+same terms stacked into arrays of shape ``(..., 2)`` or ``(..., 2, 2)``, batched over leading
+axes: ``q`` and ``dq`` have shape ``(..., 2)``, parameters are scalars or arrays that broadcast
+against ``q[..., 0]`` (a batch of randomized arms is an :class:`ArmParams` whose fields are arrays).
+They serve as the readable API and as test oracles' inputs.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
+from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.inline import inline
+
 __all__ = [
     "ArmParams",
-    "mass_matrix",
+    "angles",
+    "computed_task_force",
     "coriolis_matrix",
-    "velocity_terms",
-    "gravity_terms",
+    "dynamics_constants",
+    "forward_dynamics",
     "forward_kinematics",
+    "gravity_terms",
+    "gravity_torques",
     "inverse_kinematics",
     "jacobian",
     "jacobian_dot_qdot",
-    "task_mass_matrix",
-    "task_bias",
+    "jacobian_dot_qdot_terms",
+    "jacobian_terms",
     "joint_acceleration",
-    "joint_acceleration_scalar",
-    "dynamics_constants",
+    "mass_matrix",
+    "mass_terms",
+    "potential_energy",
+    "task_bias",
+    "task_mass_matrix",
+    "task_state",
     "total_energy",
-    "kinematics_scalar",
+    "velocity_terms",
+    "velocity_torques",
 ]
 
 
@@ -102,63 +138,237 @@ class ArmParams:
     def replace(self, **changes) -> "ArmParams":
         return replace(self, **changes)
 
+    def fields(self) -> tuple:
+        """``(L1, L2, m1, m2, g, I1, I2, r1, r2)`` as given (floats, or arrays for a batch of arms)."""
+        return (self.L1, self.L2, self.m1, self.m2, self.g, self.I1, self.I2, self.r1, self.r2)
+
     def floats(self) -> tuple[float, ...]:
-        """``(L1, L2, m1, m2, g, I1, I2, r1, r2)`` as plain floats, for the scalar fast path."""
-        return tuple(float(v) for v in (self.L1, self.L2, self.m1, self.m2, self.g,
-                                        self.I1, self.I2, self.r1, self.r2))
+        """:meth:`fields` as plain floats (one arm)."""
+        return tuple(float(v) for v in self.fields())
+
+    def constants(self) -> tuple:
+        """:func:`dynamics_constants` of this arm (floats for one arm, arrays for a batch)."""
+        fields = self.fields()
+        return dynamics_constants(fields if any(np.ndim(v) for v in fields) else self.floats())
 
 
-def _split(q: np.ndarray):
+# ------------------------------------------------------------------------------------ term functions
+def dynamics_constants(pf: tuple) -> tuple:
+    """The parameter-only products every term function takes, from ``pf = ArmParams.floats()``
+    (floats, or arrays for a batch of arms), computed once per arm instead of at every evaluation.
+
+    ``(L1, L2, a, m22, m11_0, g1, g2)`` with ``a = m2 L1 r2``, ``m22 = m2 r2^2 + I2``,
+    ``m11_0 = m1 r1^2 + I1 + m2 L1^2 + m22``, ``g1 = (m1 r1 + m2 L1) g``, ``g2 = m2 g r2``.
+    """
+    L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
+    m22 = m2 * r2 * r2 + I2
+    return (L1, L2, m2 * L1 * r2, m22, m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22, (m1 * r1 + m2 * L1) * g,
+            m2 * g * r2)
+
+
+def angles(q1, q2, xp=FLOATS) -> tuple:
+    """``(c1, s1, c2, s2, c12, s12)``: cos/sin of ``q1``, ``q2`` and ``q1 + q2`` (the last two by the
+    angle-sum identities: four calls of ``xp.cos``/``xp.sin``, not six)."""
+    c1, s1 = xp.cos(q1), xp.sin(q1)
+    c2, s2 = xp.cos(q2), xp.sin(q2)
+    return c1, s1, c2, s2, c1 * c2 - s1 * s2, s1 * c2 + c1 * s2
+
+
+def mass_terms(dc: tuple, c2) -> tuple:
+    """``(M11, M12, M22)`` of the joint-space inertia matrix ``M(q)`` (paper eq. 1; ``M21 = M12``)."""
+    ac2 = dc[2] * c2
+    m22 = dc[3]
+    return dc[4] + 2.0 * ac2, m22 + ac2, m22
+
+
+def velocity_torques(dc: tuple, s2, dq1, dq2) -> tuple:
+    """Centrifugal and Coriolis torques ``V(q, q') q'`` (paper eq. 1)."""
+    h = dc[2] * s2
+    return -h * (2.0 * dq1 * dq2 + dq2 * dq2), h * dq1 * dq1
+
+
+def gravity_torques(dc: tuple, c1, c12) -> tuple:
+    """Gravity torques ``G(q)`` (paper eq. 1), the gradient of :func:`potential_energy`."""
+    g2 = dc[6] * c12
+    return dc[5] * c1 + g2, g2
+
+
+def potential_energy(dc: tuple, s1, s12):
+    """``g (m1 y_c1 + m2 y_c2)`` [J], zero at ``y = 0``."""
+    return dc[5] * s1 + dc[6] * s12
+
+
+def jacobian_terms(dc: tuple, c1, s1, c12, s12) -> tuple:
+    """``(J11, J12, J21, J22)`` of the base-frame Jacobian ``J = dX/dq`` (paper eq. 5).
+
+    Its columns hold the forward kinematics: ``X = FK(q) = (L1 c1 + L2 c12, L1 s1 + L2 s12) = (J21, -J11)``.
+    """
+    L1, L2 = dc[0], dc[1]
+    j12, j22 = -L2 * s12, L2 * c12
+    return -L1 * s1 + j12, j12, L1 * c1 + j22, j22
+
+
+def jacobian_dot_qdot_terms(dc: tuple, c1, s1, c12, s12, dq1, dq2) -> tuple:
+    """``J'(q, q') q'``, the velocity-product part of ``X''`` (paper eq. 6)."""
+    L1, L2 = dc[0], dc[1]
+    w1, w12 = dq1 * dq1, (dq1 + dq2) * (dq1 + dq2)
+    return -L1 * c1 * w1 - L2 * c12 * w12, -L1 * s1 * w1 - L2 * s12 * w12
+
+
+@inline(angles, jacobian_terms)
+def task_state(dc: tuple, q1, q2, dq1, dq2, xp=FLOATS) -> tuple:
+    """``(x, y, x', y', sin q2)``: the end effector's ``X = FK(q)`` and ``X' = J q'`` (paper eq. 5), and
+    ``sin q2`` (for the singularity check: ``det J = L1 L2 sin q2``)."""
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2, xp)
+    j11, j12, j21, j22 = jacobian_terms(dc, c1, s1, c12, s12)
+    return j21, -j11, j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2, s2
+
+
+@inline(angles, mass_terms, velocity_torques, gravity_torques, jacobian_terms)
+def forward_dynamics(dc: tuple, q1, q2, dq1, dq2, u1, u2, fx=0.0, fy=0.0, xp=FLOATS) -> tuple:
+    """``q'' = M^-1 (u - V q' - G - J^T T_dx)`` (paper eq. 4; E6): the joint accelerations under the
+    torques ``u`` and the task-space disturbance force ``T_dx = (fx, fy)`` [N]."""
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2, xp)
+    m11, m12, m22 = mass_terms(dc, c2)
+    v1, v2 = velocity_torques(dc, s2, dq1, dq2)
+    g1, g2 = gravity_torques(dc, c1, c12)
+    j11, j12, j21, j22 = jacobian_terms(dc, c1, s1, c12, s12)
+    b1 = u1 - v1 - g1 - (j11 * fx + j21 * fy)
+    b2 = u2 - v2 - g2 - (j12 * fx + j22 * fy)
+    det = m11 * m22 - m12 * m12
+    return (m22 * b1 - m12 * b2) / det, (m11 * b2 - m12 * b1) / det
+
+
+@inline(angles, jacobian_terms, jacobian_dot_qdot_terms, mass_terms, velocity_torques, gravity_torques)
+def computed_task_force(dc: tuple, q1, q2, dq1, dq2, ax, ay, xp=FLOATS) -> tuple:
+    """``(Fx, Fy, J11, J12, J21, J22)``: the task force ``F = Mx(q) a + Hx(q, q')`` that gives the end
+    effector the acceleration ``a = (ax, ay)`` without disturbance (paper eq. 11-13; with the
+    nominal arm and ``a = x_r''`` it is the controllers' ``F_hat``, eq. 20), and ``J`` (eq. 5) that
+    maps it to the torques ``u = J^T F`` (eq. 9). It never forms ``Mx``::
+
+        F = J^-T [ M J^-1 (a - J' q') + V q' + G ]
+
+    with the closed-form inverse of the 2x2 Jacobian (``det J = L1 L2 sin q2``).
+    """
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2, xp)
+    j11, j12, j21, j22 = jacobian_terms(dc, c1, s1, c12, s12)
+    p1, p2 = jacobian_dot_qdot_terms(dc, c1, s1, c12, s12, dq1, dq2)
+    det = j11 * j22 - j12 * j21
+    b1 = ax - p1
+    b2 = ay - p2
+    a1 = (j22 * b1 - j12 * b2) / det  # q''_r = J^-1 (a - J' q')
+    a2 = (j11 * b2 - j21 * b1) / det
+    m11, m12, m22 = mass_terms(dc, c2)
+    v1, v2 = velocity_torques(dc, s2, dq1, dq2)
+    g1, g2 = gravity_torques(dc, c1, c12)
+    t1 = m11 * a1 + m12 * a2 + v1 + g1  # the computed torque M q''_r + V q' + G (eq. 1)
+    t2 = m12 * a1 + m22 * a2 + v2 + g2
+    return (j22 * t1 - j21 * t2) / det, (j11 * t2 - j12 * t1) / det, j11, j12, j21, j22
+
+
+# ------------------------------------------------------------------------------ matrix functions
+def _split(q):
     q = np.asarray(q, dtype=float)
     return q[..., 0], q[..., 1]
 
 
-def _stack2x2(a11, a12, a21, a22) -> np.ndarray:
+def _terms(p: ArmParams, q):
+    q1, q2 = _split(q)
+    return p.constants(), angles(q1, q2, ARRAYS)
+
+
+def _state(p: ArmParams, q, dq) -> tuple:
+    return (p.constants(), *_split(q), *_split(dq))
+
+
+def _vector(a, b) -> np.ndarray:
+    return np.stack(np.broadcast_arrays(a, b), -1)
+
+
+def _matrix(a11, a12, a21, a22) -> np.ndarray:
     a11, a12, a21, a22 = np.broadcast_arrays(a11, a12, a21, a22)
     return np.stack([np.stack([a11, a12], -1), np.stack([a21, a22], -1)], -2)
 
 
+def _matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("...ij,...j->...i", a, v)
+
+
 def mass_matrix(p: ArmParams, q) -> np.ndarray:
-    """Joint-space inertia matrix ``M(q)`` (paper eq. 1; DESIGN section 1), shape ``(..., 2, 2)``."""
-    _, q2 = _split(q)
-    c2 = np.cos(q2)
-    m22 = p.m2 * p.r2**2 + p.I2
-    m12 = m22 + p.m2 * p.L1 * p.r2 * c2
-    m11 = p.m1 * p.r1**2 + p.I1 + p.m2 * p.L1**2 + m22 + 2.0 * p.m2 * p.L1 * p.r2 * c2
-    return _stack2x2(m11, m12, m12, m22)
+    """Joint-space inertia matrix ``M(q)`` (paper eq. 1), shape ``(..., 2, 2)``."""
+    dc, tr = _terms(p, q)
+    m11, m12, m22 = mass_terms(dc, tr[2])
+    return _matrix(m11, m12, m12, m22)
 
 
 def coriolis_matrix(p: ArmParams, q, dq) -> np.ndarray:
     """Christoffel-form Coriolis matrix ``C(q, q')`` with ``C q' = V q'`` and ``M' - 2C`` skew."""
-    _, q2 = _split(q)
+    dc, tr = _terms(p, q)
     dq1, dq2 = _split(dq)
-    h = p.m2 * p.L1 * p.r2 * np.sin(q2)
-    return _stack2x2(-h * dq2, -h * (dq1 + dq2), h * dq1, np.zeros_like(h * dq1))
+    h = dc[2] * tr[3]
+    return _matrix(-h * dq2, -h * (dq1 + dq2), h * dq1, np.zeros_like(h * dq1))
 
 
 def velocity_terms(p: ArmParams, q, dq) -> np.ndarray:
     """Centrifugal and Coriolis torques ``V(q, q') q'`` (paper eq. 1), shape ``(..., 2)``."""
-    _, q2 = _split(q)
-    dq1, dq2 = _split(dq)
-    h = p.m2 * p.L1 * p.r2 * np.sin(q2)
-    return np.stack(np.broadcast_arrays(-h * (2.0 * dq1 * dq2 + dq2**2), h * dq1**2), -1)
+    dc, tr = _terms(p, q)
+    return _vector(*velocity_torques(dc, tr[3], *_split(dq)))
 
 
 def gravity_terms(p: ArmParams, q) -> np.ndarray:
     """Gravity torques ``G(q)`` (paper eq. 1), shape ``(..., 2)``."""
-    q1, q2 = _split(q)
-    c1, c12 = np.cos(q1), np.cos(q1 + q2)
-    g2 = p.m2 * p.g * p.r2 * c12
-    g1 = (p.m1 * p.r1 + p.m2 * p.L1) * p.g * c1 + g2
-    return np.stack(np.broadcast_arrays(g1, g2), -1)
+    dc, tr = _terms(p, q)
+    return _vector(*gravity_torques(dc, tr[0], tr[4]))
 
 
 def forward_kinematics(p: ArmParams, q) -> np.ndarray:
     """End-effector position ``X = FK(q)`` in the base frame [m], shape ``(..., 2)``."""
-    q1, q2 = _split(q)
-    x = p.L1 * np.cos(q1) + p.L2 * np.cos(q1 + q2)
-    y = p.L1 * np.sin(q1) + p.L2 * np.sin(q1 + q2)
-    return np.stack(np.broadcast_arrays(x, y), -1)
+    dc, tr = _terms(p, q)
+    j11, _, j21, _ = jacobian_terms(dc, tr[0], tr[1], tr[4], tr[5])
+    return _vector(j21, -j11)
+
+
+def jacobian(p: ArmParams, q) -> np.ndarray:
+    """Base-frame Jacobian ``J(q) = dX/dq`` (paper eq. 5), shape ``(..., 2, 2)``."""
+    dc, tr = _terms(p, q)
+    return _matrix(*jacobian_terms(dc, tr[0], tr[1], tr[4], tr[5]))
+
+
+def jacobian_dot_qdot(p: ArmParams, q, dq) -> np.ndarray:
+    """``J'(q, q') q'`` (paper eq. 6), shape ``(..., 2)``."""
+    dc, tr = _terms(p, q)
+    return _vector(*jacobian_dot_qdot_terms(dc, tr[0], tr[1], tr[4], tr[5], *_split(dq)))
+
+
+def task_mass_matrix(p: ArmParams, q) -> np.ndarray:
+    """Cartesian mass matrix ``Mx = J^-T M J^-1`` (paper eq. 11), shape ``(..., 2, 2)``."""
+    j_inv = np.linalg.inv(jacobian(p, q))
+    return np.swapaxes(j_inv, -1, -2) @ mass_matrix(p, q) @ j_inv
+
+
+def task_bias(p: ArmParams, q, dq, disturbance=None) -> np.ndarray:
+    """Task-space bias ``Hx = J^-T (V q' + G) - Mx J' q' + T_dx`` (paper eq. 11-12; E6), shape ``(..., 2)``:
+    :func:`computed_task_force` at zero task acceleration, plus the disturbance force ``T_dx`` [N]."""
+    fx, fy = computed_task_force(*_state(p, q, dq), 0.0, 0.0, ARRAYS)[:2]
+    hx = _vector(fx, fy)
+    if disturbance is not None:
+        hx = hx + np.asarray(disturbance, dtype=float)
+    return hx
+
+
+def joint_acceleration(p: ArmParams, q, dq, u, disturbance=None) -> np.ndarray:
+    """:func:`forward_dynamics` batched, ``q''`` of shape ``(..., 2)``."""
+    fx, fy = (0.0, 0.0) if disturbance is None else _split(disturbance)
+    return _vector(*forward_dynamics(*_state(p, q, dq), *_split(u), fx, fy, ARRAYS))
+
+
+def total_energy(p: ArmParams, q, dq) -> np.ndarray:
+    """Kinetic plus potential energy [J] (zero potential at y = 0), shape ``(...)``."""
+    dc, tr = _terms(p, q)
+    dq1, dq2 = _split(dq)
+    m11, m12, m22 = mass_terms(dc, tr[2])
+    kinetic = 0.5 * (m11 * dq1 * dq1 + 2.0 * m12 * dq1 * dq2 + m22 * dq2 * dq2)
+    return kinetic + potential_energy(dc, tr[1], tr[5])
 
 
 def inverse_kinematics(p: ArmParams, x, elbow_up: bool = True) -> np.ndarray:
@@ -170,124 +380,10 @@ def inverse_kinematics(p: ArmParams, x, elbow_up: bool = True) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     px, py = x[..., 0], x[..., 1]
     c2 = (px**2 + py**2 - p.L1**2 - p.L2**2) / (2.0 * p.L1 * p.L2)
-    if np.any(np.abs(c2) > 1.0):
-        raise ValueError(f"inverse_kinematics: target {x.tolist()} is outside the reachable annulus")
+    if np.any(np.abs(c2) > 1.0) or not np.all(np.isfinite(c2)):
+        raise ValueError(f"inverse_kinematics: target {x.tolist()} is outside the reachable annulus "
+                         f"{float(np.min(np.abs(p.L1 - p.L2))):g} <= |X| <= {float(np.max(p.L1 + p.L2)):g} m")
     s2 = np.sqrt(1.0 - c2**2) * (1.0 if elbow_up else -1.0)
     q2 = np.arctan2(s2, c2)
     q1 = np.arctan2(py, px) - np.arctan2(p.L2 * s2, p.L1 + p.L2 * c2)
     return np.stack(np.broadcast_arrays(q1, q2), -1)
-
-
-def jacobian(p: ArmParams, q) -> np.ndarray:
-    """Base-frame Jacobian ``J(q) = dX/dq`` (paper eq. 5), shape ``(..., 2, 2)``."""
-    q1, q2 = _split(q)
-    s1, c1 = np.sin(q1), np.cos(q1)
-    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
-    return _stack2x2(-p.L1 * s1 - p.L2 * s12, -p.L2 * s12, p.L1 * c1 + p.L2 * c12, p.L2 * c12)
-
-
-def jacobian_dot_qdot(p: ArmParams, q, dq) -> np.ndarray:
-    """``J'(q, q') q'``, the velocity-product part of ``X''`` (paper eq. 6), shape ``(..., 2)``."""
-    q1, q2 = _split(q)
-    dq1, dq2 = _split(dq)
-    w12 = dq1 + dq2
-    x = -p.L1 * np.cos(q1) * dq1**2 - p.L2 * np.cos(q1 + q2) * w12**2
-    y = -p.L1 * np.sin(q1) * dq1**2 - p.L2 * np.sin(q1 + q2) * w12**2
-    return np.stack(np.broadcast_arrays(x, y), -1)
-
-
-def _matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return np.einsum("...ij,...j->...i", a, v)
-
-
-def task_mass_matrix(p: ArmParams, q) -> np.ndarray:
-    """Cartesian mass matrix ``Mx = J^-T M J^-1`` (paper eq. 11), shape ``(..., 2, 2)``."""
-    j_inv = np.linalg.inv(jacobian(p, q))
-    return np.swapaxes(j_inv, -1, -2) @ mass_matrix(p, q) @ j_inv
-
-
-def task_bias(p: ArmParams, q, dq, disturbance=None) -> np.ndarray:
-    """Task-space bias ``Hx = J^-T (V q' + G) - Mx J' q' + T_dx`` (paper eq. 11-12; E6).
-
-    ``disturbance`` is the task-space force ``T_dx`` [N] (DESIGN erratum E6), default none.
-    """
-    j = jacobian(p, q)
-    j_inv_t = np.swapaxes(np.linalg.inv(j), -1, -2)
-    hx = _matvec(j_inv_t, velocity_terms(p, q, dq) + gravity_terms(p, q))
-    hx = hx - _matvec(task_mass_matrix(p, q), jacobian_dot_qdot(p, q, dq))
-    if disturbance is not None:
-        hx = hx + np.asarray(disturbance, dtype=float)
-    return hx
-
-
-def joint_acceleration(p: ArmParams, q, dq, u, disturbance=None) -> np.ndarray:
-    """``q'' = M^-1 (u - V q' - G - J^T T_dx)`` (paper eq. 4, E6), batched, shape ``(..., 2)``."""
-    rhs = np.asarray(u, dtype=float) - velocity_terms(p, q, dq) - gravity_terms(p, q)
-    if disturbance is not None:
-        rhs = rhs - _matvec(np.swapaxes(jacobian(p, q), -1, -2), np.asarray(disturbance, dtype=float))
-    return np.linalg.solve(mass_matrix(p, q), rhs[..., None])[..., 0]
-
-
-def dynamics_constants(pf: tuple) -> tuple:
-    """The parameter-only products of ``M``, ``V q'``, ``G`` and ``J``, from ``pf = ArmParams.floats()``
-    (floats, or arrays for a batch of arms): what :func:`joint_acceleration_scalar` takes, computed
-    once per arm instead of at every evaluation.
-
-    ``(L1, L2, a, m22, m11_0, g1, g2)`` with ``a = m2 L1 r2``, ``m22 = m2 r2^2 + I2``,
-    ``m11_0 = m1 r1^2 + I1 + m2 L1^2 + m22``, ``g1 = (m1 r1 + m2 L1) g``, ``g2 = m2 g r2``.
-    """
-    L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
-    m22 = m2 * r2 * r2 + I2
-    return (L1, L2, m2 * L1 * r2, m22, m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22, (m1 * r1 + m2 * L1) * g,
-            m2 * g * r2)
-
-
-def joint_acceleration_scalar(dc: tuple, q1: float, q2: float, dq1: float, dq2: float,
-                              u1: float, u2: float, fx: float = 0.0, fy: float = 0.0,
-                              cos=math.cos, sin=math.sin):
-    """Plain-float ``q''`` for one arm, ``dc = dynamics_constants(ArmParams.floats())``; equal to
-    :func:`joint_acceleration`.
-
-    ``(fx, fy)`` is the task-space disturbance ``T_dx`` [N], mapped by the true ``J^T`` (E6).
-    With ``cos=np.cos, sin=np.sin`` the same expressions run elementwise on arrays of shape ``(N,)``
-    (``dc`` entries floats or arrays): the vector env's batched path, bitwise equal per element.
-    """
-    L1, L2, a, m22, m11_0, g1, g2c = dc
-    c1, s1 = cos(q1), sin(q1)
-    c2, s2 = cos(q2), sin(q2)
-    c12, s12 = c1 * c2 - s1 * s2, s1 * c2 + c1 * s2  # angle sums: 4 cos/sin calls, not 6
-    ac2 = a * c2
-    m12 = m22 + ac2
-    m11 = m11_0 + 2.0 * ac2
-    h = a * s2
-    g2 = g2c * c12
-    # u - V q' - G - J^T T_dx
-    b1 = u1 + h * (2.0 * dq1 * dq2 + dq2 * dq2) - g1 * c1 - g2
-    b2 = u2 - h * dq1 * dq1 - g2
-    if cos is not math.cos or fx or fy:  # arrays have no truth value: always subtract
-        b1 -= (-L1 * s1 - L2 * s12) * fx + (L1 * c1 + L2 * c12) * fy
-        b2 -= -L2 * s12 * fx + L2 * c12 * fy
-    det = m11 * m22 - m12 * m12
-    return (m22 * b1 - m12 * b2) / det, (m11 * b2 - m12 * b1) / det
-
-
-def total_energy(p: ArmParams, q, dq) -> np.ndarray:
-    """Kinetic plus potential energy [J] (zero potential at y = 0), shape ``(...)``."""
-    dq = np.asarray(dq, dtype=float)
-    kinetic = 0.5 * np.einsum("...i,...ij,...j->...", dq, mass_matrix(p, q), dq)
-    q1, q2 = _split(q)
-    y1 = p.r1 * np.sin(q1)
-    y2 = p.L1 * np.sin(q1) + p.r2 * np.sin(q1 + q2)
-    return kinetic + p.g * (p.m1 * y1 + p.m2 * y2)
-
-
-def kinematics_scalar(pf: tuple, q1: float, q2: float, dq1: float, dq2: float, cos=math.cos, sin=math.sin):
-    """Plain-float ``(x, y, x', y')`` of the end effector, ``pf = ArmParams.floats()``
-    (elementwise on arrays with ``cos=np.cos, sin=np.sin``, as :func:`joint_acceleration_scalar`)."""
-    L1, L2 = pf[0], pf[1]
-    c1, s1 = cos(q1), sin(q1)
-    c2, s2 = cos(q2), sin(q2)
-    c12, s12 = c1 * c2 - s1 * s2, s1 * c2 + c1 * s2  # as joint_acceleration_scalar
-    w12 = dq1 + dq2
-    return (L1 * c1 + L2 * c12, L1 * s1 + L2 * s12,
-            -L1 * s1 * dq1 - L2 * s12 * w12, L1 * c1 * dq1 + L2 * c12 * w12)

@@ -13,18 +13,19 @@ is the same dict of arrays with ``_key`` masks. The batches returned (observatio
 
 How each part stays one definition with the single env:
 
-* dynamics: :func:`fsmc_gym.backends.analytic.rk4_advance` runs
-  :func:`fsmc_gym.model.joint_acceleration_scalar` on arrays (``cos=np.cos, sin=np.sin``);
+* the episode's rules (actions, clipping, state bound, termination and its order, reward, penalty,
+  truncation, initial state, observation layout and noise): :class:`fsmc_gym.episode.EpisodeRules`,
+  the single env's own, run on arrays (``xp = ARRAYS``);
+* dynamics and kinematics: :func:`fsmc_gym.model.forward_dynamics` (through
+  :func:`fsmc_gym.backends.analytic.rk4_advance`) and :func:`fsmc_gym.model.task_state` on arrays;
 * disturbance: :class:`fsmc_gym.disturbances.DisturbanceBatch`, each sub-env's random parts drawn by
   the process's own ``reset`` with the sub-env's generator;
 * reset: per reset sub-env (a loop over those only), ``scenario.sample_true_arm(rng_i)``, the
-  disturbance's reset with ``rng_i`` and :func:`~fsmc_gym.model.inverse_kinematics`, in the single
-  env's order; each sub-env has its own ``np.random.Generator`` made as the single env's
-  ``np_random`` is (:func:`gymnasium.utils.seeding.np_random`);
-* observation: the layout of :mod:`fsmc_gym.observation`; noise drawn from each sub-env's
-  generator in the single env's order (see :class:`_NoiseStreams`);
-* reward and termination: :func:`fsmc_gym.metrics.reward_terms` with ``np.exp``/``np.tanh`` and the
-  scenario's ``termination`` constants.
+  initial state of :meth:`~fsmc_gym.episode.EpisodeRules.initial_state` and the disturbance's reset
+  with ``rng_i``, in the single env's order; each sub-env has its own ``np.random.Generator`` made
+  as the single env's ``np_random`` is (:func:`gymnasium.utils.seeding.np_random`); atomic;
+* observation noise drawn from each sub-env's generator in the single env's order (see
+  :class:`_NoiseStreams`).
 
 Besides ``reset(seed=..., options=...)`` with the single env's ``{"true_arm": ArmParams}``,
 ``options={"reset_mask": mask}`` resets only the sub-envs where the boolean ``mask`` is True (as
@@ -53,15 +54,13 @@ from gymnasium.vector.utils import batch_space
 from fsmc_gym.backends import BACKENDS
 from fsmc_gym.backends.analytic import BatchedAnalyticBackend
 from fsmc_gym.disturbances import DisturbanceBatch
-from fsmc_gym.env import RESET_OPTIONS, TaskSpaceTwoLinkEnv
-from fsmc_gym.metrics import reward_terms
-from fsmc_gym.model import inverse_kinematics, kinematics_scalar
-from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
+from fsmc_gym.elementwise import ARRAYS
+from fsmc_gym.env import TaskSpaceTwoLinkEnv
+from fsmc_gym.episode import NOT_TERMINATED, TERMINATION_REASONS, EpisodeRules, action_array
+from fsmc_gym.model import task_state
+from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 
 __all__ = ["TaskSpaceTwoLinkVectorEnv", "TERMINATION_REASONS"]
-
-TERMINATION_REASONS = (None, "state_not_finite", "near_singularity", "left_workspace")
-"""``info["termination_reason"]`` by code (0: not terminated), in the single env's order of checks."""
 
 _ALL = slice(None)
 
@@ -72,7 +71,7 @@ class _NoiseStreams:
     The draws are fetched from each sub-env's generator in blocks of up to ``block`` observations
     (``rng.normal(size=(k, 4))`` gives the numbers of ``k`` calls of ``rng.normal(size=4)``), so a
     step makes no Python loop over sub-envs; a block never reaches past the episode's horizon, and
-    :meth:`release` gives back the draws an episode that ended early did not use (the generator
+    :meth:`rewind` gives back the draws an episode that ended early did not use (the generator
     state saved before the block is restored and the used draws are drawn again), so the next
     reset draws from the generator exactly where the single env's would be.
     """
@@ -90,13 +89,13 @@ class _NoiseStreams:
         self.pos[i] = self.avail[i] = 0
         self.saved[i] = None
 
-    def release(self, i: int, rng: np.random.Generator) -> None:
-        """Rewind ``rng`` to just after the draws sub-env ``i`` used."""
+    def rewind(self, i: int, rng: np.random.Generator) -> None:
+        """Rewind ``rng`` to just after the draws sub-env ``i`` used (then :meth:`forget` them when
+        the new episode starts)."""
         if self.avail[i] > self.pos[i]:
             rng.bit_generator.state = self.saved[i]
             if self.pos[i]:
                 rng.normal(size=(int(self.pos[i]), 4))
-        self.forget(i)
 
     def start_episode(self, i: int, n_observations: int) -> None:
         self.left[i] = n_observations
@@ -166,13 +165,10 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self.reference = template.reference
         self.dt = template.dt
         self.torque_limit = template.torque_limit
-        self._umax = tuple(float(v) for v in sc.torque_limit)
-        self._scenario_steps = sc.max_episode_steps
+        self.rules = template.rules
         self._time_limit = None if max_episode_steps is None else int(max_episode_steps)
         self.max_episode_steps = min(sc.max_episode_steps, self._time_limit or sc.max_episode_steps)
-        self._x0 = np.asarray(self.reference.at(0.0)[:2]) + np.asarray(sc.initial_offset)
-        self._noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
-        self._noisy = bool(self._noise[0] or self._noise[1])
+        self._noisy = template._noisy
         self._streams = _NoiseStreams(n) if self._noisy else None
 
         self.disturbance = DisturbanceBatch(sc.make_disturbance(), n)
@@ -191,7 +187,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._tracking = np.zeros(n)
         self._chattering = np.zeros(n)
         self._clipped = np.zeros(n, dtype=bool)
-        self._reason = np.zeros(n, dtype=np.int8)
+        self._reason = np.zeros(n, dtype=np.int64)  # termination codes of fsmc_gym.episode
         self._index = np.arange(n)
         self._lockstep = True  # every sub-env at the same step: time-only terms are computed once
         self._ready = False
@@ -199,7 +195,10 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
 
     # ---------------------------------------------------------------- episode
     def reset(self, *, seed: int | list | None = None, options: dict | None = None):
-        """Reset every sub-env, or those of ``options["reset_mask"]``; ``seed`` as SyncVectorEnv's."""
+        """Reset every sub-env, or those of ``options["reset_mask"]``; ``seed`` as SyncVectorEnv's.
+
+        Atomic, as the single env's: a bad option or a true arm that cannot start raises
+        :class:`~fsmc_gym.episode.ResetError` and leaves every sub-env (generators included) as it was."""
         n = self.num_envs
         if seed is None:
             seeds = [None] * n
@@ -212,9 +211,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                                  f"but got length={len(seeds)}.")
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
-        unknown = set(options) - RESET_OPTIONS
-        if unknown:
-            raise ValueError(f"reset: unknown option(s) {sorted(unknown)}; known: {sorted(RESET_OPTIONS | {'reset_mask'})}")
+        pinned = self.rules.reset_arm(options)
         if mask is None:
             index = self._index
         else:
@@ -228,10 +225,11 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 raise ValueError(f"`options['reset_mask']` must contain a boolean array with at least one True "
                                  f"value, got reset_mask={mask}")
             index = np.flatnonzero(mask)
+        episodes = self._new_episodes(index, seeds, pinned)  # raises before anything changed
         # the rows of the sub-envs not reset stay; the batch returned last must not change
         self._obs_t = self._obs_t.copy()
         self._force = self._force.copy()
-        self._reset_index(index, seeds, options)
+        self._start(index, *episodes)
         self._ready = self._ready or all(rng is not None for rng in self.np_randoms)
         return self._obs_t.T, self._infos(None if mask is None else mask)
 
@@ -246,18 +244,12 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._ready:
             raise RuntimeError("call reset() (of every sub-env) before step()")
-        n = self.num_envs
+        n, rules = self.num_envs, self.rules
         active = ~self._autoreset
         all_active = bool(active.all())
-        a, lo, hi = self._validate_actions(actions, active)
-        a0, a1 = a[:, 0], a[:, 1]
-        if lo < -1.0 or hi > 1.0:
-            clipped = (np.abs(a) > 1.0).any(1)
-            a0, a1 = np.clip(a0, -1.0, 1.0), np.clip(a1, -1.0, 1.0)
-            self._clip_count += clipped
-        else:
-            clipped = np.zeros(n, dtype=bool)
-        u1, u2 = a0 * self._umax[0], a1 * self._umax[1]
+        a = self._validate_actions(actions, active)
+        u1, u2, clipped = rules.torques(a[:, 0], a[:, 1], ARRAYS)
+        self._clip_count += clipped
         pu1, pu2 = self._u
         prev = self.backend.state
         lock = self._lockstep
@@ -268,40 +260,30 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             self._steps += 1
             self._t = self._steps * self.dt
             self._u = (u1, u2)
-            blown = None
-            if not np.isfinite(state).all():
-                blown = ~np.isfinite(state).all(0)
-                self.backend.restore(blown, prev)
+            bounded = rules.in_bounds(*self.backend.rows)
+            finite = True
+            if not bounded.all():  # those sub-envs end with their last state inside the bound
+                finite = np.isfinite(state).all(0)
+                self.backend.restore(~bounded, prev)
             self._obs_t = np.empty((OBS_SIZE, n))
             self._observe(_ALL, None if all_active else np.flatnonzero(active), lock)
             err = _norm(*self._true_error)
-            term = self.scenario.termination
-            q2 = self.backend.rows[1]
-            singular = np.abs(self.backend.trig().sin(q2)) < term.min_abs_sin_q2
-            left = err > term.max_error
-            terminated = singular | left if blown is None else blown | singular | left
-            tracking, chattering, reward = reward_terms(err, _norm(u1 - pu1, u2 - pu2), self.scenario.reward,
-                                                        exp=np.exp, tanh=np.tanh)
-        if terminated.any():  # the single env's order of checks
-            reason = np.where(singular, 2, np.where(left, 3, 0)).astype(np.int8)
-            if blown is not None:
-                reason[blown] = 1
-            reward = np.where(terminated, reward - self.scenario.reward.termination_penalty, reward)
-        else:
-            reason = np.zeros(n, dtype=np.int8)
-        truncated = (self._steps >= self._scenario_steps) & ~terminated
+            code = rules.termination(bounded, finite, self._sin_q2, err, ARRAYS)
+            tracking, chattering, reward = rules.reward(err, _norm(u1 - pu1, u2 - pu2), code, ARRAYS)
+        terminated = code != NOT_TERMINATED
+        truncated = rules.truncated(self._steps, code)
         if self._time_limit is not None:
             truncated |= self._steps >= self._time_limit
-        self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, reason
+        self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, code
         fx, fy = self.disturbance(float(self._t[0]) if lock else self._t)
         self._force = np.empty((2, n))
         self._force[0], self._force[1] = fx, fy
         if not all_active:  # NEXT_STEP autoreset of the sub-envs that were done
             index = np.flatnonzero(~active)
-            self._reset_index(index, [None] * n, {})
+            self._start(index, *self._new_episodes(index, [None] * n, None))
             reward[index] = 0.0
             terminated[index] = truncated[index] = False
-            self._reason[index] = 0
+            self._reason[index] = NOT_TERMINATED
         self._autoreset = terminated | truncated
         return self._obs_t.T, reward, terminated, truncated, self._infos(None)
 
@@ -309,22 +291,11 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self.closed = True
 
     # -------------------------------------------------------------- internals
-    def _validate_actions(self, actions, active: np.ndarray) -> tuple:
-        """``(a, min, max)``: the actions as a ``(num_envs, 2)`` float64 array, finite in the rows of
-        the ``active`` sub-envs (the others are autoreset: their actions are ignored, zeroed), or
-        ``ValueError`` before any state changes."""
-        n = self.num_envs
-        if not (isinstance(actions, np.ndarray) and actions.dtype.kind == "f"):
-            try:
-                arr = np.asarray(actions)
-            except Exception as exc:  # ragged sequences and the like
-                raise ValueError(f"actions are not a numeric array of shape ({n}, 2): {exc}") from None
-            if arr.dtype.kind not in "fiu":
-                raise ValueError(f"actions are not numeric (dtype {arr.dtype}); expected ({n}, 2) floats in [-1, 1]")
-            actions = arr
-        if actions.shape != (n, 2):
-            raise ValueError(f"actions have shape {actions.shape}, expected ({n}, 2)")
-        a = actions.astype(np.float64, copy=False)
+    def _validate_actions(self, actions, active: np.ndarray) -> np.ndarray:
+        """The actions as a ``(num_envs, 2)`` float64 array, finite in the rows of the ``active``
+        sub-envs (the others are autoreset: their actions are ignored, zeroed), or ``ValueError``
+        before any state changes."""
+        a = action_array(actions, (self.num_envs, 2), "actions")
         lo, hi = float(a.min()), float(a.max())  # nan if any is: one pass checks both
         if not (math.isfinite(lo) and math.isfinite(hi)):
             bad = ~np.isfinite(a).all(1)
@@ -332,31 +303,46 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                 raise ValueError(f"actions of sub-env(s) {np.flatnonzero(bad & active).tolist()} are not "
                                  "finite; the env's state is unchanged")
             a = np.where(bad[:, None], 0.0, a)
-            lo, hi = float(a.min()), float(a.max())
-        return a, lo, hi
+        return a
 
-    def _reset_index(self, index: np.ndarray, seeds: list, options: dict) -> None:
-        """The single env's reset for each sub-env of ``index`` (a loop over those only)."""
-        sc = self.scenario
-        arms, states = [], []
-        last_arm = q0 = None
-        for i in index.tolist():
-            if seeds[i] is not None or self.np_randoms[i] is None:
-                self.np_randoms[i], self.np_random_seeds[i] = seeding.np_random(seeds[i])
-                if self._noisy:
-                    self._streams.forget(i)
-            elif self._noisy:
-                self._streams.release(i, self.np_randoms[i])
-            rng = self.np_randoms[i]
-            arm = options.get("true_arm") or sc.sample_true_arm(rng)
-            self.disturbance.reset_one(i, rng)
-            if arm != last_arm:  # the same arm starts from the same joint angles: solve once
-                last_arm, q0 = arm, inverse_kinematics(arm, self._x0, elbow_up=sc.elbow_up)
-            self.true_arms[i] = arm
-            arms.append(arm)
-            states.append((float(q0[0]), float(q0[1]), 0.0, 0.0))
+    def _new_episodes(self, index: np.ndarray, seeds: list, pinned) -> tuple:
+        """The single env's reset draws for each sub-env of ``index``: ``(generators, seeds, arms,
+        initial states)``. Nothing of the env changes; a failure restores the generators it used."""
+        rngs, rng_seeds, arms, states = [], [], [], []
+        touched = []  # (generator, its state before) of the generators reused, to undo on failure
+        last_arm = state = None
+        try:
+            for i in index.tolist():
+                if seeds[i] is not None or self.np_randoms[i] is None:
+                    rng, rng_seed = seeding.np_random(seeds[i])
+                else:
+                    rng, rng_seed = self.np_randoms[i], self.np_random_seeds[i]
+                    touched.append((rng, rng.bit_generator.state))
+                    if self._noisy:
+                        self._streams.rewind(i, rng)
+                arm = pinned or self.scenario.sample_true_arm(rng)
+                if arm != last_arm:  # the same arm starts from the same joint angles: solve once
+                    last_arm, state = arm, self.rules.initial_state(arm)
+                rngs.append(rng)
+                rng_seeds.append(rng_seed)
+                arms.append(arm)
+                states.append(state)
+        except BaseException:
+            for rng, before in touched:
+                rng.bit_generator.state = before
+            raise
+        return rngs, rng_seeds, arms, states
+
+    def _start(self, index: np.ndarray, rngs: list, rng_seeds: list, arms: list, states: list) -> None:
+        """Start the episodes drawn by :meth:`_new_episodes` in the sub-envs ``index``."""
+        for i, rng, rng_seed, arm in zip(index.tolist(), rngs, rng_seeds, arms):
             if self._noisy:
-                self._streams.start_episode(i, 1 + self._scenario_steps)
+                self._streams.forget(i)
+            self.np_randoms[i], self.np_random_seeds[i] = rng, rng_seed
+            self.true_arms[i] = arm
+            self.disturbance.reset_one(i, rng)
+            if self._noisy:
+                self._streams.start_episode(i, 1 + self.rules.max_episode_steps)
         self.backend.reset(index, arms, states)
         self._steps[index] = 0
         self._t[index] = 0.0
@@ -364,11 +350,13 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._u[1][index] = 0.0
         self._clip_count[index] = 0
         self._autoreset[index] = False
-        self._force[:, index] = 0.0
+        fx, fy = self.disturbance(0.0)  # the force at the episode's start, as the single env reports it
+        self._force[0, index] = np.broadcast_to(fx, (self.num_envs,))[index]
+        self._force[1, index] = np.broadcast_to(fy, (self.num_envs,))[index]
         self._tracking[index] = 0.0
         self._chattering[index] = 0.0
         self._clipped[index] = False
-        self._reason[index] = 0
+        self._reason[index] = NOT_TERMINATED
         self._lockstep = index.size == self.num_envs or bool(self._steps.min() == self._steps.max())
         self._observe(index, index)
 
@@ -381,38 +369,34 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         """
         if sel is _ALL:
             q1, q2, w1, w2 = self.backend.rows
-            trig = self.backend.trig()
-            cos, sin = trig.cos, trig.sin
+            xp = self.backend.trig()
         else:
             q1, q2, w1, w2 = self.backend.state[:, sel]
-            cos, sin = np.cos, np.sin
+            xp = ARRAYS
         t = self._t[sel]
-        x, y, vx, vy = kinematics_scalar(self.backend.pf_at(sel), q1, q2, w1, w2, cos=cos, sin=sin)
+        x, y, vx, vy, sin_q2 = task_state(self.backend.dc_at(sel), q1, q2, w1, w2, xp)
         if lockstep:  # the single env's own scalar reference, once for all
-            rx, ry, rvx, rvy, rax, ray = self.reference.at(float(t[0]))
+            ref = self.reference.at(float(t[0]))
         else:
             (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t))
+            ref = (rx, ry, rvx, rvy, rax, ray)
         true = self._true
         true[0, sel], true[1, sel], true[2, sel], true[3, sel] = x, y, vx, vy
         if sel is _ALL:
-            self._true_error = (x - rx, y - ry)
+            self._true_error = (x - ref[0], y - ref[1])
+            self._sin_q2 = sin_q2
         xm, ym, vxm, vym = x, y, vx, vy
         if self._noisy:
-            nx, ndx = self._noise
             index = self._index if noisy_index is None else noisy_index
-            noise = np.zeros((4, t.size))
+            draws = np.zeros((4, t.size))
             where = index if sel is _ALL else np.arange(t.size)
-            noise[:, where] = self._streams.draw(index, self.np_randoms).T
-            xm, ym = x + nx * noise[0], y + nx * noise[1]
-            vxm, vym = vx + ndx * noise[2], vy + ndx * noise[3]
-        u1, u2 = self._u[0][sel], self._u[1][sel]
-        columns = {"q": (q1, q2), "dq": (w1, w2), "x": (xm, ym), "dx": (vxm, vym),
-                   "e": (xm - rx, ym - ry), "de": (vxm - rvx, vym - rvy), "x_ref": (rx, ry),
-                   "dx_ref": (rvx, rvy), "ddx_ref": (rax, ray), "torque": (u1, u2), "t": (t,)}
+            draws[:, where] = self._streams.draw(index, self.np_randoms).T
+            nx, ny, nvx, nvy = self.rules.measurement_noise(draws, ARRAYS)
+            xm, ym, vxm, vym = x + nx, y + ny, vx + nvx, vy + nvy
+        values = EpisodeRules.observation(q1, q2, w1, w2, xm, ym, vxm, vym, ref, self._u[0][sel], self._u[1][sel], t)
         rows = self._obs_t if sel is _ALL else np.empty((OBS_SIZE, t.size))
-        for name, _ in OBS_FIELDS:
-            for j, column in zip(range(OBS_SLICES[name].start, OBS_SLICES[name].stop), columns[name]):
-                rows[j] = column
+        for j, column in enumerate(values):
+            rows[j] = column
         if sel is not _ALL:
             self._obs_t[:, sel] = rows
 
@@ -441,7 +425,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if mask is None and terminated.any():
             reasons = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(terminated).tolist():
-                reasons[i] = TERMINATION_REASONS[self._reason[i]]
+                reasons[i] = TERMINATION_REASONS[int(self._reason[i])]
             infos["termination_reason"], infos["_termination_reason"] = reasons, terminated
         return infos
 

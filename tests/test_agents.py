@@ -15,8 +15,8 @@ import yaml
 
 import agents
 import fsmc_gym
-from agents.base import ARRAY_OPS, SCALAR_OPS, smooth_sign
-from agents.nominal import feedforward
+from agents.base import smooth_sign
+from fsmc_gym.elementwise import ARRAYS, FLOATS
 from fsmc_gym import ArmParams, OBS_SIZE, OBS_SLICES, Scenario
 from fsmc_gym.metrics import run_episode
 from fsmc_gym.model import jacobian, task_bias, task_mass_matrix
@@ -129,20 +129,26 @@ def test_register_adds_a_factory():
 # ---------------------------------------------------------------- the common law
 @pytest.mark.parametrize("arm", [Scenario().nominal_arm,
                                  ArmParams(1.3, 0.7, 4.0, 2.5, 9.81, I1=0.3, I2=0.1, lc1=0.6, lc2=0.4)])
-def test_feedforward_equals_the_models_task_space_dynamics(arm):
-    """eq. 20: F_hat = Mx_hat x_r'' + Hx_hat, against fsmc_gym.model (batched, np.linalg)."""
+def test_feedforward_equals_the_task_space_dynamics_in_matrix_form(arm):
+    """eq. 20: F_hat = Mx x_r'' + J^-T (V q' + G) - Mx J' q' with Mx = J^-T M J^-1, formed with numpy's
+    matrix algebra, against the agents' feed-forward (fsmc_gym.model.computed_task_force)."""
+    from fsmc_gym.model import computed_task_force, gravity_terms, jacobian_dot_qdot, mass_matrix, velocity_terms
+
     rng = np.random.default_rng(1)
     q = np.stack([rng.uniform(-np.pi, np.pi, 200), rng.uniform(0.2, 2.9, 200)], -1)
     dq, xr = rng.uniform(-4, 4, (200, 2)), rng.uniform(-30, 30, (200, 2))
-    expected = np.einsum("kij,kj->ki", task_mass_matrix(arm, q), xr) + task_bias(arm, q, dq)
-    q12 = q[:, 0] + q[:, 1]
-    out = feedforward(arm.floats(), np.cos(q[:, 0]), np.sin(q[:, 0]), np.cos(q12), np.sin(q12),
-                      dq[:, 0], dq[:, 1], xr[:, 0], xr[:, 1])
+    j_inv = np.linalg.inv(jacobian(arm, q))
+    mx = np.swapaxes(j_inv, -1, -2) @ mass_matrix(arm, q) @ j_inv
+    hx = (np.einsum("kji,kj->ki", j_inv, velocity_terms(arm, q, dq) + gravity_terms(arm, q))
+          - np.einsum("kij,kj->ki", mx, jacobian_dot_qdot(arm, q, dq)))
+    expected = np.einsum("kij,kj->ki", mx, xr) + hx
+    dc = arm.constants()
+    out = computed_task_force(dc, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], xr[:, 0], xr[:, 1], ARRAYS)
     np.testing.assert_allclose(np.stack(out[:2], -1), expected, rtol=1e-10, atol=1e-9)
     np.testing.assert_allclose(np.stack(out[2:], -1).reshape(-1, 2, 2), jacobian(arm, q), rtol=0, atol=1e-14)
     for k in range(5):  # the plain-float path is the same arithmetic
-        one = feedforward(arm.floats(), math.cos(q[k, 0]), math.sin(q[k, 0]), math.cos(q12[k]), math.sin(q12[k]),
-                          float(dq[k, 0]), float(dq[k, 1]), float(xr[k, 0]), float(xr[k, 1]))
+        one = computed_task_force(dc, *(float(v) for v in (q[k, 0], q[k, 1], dq[k, 0], dq[k, 1], xr[k, 0], xr[k, 1])),
+                                  FLOATS)
         assert all(type(v) is float for v in one)
         np.testing.assert_allclose(one[:2], expected[k], rtol=1e-10, atol=1e-9)
 
@@ -169,7 +175,7 @@ def test_diagnostics_follow_the_papers_equations(name):
                  "bl-smc-wide": -K * np.clip(s / (0.75, 0.25), -1, 1),
                  "bl-smc-mid": -K * np.clip(s / (0.15, 0.05), -1, 1),
                  "bl-smc-narrow": -K * np.clip(s / (0.003, 0.001), -1, 1),
-                 "fsmc": -K * np.stack([smooth_sign(s[:, i], 0.5, ARRAY_OPS) for i in range(2)], -1)}[name]
+                 "fsmc": -K * np.stack([smooth_sign(s[:, i], 0.5, ARRAYS) for i in range(2)], -1)}[name]
     np.testing.assert_allclose(d["switching"], switching, rtol=1e-12, atol=1e-9)
     assert not d["fuzzy_fallback"].any()
     if name == "smc":

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from fsmc_gym import model
 from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.disturbances import NoDisturbance
+from fsmc_gym.elementwise import ARRAYS, FLOATS
 from fsmc_gym.model import ArmParams
 
 PAPER = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8)
@@ -88,13 +89,69 @@ def test_closed_forms_of_design_section_1(p, q, dq1, dq2):
 
 @settings(max_examples=100, deadline=None)
 @given(arms(), nonsingular_q(), rate, rate, st.floats(-50, 50), st.floats(-50, 50))
-def test_scalar_fast_path_equals_batched(p, q, dq1, dq2, u1, u2):
-    ref = model.joint_acceleration(p, q, np.array([dq1, dq2]), np.array([u1, u2]), disturbance=[3.0, -2.0])
-    fast = model.joint_acceleration_scalar(model.dynamics_constants(p.floats()), q[0], q[1], dq1, dq2, u1, u2, 3.0, -2.0)
+def test_float_path_equals_the_matrix_form(p, q, dq1, dq2, u1, u2):
+    """forward_dynamics on floats against M q'' = u - V q' - G - J^T f solved by numpy."""
+    dq, u, f = np.array([dq1, dq2]), np.array([u1, u2]), np.array([3.0, -2.0])
+    rhs = u - model.velocity_terms(p, q, dq) - model.gravity_terms(p, q) - model.jacobian(p, q).T @ f
+    ref = np.linalg.solve(model.mass_matrix(p, q), rhs)
+    fast = model.forward_dynamics(p.constants(), float(q[0]), float(q[1]), dq1, dq2, u1, u2, 3.0, -2.0, FLOATS)
+    assert all(type(v) is float for v in fast)
     assert np.allclose(fast, ref, rtol=1e-10, atol=1e-10)
-    x = model.kinematics_scalar(p.floats(), q[0], q[1], dq1, dq2)
+    x = model.task_state(p.constants(), float(q[0]), float(q[1]), dq1, dq2)
     assert np.allclose(x[:2], model.forward_kinematics(p, q))
-    assert np.allclose(x[2:], model.jacobian(p, q) @ np.array([dq1, dq2]))
+    assert np.allclose(x[2:4], model.jacobian(p, q) @ dq)
+    assert x[4] == pytest.approx(math.sin(q[1]))
+
+
+@settings(max_examples=50, deadline=None)
+@given(arms(), st.floats(0.2, 2.9), st.lists(st.floats(-3, 3), min_size=5, max_size=5))
+def test_inlined_composites_equal_their_composition_bitwise_on_floats_and_arrays(p, q2, v):
+    """The flat copies made by fsmc_gym.inline run the composition's operations exactly."""
+    dc = p.constants()
+    q1, w1, w2, a, b = v
+    for f, args in ((model.forward_dynamics, (q1, q2, w1, w2, 10 * a, 10 * b, a, b)),
+                    (model.task_state, (q1, q2, w1, w2)),
+                    (model.computed_task_force, (q1, q2, w1, w2, a, b))):
+        assert f.__wrapped__ is not f and f.__code__ is not f.__wrapped__.__code__
+        assert f(dc, *args, FLOATS) == f.__wrapped__(dc, *args, FLOATS)
+        arrays = tuple(np.array([x, x]) for x in args)
+        for flat, composed in zip(f(dc, *arrays, ARRAYS), f.__wrapped__(dc, *arrays, ARRAYS)):
+            assert np.array_equal(flat, composed)
+        # each row of the array path is the float path, bit for bit (numpy's and math's cos/sin agree)
+        rows = f(dc, *arrays, ARRAYS)
+        assert [float(r[0]) for r in rows] == list(f(dc, *args, FLOATS))
+
+
+def test_the_models_composites_are_flat():
+    """No call of a term function is left in the flat copies (only xp's cos/sin are called)."""
+    terms = {"angles", "mass_terms", "velocity_torques", "gravity_torques", "jacobian_terms", "jacobian_dot_qdot_terms"}
+    for f in (model.forward_dynamics, model.task_state, model.computed_task_force):
+        assert not terms & set(f.__code__.co_names), (f.__name__, f.__code__.co_names)
+
+
+def _branchy_term(x):
+    if x > 0:
+        return x
+    return -x
+
+
+def _swap(a, b):
+    return b, a
+
+
+def _user(x, y):
+    z = _branchy_term(x)
+    a, b = _swap(x, y)
+    return z, a, b
+
+
+def test_inline_leaves_calls_it_cannot_flatten_as_calls():
+    from fsmc_gym.inline import inline
+
+    user = _user
+    flat = inline(_branchy_term, _swap)(_user)
+    assert "_branchy_term" in flat.__code__.co_names and "_swap" not in flat.__code__.co_names
+    assert flat(-2.0, 3.0) == user(-2.0, 3.0) == (2.0, 3.0, -2.0)
 
 
 def test_batched_over_leading_axes_and_parameter_arrays():

@@ -10,7 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from agents.base import ARRAY_OPS, smooth_sign
+from agents.base import smooth_sign
+from fsmc_gym.elementwise import ARRAYS, FLOATS
 from agents.fuzzy_smc import fuzzy_smc_axis
 from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -186,11 +187,10 @@ def test_fuzzy_smc_falls_back_to_the_clipped_closed_form(f_eq, expected, fallbac
     Axis x: K = 100, gamma = 0.5, s = 0.2, so K phi(s) = 100 (0.8 - 0.16) = 64; bound 150 N.
     """
     import agents
-    from agents.base import SCALAR_OPS
     from fsmc_gym import Scenario
 
     agent = agents.make("fsmc", Scenario(), force_bound=(150.0, 3000.0))
-    for xp, s, fe in ((SCALAR_OPS, 0.2, f_eq), (ARRAY_OPS, np.array([0.2]), np.array([f_eq]))):
+    for xp, s, fe in ((FLOATS, 0.2, f_eq), (ARRAYS, np.array([0.2]), np.array([f_eq]))):
         f, used = agent._axis_force(0, s, fe, xp)
         assert np.all(used == fallback)
         np.testing.assert_allclose(f, expected, rtol=1e-12)

@@ -10,6 +10,7 @@ from gymnasium.vector import AutoresetMode
 import fsmc_gym
 from fsmc_gym.backends.analytic import AnalyticBackend, BatchedAnalyticBackend, rk4_advance
 from fsmc_gym.disturbances import DISTURBANCES, DisturbanceBatch
+from fsmc_gym.elementwise import ARRAYS
 from fsmc_gym.model import ArmParams, dynamics_constants, gravity_terms
 from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
 
@@ -233,7 +234,8 @@ def test_batched_rk4_equals_the_scalar_backend_bitwise():
             single = AnalyticBackend(substeps)
             single.reset(arms[i], states[i])
             assert np.array_equal(new[:, i], single.advance(u[i], float(t[i]), 0.001, dist))
-    one = rk4_advance(dynamics_constants(arms[0].floats()), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1, DisturbanceBatch(dist, 1))
+    one = rk4_advance(dynamics_constants(arms[0].floats()), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1,
+                      DisturbanceBatch(dist, 1), ARRAYS)
     single = AnalyticBackend()
     single.reset(arms[0], states[0])
     assert np.array_equal(np.concatenate(one), single.advance(u[0], float(t[0]), 0.001, dist))
@@ -272,9 +274,9 @@ def test_max_episode_steps_truncates_like_a_time_limit():
 
 
 def test_batched_arms_are_arm_params_of_arrays():
-    """The vector env's randomized arms as one ArmParams of (N,) arrays: the model's general batched
-    dynamics (np.linalg.solve) agree with the closed form the batched RK4 evaluates."""
-    from fsmc_gym.model import dynamics_constants, joint_acceleration, joint_acceleration_scalar
+    """The vector env's randomized arms as one ArmParams of (N,) arrays: M q'' = u - V q' - G - J^T f
+    solved by np.linalg.solve agrees with the closed form the batched RK4 evaluates."""
+    from fsmc_gym import model
 
     env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=5, scenario="randomized")
     env.reset(seed=2)
@@ -282,7 +284,9 @@ def test_batched_arms_are_arm_params_of_arrays():
     assert arms.L1.shape == (5,) and np.array_equal(arms.m1, [a.m1 for a in env.unwrapped.true_arms])
     rng = np.random.default_rng(0)
     q, dq, u, f = (rng.uniform(-1, 1, (5, 2)) for _ in range(4))
-    fast = joint_acceleration_scalar(dynamics_constants(env.unwrapped.backend.pf), q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], u[:, 0] * 50,
-                                     u[:, 1] * 50, f[:, 0], f[:, 1], cos=np.cos, sin=np.sin)
-    ref = joint_acceleration(arms, q, dq, u * 50, disturbance=f)
+    fast = model.forward_dynamics(env.unwrapped.backend.dc, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], u[:, 0] * 50,
+                                  u[:, 1] * 50, f[:, 0], f[:, 1], ARRAYS)
+    rhs = (u * 50 - model.velocity_terms(arms, q, dq) - model.gravity_terms(arms, q)
+           - np.einsum("...ji,...j->...i", model.jacobian(arms, q), f))
+    ref = np.linalg.solve(model.mass_matrix(arms, q), rhs[..., None])[..., 0]
     assert np.allclose(np.stack(fast, -1), ref, rtol=1e-10, atol=1e-10)

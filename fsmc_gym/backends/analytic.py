@@ -1,13 +1,24 @@
-"""The analytic backend: the exact joint-space dynamics (paper eq. 1-4) integrated by RK4."""
+"""The analytic backend: the exact joint-space dynamics (paper eq. 1-4) integrated by RK4.
+
+One integrator, :func:`rk4_advance`, for one arm on plain floats (:class:`AnalyticBackend`, the
+single env's) and for ``n`` arms on numpy arrays (:class:`BatchedAnalyticBackend`, the vector
+env's): it runs :func:`fsmc_gym.model.forward_dynamics` with the ``xp`` namespace of
+:mod:`fsmc_gym.elementwise`, so each sub-env of the batch follows the single env bit for bit.
+"""
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 
 from fsmc_gym.backends.base import DisturbanceFn, JointState
-from fsmc_gym.model import ArmParams, dynamics_constants, joint_acceleration_scalar
+from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.model import ArmParams, dynamics_constants, forward_dynamics
+
+
+def _check_substeps(substeps) -> int:
+    if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+        raise ValueError(f"analytic backend: substeps must be a positive integer, got {substeps!r}")
+    return int(substeps)
 
 
 class AnalyticBackend:
@@ -21,9 +32,7 @@ class AnalyticBackend:
     name = "analytic"
 
     def __init__(self, substeps: int = 1) -> None:
-        if int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"analytic backend: substeps must be a positive integer, got {substeps!r}")
-        self.substeps = int(substeps)
+        self.substeps = _check_substeps(substeps)
         self._dc: tuple = ()
         self._state: JointState = (0.0, 0.0, 0.0, 0.0)
 
@@ -40,69 +49,45 @@ class AnalyticBackend:
         """See :class:`~fsmc_gym.backends.base.Backend`; ``force_at_start``, if the caller has it,
         is ``disturbance(t)`` (saves one evaluation)."""
         self._state = rk4_advance(self._dc, self._state, float(torque[0]), float(torque[1]), t, dt, self.substeps,
-                                  disturbance, math.cos, math.sin, force_at_start=force_at_start)
+                                  disturbance, FLOATS, force_at_start=force_at_start)
         return self._state
 
 
 class TrigCache:
-    """``np.cos``/``np.sin`` that know ``cos``/``sin`` of ``q1``, ``q2`` and ``q1 + q2`` of one state.
+    """An ``xp`` namespace (numpy's) whose ``cos``/``sin`` know ``q1`` and ``q2`` of one state.
 
     The state at the end of a step is needed by the observation (kinematics), the singularity check
-    and the next step's first Runge-Kutta stage; each asks for the same six values. Pass
-    ``cache.cos, cache.sin`` as their ``cos``/``sin``: an argument equal bit for bit to a known one
-    gets the stored value, any other is computed, so the results are always the plain functions'.
+    and the next step's first Runge-Kutta stage; each asks for ``cos``/``sin`` of the same row
+    arrays. An argument that *is* one of those arrays gets the stored value (their owner drops the
+    cache when it changes them), any other is computed, so the results are always numpy's.
     """
 
     def __init__(self, q1: np.ndarray, q2: np.ndarray) -> None:
         self._q1, self._q2 = q1, q2
-        self._q12 = q1 + q2
-        self._cos = [np.cos(q1), np.cos(q2), None]  # cos/sin(q1 + q2) when first asked for
-        self._sin = [np.sin(q1), np.sin(q2), None]
-
-    def _find(self, x) -> int:
-        """0, 1, 2 for ``q1``, ``q2`` (the same arrays: their owner drops the cache when it changes
-        them) and ``q1 + q2`` (recomputed by the callers: compared bit for bit), else -1."""
-        if x is self._q1:
-            return 0
-        if x is self._q2:
-            return 1
-        key = self._q12
-        if x is key or (type(x) is np.ndarray and x.shape == key.shape and x.dtype == key.dtype
-                        and bool((x.view(np.int64) == key.view(np.int64)).all())):
-            return 2
-        return -1
+        self._cos = (np.cos(q1), np.cos(q2))
+        self._sin = (np.sin(q1), np.sin(q2))
 
     def cos(self, x):
-        k = self._find(x)
-        if k < 0:
-            return np.cos(x)
-        if self._cos[k] is None:
-            self._cos[k] = np.cos(self._q12)
-        return self._cos[k]
+        return self._cos[0] if x is self._q1 else (self._cos[1] if x is self._q2 else np.cos(x))
 
     def sin(self, x):
-        k = self._find(x)
-        if k < 0:
-            return np.sin(x)
-        if self._sin[k] is None:
-            self._sin[k] = np.sin(self._q12)
-        return self._sin[k]
+        return self._sin[0] if x is self._q1 else (self._sin[1] if x is self._q2 else np.sin(x))
+
+    def __getattr__(self, name):  # every other elementwise function is numpy's
+        return getattr(ARRAYS, name)
 
 
-def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, cos=np.cos, sin=np.sin,
-                start_trig: TrigCache | None = None, force_at_start: tuple | None = None) -> tuple:
-    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` with the torques ``(u1, u2)`` held:
-    the one integrator of both analytic backends.
+def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=ARRAYS,
+                start_xp=None, force_at_start: tuple | None = None) -> tuple:
+    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` with the torques ``(u1, u2)`` held.
 
     ``dc`` is :func:`~fsmc_gym.model.dynamics_constants` of the arm(s); ``state`` is
-    ``(q1, q2, dq1, dq2)``. With ``math.cos``/``math.sin`` everything is a plain float (one arm,
-    :class:`AnalyticBackend`); with numpy's the entries are arrays of shape ``(N,)`` and ``t`` may be
-    one (``dc`` floats for one arm shared by all, or arrays), and each row equals the scalar step
-    bitwise (tested). ``disturbance(t)`` returns ``(fx, fy)``; ``force_at_start`` is
-    ``disturbance(t)`` when the caller has it; ``start_trig`` (a :class:`TrigCache` of ``state``)
-    serves the first stage's ``cos``/``sin``.
+    ``(q1, q2, dq1, dq2)``. With ``xp = FLOATS`` everything is a plain float (one arm); with
+    ``ARRAYS`` the entries are arrays of shape ``(N,)`` and ``t`` may be one (``dc`` floats for one
+    arm shared by all, or arrays), and each row equals the float step bitwise (tested).
+    ``disturbance(t)`` returns ``(fx, fy)``; ``force_at_start`` is ``disturbance(t)`` when the
+    caller has it; ``start_xp`` (a :class:`TrigCache` of ``state``) serves the first stage's angles.
     """
-    acc = joint_acceleration_scalar
     q1, q2, w1, w2 = state
     h = dt / substeps
     for k in range(substeps):
@@ -110,14 +95,14 @@ def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, cos
         f0 = force_at_start if k == 0 and force_at_start is not None else disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
         f1 = disturbance(t0 + h)
-        c, s = (start_trig.cos, start_trig.sin) if k == 0 and start_trig is not None else (cos, sin)
-        a1, b1 = acc(dc, q1, q2, w1, w2, u1, u2, f0[0], f0[1], c, s)
+        a1, b1 = forward_dynamics(dc, q1, q2, w1, w2, u1, u2, f0[0], f0[1],
+                                  start_xp if k == 0 and start_xp is not None else xp)
         qa1, qa2, wa1, wa2 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * a1, w2 + 0.5 * h * b1
-        a2, b2 = acc(dc, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], cos, sin)
+        a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], xp)
         qb1, qb2, wb1, wb2 = q1 + 0.5 * h * wa1, q2 + 0.5 * h * wa2, w1 + 0.5 * h * a2, w2 + 0.5 * h * b2
-        a3, b3 = acc(dc, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1], cos, sin)
+        a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1], xp)
         qc1, qc2, wc1, wc2 = q1 + h * wb1, q2 + h * wb2, w1 + h * a3, w2 + h * b3
-        a4, b4 = acc(dc, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1], cos, sin)
+        a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1], xp)
         step = h / 6.0
         q1 = q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1)
         q2 = q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2)
@@ -137,13 +122,12 @@ class BatchedAnalyticBackend:
     name = "analytic"
 
     def __init__(self, n: int, params: ArmParams, substeps: int = 1) -> None:
-        if int(substeps) != substeps or substeps < 1:
-            raise ValueError(f"analytic backend: substeps must be a positive integer, got {substeps!r}")
         self.n = int(n)
-        self.substeps = int(substeps)
+        self.substeps = _check_substeps(substeps)
         floats = params.floats()
         self.params = np.repeat(np.asarray(floats)[:, None], self.n, axis=1)
         self._uniform: tuple | None = floats
+        self._dc = dynamics_constants(floats)
         self._set_state(np.zeros((4, self.n)))
 
     def _set_state(self, state: np.ndarray) -> None:
@@ -152,16 +136,20 @@ class BatchedAnalyticBackend:
         self._trig: TrigCache | None = None
 
     def trig(self) -> TrigCache:
-        """cos/sin of the current state's angles, computed once per state; the next :meth:`advance`
-        takes its first Runge-Kutta stage's from it."""
+        """The ``xp`` of the current state's angles (cos/sin computed once per state); the next
+        :meth:`advance` takes its first Runge-Kutta stage's from it."""
         if self._trig is None:
             self._trig = TrigCache(self.rows[0], self.rows[1])
         return self._trig
 
     @property
-    def pf(self) -> tuple:
-        """The parameters as :func:`rk4_advance` takes them: floats if shared, else rows ``(n,)``."""
-        return self._uniform if self._uniform is not None else tuple(self.params)
+    def dc(self) -> tuple:
+        """:func:`~fsmc_gym.model.dynamics_constants` of the arms: floats if shared, else rows ``(n,)``."""
+        return self._dc
+
+    def dc_at(self, index) -> tuple:
+        """:attr:`dc` for the sub-envs ``index`` (an index array or a slice)."""
+        return self._dc if self._uniform is not None else dynamics_constants(tuple(self.params[:, index]))
 
     @property
     def arm_params(self) -> ArmParams:
@@ -170,10 +158,6 @@ class BatchedAnalyticBackend:
         L1, L2, m1, m2, g, I1, I2, r1, r2 = (row.copy() for row in self.params)
         return ArmParams(L1, L2, m1, m2, g, I1, I2, lc1=r1, lc2=r2)
 
-    def pf_at(self, index) -> tuple:
-        """:attr:`pf` for the sub-envs ``index`` (an index array or a slice)."""
-        return self._uniform if self._uniform is not None else tuple(self.params[:, index])
-
     def reset(self, index, params: list, states) -> None:
         """Put the arms ``params`` (one :class:`ArmParams` per entry of ``index``) at ``states``."""
         for i, p in zip(index, params):
@@ -181,6 +165,7 @@ class BatchedAnalyticBackend:
             if self._uniform is not None and floats != self._uniform:
                 self._uniform = None
             self.params[:, i] = floats
+        self._dc = dynamics_constants(self._uniform if self._uniform is not None else tuple(self.params))
         self.state[:, index] = np.asarray(states, dtype=float).reshape(-1, 4).T
         self._trig = None
 
@@ -191,8 +176,8 @@ class BatchedAnalyticBackend:
 
     def advance(self, u1, u2, t, dt: float, disturbance) -> np.ndarray:
         """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state."""
-        new = rk4_advance(dynamics_constants(self.pf), self.rows, u1, u2, t, dt, self.substeps, disturbance,
-                          start_trig=self._trig)
+        new = rk4_advance(self._dc, self.rows, u1, u2, t, dt, self.substeps, disturbance, ARRAYS,
+                          start_xp=self._trig)
         out = np.empty((4, self.n))
         out[0], out[1], out[2], out[3] = new
         self._set_state(out)

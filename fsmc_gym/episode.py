@@ -1,0 +1,222 @@
+"""The episode's rules of ``TaskSpaceTwoLink-v0``, written once for the single and the vector env.
+
+In the style of Gymnasium's functional envs (``gymnasium/envs/phys2d/pendulum.py``): the rules are
+pure functions of the state, run on plain floats by :class:`~fsmc_gym.env.TaskSpaceTwoLinkEnv` (one
+arm) and elementwise on numpy arrays by :class:`~fsmc_gym.vector_env.TaskSpaceTwoLinkVectorEnv`
+(``N`` arms), through the ``xp`` namespace of :mod:`fsmc_gym.elementwise`. The two envs are thin
+adapters: they hold the state, call a backend and these rules, and shape ``info``.
+
+=================  ===========================================================================
+rule               :class:`EpisodeRules` method
+=================  ===========================================================================
+reset              :meth:`~EpisodeRules.reset_arm` (options), :meth:`~EpisodeRules.initial_state`
+                   (inverse kinematics of the true arm; :class:`ResetError` before any change)
+action             :func:`action_array` (structure), :meth:`~EpisodeRules.torques` (clip, scale)
+state bound        :meth:`~EpisodeRules.in_bounds` (finite, ``|q| <= q_max``, ``|q'| <= max_joint_speed``)
+termination        :meth:`~EpisodeRules.termination` (order and codes of :data:`TERMINATION_REASONS`)
+reward             :meth:`~EpisodeRules.reward` (terms of :func:`fsmc_gym.metrics.reward_terms`, penalty)
+truncation         :meth:`~EpisodeRules.truncated` (the scenario's horizon)
+observation        :meth:`~EpisodeRules.observation` (the layout of :mod:`fsmc_gym.observation`),
+                   :meth:`~EpisodeRules.measurement_noise`, :attr:`~EpisodeRules.observation_space`
+=================  ===========================================================================
+
+The declared observation space always contains the observation: its bounds come from the scenario
+(the largest arm it can draw, the reference's values at every control instant, the torque limit,
+the horizon, the noise, which is limited to :data:`NOISE_CLIP` standard deviations) and from the
+state bound, and a step whose new state would leave the bound ends the episode
+(``"state_bound"``, or ``"state_not_finite"``) with the last state inside it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from fsmc_gym.elementwise import FLOATS
+from fsmc_gym.metrics import reward_terms
+from fsmc_gym.model import ArmParams, inverse_kinematics
+from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
+from fsmc_gym.scenario import Scenario
+
+__all__ = ["EpisodeRules", "LEFT_WORKSPACE", "MAX_JOINT_SPEED", "NEAR_SINGULARITY", "NOISE_CLIP", "NOT_TERMINATED",
+           "RESET_OPTIONS", "ResetError", "STATE_BOUND", "STATE_NOT_FINITE", "TERMINATION_REASONS", "action_array"]
+
+TERMINATION_REASONS = (None, "state_not_finite", "state_bound", "near_singularity", "left_workspace")
+"""``info["termination_reason"]`` by code, in the order the checks take precedence (0: not terminated)."""
+NOT_TERMINATED, STATE_NOT_FINITE, STATE_BOUND, NEAR_SINGULARITY, LEFT_WORKSPACE = range(5)
+
+MAX_JOINT_SPEED = 100.0
+"""rad/s: the declared bound of ``|q'_i|`` (about 950 rpm; the paper's task needs ~1 rad/s). A step
+that would exceed it ends the episode (``"state_bound"``); a scenario's ``termination.max_joint_speed``,
+where given, replaces it."""
+
+NOISE_CLIP = 8.0
+"""Observation noise draws are limited to +-8 standard deviations (a draw beyond has probability
+1e-15), so that the noisy channels stay inside their declared bounds."""
+
+RESET_OPTIONS = frozenset({"true_arm"})
+
+
+class ResetError(ValueError):
+    """A reset cannot start the episode asked for; the env is left exactly as it was."""
+
+
+def action_array(action: Any, shape: tuple, what: str = "action") -> np.ndarray:
+    """``action`` as a float64 array of ``shape``, or ``ValueError`` before any state changes.
+
+    Finiteness and the range ``[-1, 1]`` are :meth:`EpisodeRules.torques`' business."""
+    if not (isinstance(action, np.ndarray) and action.dtype.kind == "f"):
+        try:
+            arr = np.asarray(action)
+        except Exception as exc:  # ragged sequences and the like
+            raise ValueError(f"{what} {action!r} is not a numeric array of shape {shape}: {exc}") from None
+        if arr.dtype.kind not in "fiu":
+            raise ValueError(f"{what} {action!r} is not numeric (dtype {arr.dtype}); expected {shape} floats in [-1, 1]")
+        action = arr
+    if action.shape != shape:
+        raise ValueError(f"{what} has shape {action.shape}, expected {shape}")
+    return action.astype(np.float64, copy=False)
+
+
+class EpisodeRules:
+    """The rules of one scenario's episodes (module docstring); every method is pure.
+
+    Attributes: ``scenario``, ``reference``, ``dt`` [s], ``max_episode_steps``, ``torque_limit``
+    [N m], ``max_joint_speed`` [rad/s], ``max_joint_angle`` [rad], ``x0`` (the initial end-effector
+    point [m]), ``action_space``, ``observation_space``.
+    """
+
+    def __init__(self, scenario: Scenario) -> None:
+        sc = self.scenario = scenario
+        self.reference = sc.make_reference()
+        self.dt = float(sc.control_period)
+        self.max_episode_steps = int(sc.max_episode_steps)
+        self.torque_limit = np.asarray(sc.torque_limit, dtype=float)
+        self.umax = tuple(float(v) for v in sc.torque_limit)
+        self.reward_config = sc.reward
+        self.penalty = float(sc.reward.termination_penalty)
+        term = sc.termination
+        self.min_abs_sin_q2, self.max_error = float(term.min_abs_sin_q2), float(term.max_error)
+        self.max_joint_speed = float(getattr(term, "max_joint_speed", MAX_JOINT_SPEED))
+        self.max_joint_angle = 2.0 * math.pi + self.max_joint_speed * (sc.horizon + self.dt)
+        self.noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
+        self.x0 = np.asarray(self.reference.at(0.0)[:2], dtype=float) + np.asarray(sc.initial_offset, dtype=float)
+        self.max_reach = 2.0 * self._largest_reach(sc)
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = self._observation_space()
+
+    # ------------------------------------------------------------------ reset
+    def reset_arm(self, options: dict | None) -> ArmParams | None:
+        """The pinned true arm of ``options`` (``{"true_arm": ArmParams}``), None if not pinned, or
+        :class:`ResetError` for an unknown option, a wrong type or an arm the episode cannot start."""
+        options = options or {}
+        unknown = set(options) - RESET_OPTIONS
+        if unknown:
+            raise ResetError(f"reset: unknown option(s) {sorted(unknown)}; known: {sorted(RESET_OPTIONS)}")
+        pinned = options.get("true_arm")
+        if pinned is None:
+            return None
+        if not isinstance(pinned, ArmParams):
+            raise ResetError(f"reset: options['true_arm'] must be an ArmParams, got {type(pinned).__name__} "
+                             f"{pinned!r}; e.g. fsmc_gym.ArmParams(L1=1.0, L2=0.8, m1=10.0, m2=8.0, I1=0.002, I2=0.0016)")
+        reach = float(pinned.L1) + float(pinned.L2)
+        if reach > self.max_reach:
+            raise ResetError(f"reset: options['true_arm'] reaches {reach:g} m, beyond the observation space's "
+                             f"bound of {self.max_reach:g} m for this scenario; the env is unchanged")
+        self.initial_state(pinned)  # fails now, before anything changed, if the arm cannot start
+        return pinned
+
+    def initial_state(self, arm: ArmParams) -> tuple:
+        """``(q1, q2, 0, 0)``: the end effector at ``x0`` by inverse kinematics of ``arm`` with the
+        scenario's elbow, at rest; :class:`ResetError` if ``arm`` cannot reach ``x0``."""
+        try:
+            q = inverse_kinematics(arm, self.x0, elbow_up=self.scenario.elbow_up)
+        except ValueError as exc:
+            raise ResetError(f"reset: the true arm {arm} cannot put its end effector at the initial point "
+                             f"{self.x0.tolist()} m ({exc}); the env is unchanged") from None
+        return float(q[0]), float(q[1]), 0.0, 0.0
+
+    # ------------------------------------------------------------------ step
+    def torques(self, a0, a1, xp=FLOATS) -> tuple:
+        """``(u1, u2, clipped)``: ``u_i = clip(a_i, -1, 1) * torque_limit_i`` [N m] and whether an
+        action was outside ``[-1, 1]`` (the caller has checked that the actions are finite)."""
+        clipped = (abs(a0) > 1.0) | (abs(a1) > 1.0)
+        return xp.clip(a0, -1.0, 1.0) * self.umax[0], xp.clip(a1, -1.0, 1.0) * self.umax[1], clipped
+
+    def in_bounds(self, q1, q2, dq1, dq2):
+        """Whether the state is finite and inside the declared bound (``|q_i| <= max_joint_angle``,
+        ``|q'_i| <= max_joint_speed``); NaN is outside."""
+        w, a = self.max_joint_speed, self.max_joint_angle
+        return (abs(dq1) <= w) & (abs(dq2) <= w) & (abs(q1) <= a) & (abs(q2) <= a)
+
+    def termination(self, bounded, finite, sin_q2, error_norm, xp=FLOATS):
+        """The termination code (:data:`TERMINATION_REASONS`), checks in this order: the new state
+        not finite, outside the bound, ``|sin q2| < min_abs_sin_q2``, ``|e| > max_error``."""
+        code = xp.where(abs(sin_q2) < self.min_abs_sin_q2, NEAR_SINGULARITY,
+                        xp.where(error_norm > self.max_error, LEFT_WORKSPACE, NOT_TERMINATED))
+        return xp.where(bounded, code, xp.where(finite, STATE_BOUND, STATE_NOT_FINITE))
+
+    def reward(self, error_norm, torque_change_norm, code, xp=FLOATS) -> tuple:
+        """``(tracking, chattering, reward)`` of the env's docstring, the penalty included if ``code``."""
+        tracking, chattering, reward = reward_terms(error_norm, torque_change_norm, self.reward_config,
+                                                    exp=xp.exp, tanh=xp.tanh)
+        return tracking, chattering, reward - self.penalty * (code != NOT_TERMINATED)
+
+    def truncated(self, steps, code):
+        """At the horizon (``max_episode_steps``) and not terminated."""
+        return (steps >= self.max_episode_steps) & (code == NOT_TERMINATED)
+
+    # ------------------------------------------------------------ observation
+    def measurement_noise(self, draws, xp=FLOATS) -> tuple:
+        """``(n_x, n_y, n_vx, n_vy)`` from four standard normal draws, limited to :data:`NOISE_CLIP`."""
+        nx, ndx = self.noise
+        c = NOISE_CLIP
+        return (nx * xp.clip(draws[0], -c, c), nx * xp.clip(draws[1], -c, c),
+                ndx * xp.clip(draws[2], -c, c), ndx * xp.clip(draws[3], -c, c))
+
+    @staticmethod
+    def observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t) -> tuple:
+        """The observation's entries in :data:`~fsmc_gym.observation.OBS_FIELDS` order: the joint
+        state, the measured ``X``, ``X'``, the errors ``e = X - X_d``, ``e' = X' - X_d'`` (paper
+        eq. 14), the reference ``ref = (x_d, y_d, x_d', y_d', x_d'', y_d'')``, the torque, the time."""
+        rx, ry, rvx, rvy, rax, ray = ref
+        return (q1, q2, dq1, dq2, x, y, vx, vy, x - rx, y - ry, vx - rvx, vy - rvy,
+                rx, ry, rvx, rvy, rax, ray, u1, u2, t)
+
+    @staticmethod
+    def _largest_reach(sc: Scenario) -> float:
+        """``max (L1 + L2)`` over the true arms the scenario can draw [m]."""
+        arm, width = sc.true_arm, sc.randomize
+        return (float(np.max(arm.L1)) * (1.0 + width.get("L1", 0.0))
+                + float(np.max(arm.L2)) * (1.0 + width.get("L2", 0.0)))
+
+    def reference_bounds(self) -> np.ndarray:
+        """``max_k |X_d(t_k)|``, ``|X_d'(t_k)|``, ``|X_d''(t_k)|`` per axis over every control instant
+        ``t_k = k dt`` of the horizon (the only times observed), shape ``(6,)``, with a relative margin
+        of 1e-9 for the rounding of the scalar and the batched evaluations."""
+        out = np.zeros(6)
+        n = self.max_episode_steps + 1
+        for start in range(0, n, 100_000):
+            t = np.arange(start, min(n, start + 100_000)) * self.dt
+            x, dx, ddx = self.reference.evaluate(t)
+            out = np.maximum(out, np.abs(np.concatenate([x, dx, ddx], -1)).max(0))
+        return out * (1.0 + 1e-9) + 1e-12
+
+    def _observation_space(self) -> spaces.Box:
+        r, w = self.max_reach, self.max_joint_speed
+        nx, ndx = (NOISE_CLIP * s for s in self.noise)
+        ref = self.reference_bounds()
+        x_ref, dx_ref, ddx_ref = ref[0:2], ref[2:4], ref[4:6]
+        v = 2.0 * r * w  # |X'| <= L1 |q1'| + L2 |q1' + q2'| <= 2 (L1 + L2) max |q_i'|
+        high = np.empty(OBS_SIZE)
+        for name, bound in {"q": self.max_joint_angle, "dq": w, "x": r + nx, "dx": v + ndx, "e": r + nx + x_ref,
+                            "de": v + ndx + dx_ref, "x_ref": x_ref, "dx_ref": dx_ref, "ddx_ref": ddx_ref,
+                            "torque": self.torque_limit}.items():
+            high[OBS_SLICES[name]] = bound
+        high[OBS_SLICES["t"]] = self.max_episode_steps * self.dt * (1.0 + 1e-12)
+        low = -high
+        low[OBS_SLICES["t"]] = 0.0
+        return spaces.Box(low, high, dtype=np.float64)
