@@ -10,7 +10,7 @@
       model = PPO.load(model_dir("ppo") / "model.zip", device="cpu")
       action, _ = model.predict(env.reset(seed=0)[0], deterministic=True)
 
-* rl-zoo3's ``env_wrapper: fsmc_gym.wrappers.ScaledObservation`` (``configs/agents/rl_zoo3_ppo.yml``).
+* rl-zoo3's ``env_wrapper: fsmc_gym.wrappers.ScaledObservation`` (``configs/agents/ppo_rl_zoo3.yaml``).
 """
 
 from __future__ import annotations

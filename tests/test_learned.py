@@ -240,3 +240,21 @@ def test_in_memory_agent_rejects_a_mismatched_model():
     model = PPO.load(model_dir("ppo") / "model.zip", device="cpu")
     with pytest.raises(ValueError, match="shape"):
         PPOAgent(gym.make(ENV), model=model, meta={})  # no scaling: 21 inputs, the policy takes 20
+
+
+@pytest.mark.parametrize("name", ["ppo", "ppo-residual"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_observations_are_refused_not_answered_with_nan(name, bad):
+    agent = agents.make(name, gym.make(ENV))
+    obs = episode_observations(4)
+    broken = obs.copy()
+    broken[2, 9] = bad  # e_y
+    with pytest.raises(ValueError, match=r"e\[1\]"):
+        agent.predict(broken, deterministic=True)
+    with pytest.raises(ValueError, match="not finite"):
+        agent.predict(broken[2], deterministic=True)
+    timed = obs.copy()
+    timed[:, 20] = np.nan  # the time, which the policy does not read
+    if name == "ppo":
+        np.testing.assert_array_equal(agent.predict(timed, deterministic=True)[0],
+                                      agent.predict(obs, deterministic=True)[0])

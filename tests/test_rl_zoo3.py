@@ -14,7 +14,7 @@ pytest.importorskip("rl_zoo3")
 
 from fsmc_gym.resources import AGENT_CONFIG_DIR  # noqa: E402
 
-CONF = AGENT_CONFIG_DIR / "rl_zoo3_ppo.yml"
+CONF = AGENT_CONFIG_DIR / "ppo_rl_zoo3.yaml"
 COMMON = ["--algo", "ppo", "--env", "TaskSpaceTwoLink-v0", "--gym-packages", "fsmc_gym", "--device", "cpu"]
 
 

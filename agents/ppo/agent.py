@@ -25,7 +25,7 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from agents.ppo.folder import load_model, read_meta, read_normalization, resolve
 from agents.ppo.normalization import ModelFolderError, ObservationNormalization
 from agents.ppo.residual import check_fraction, make_base_controller, residual_action
-from fsmc_gym.observation import OBS_SIZE
+from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.resources import model_dir
 from fsmc_gym.scaling import ObservationScaler
 
@@ -144,11 +144,20 @@ class PPOAgent:
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
     def _observation(self, obs) -> np.ndarray:
-        """``obs`` as float64, checked to be one ``(21,)`` observation or a batch ``(N, 21)``."""
+        """``obs`` as float64, checked to be one ``(21,)`` observation or a batch ``(N, 21)`` whose
+        entries the policy reads are finite (``ValueError`` naming them, as the classical agents)."""
         obs = np.asarray(obs, dtype=np.float64)
         if obs.shape[-1:] != (OBS_SIZE,) or obs.ndim not in (1, 2):
             raise ValueError(f"{type(self).__name__}.predict: observation of shape {obs.shape}, "
                              f"expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
+        if not np.isfinite(obs.sum()):
+            read = self.scaler.index if self.scaler is not None else np.arange(OBS_SIZE)
+            bad = read[~np.all(np.isfinite(obs.reshape(-1, OBS_SIZE)[:, read]), axis=0)]
+            if bad.size:
+                names = [f"{name}[{i - sl.start}]" for i in bad.tolist() for name, sl in OBS_SLICES.items()
+                         if sl.start <= i < sl.stop]
+                raise ValueError(f"{type(self).__name__}.predict: observation entries {names} are not finite; "
+                                 "a policy cannot act on them (reset the env)")
         return obs
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):

@@ -25,7 +25,7 @@ this project                ``scenario`` (name or YAML path), ``backend``, ``vec
 ==========================  ====================================================================
 
 The project's keys are not rl-zoo3's: a file for ``python -m rl_zoo3.train`` is
-``configs/agents/rl_zoo3_ppo.yml``.
+``configs/agents/ppo_rl_zoo3.yaml``.
 """
 
 from __future__ import annotations

@@ -1,15 +1,16 @@
 # rl-zoo3 hyper-parameters of the shipped `ppo` agent (models/ppo), read by rl-zoo3 as they are:
 #
 #   python -m rl_zoo3.train --algo ppo --env TaskSpaceTwoLink-v0 --gym-packages fsmc_gym \
-#       -conf "$(python -c 'from fsmc_gym.resources import AGENT_CONFIG_DIR as d; print(d / "rl_zoo3_ppo.yml")')"
+#       -conf "$(python -c 'from fsmc_gym.resources import AGENT_CONFIG_DIR as d; print(d / "ppo_rl_zoo3.yaml")')"
 #   python -m rl_zoo3.enjoy --algo ppo --env TaskSpaceTwoLink-v0 --gym-packages fsmc_gym -f logs --no-render
 #
-# (in a checkout the file is also configs/agents/rl_zoo3_ppo.yml). Only rl-zoo3's keys: the scenario
+# (in a checkout the file is also configs/agents/ppo_rl_zoo3.yaml). Only rl-zoo3's keys: the scenario
 # and the reward override go to gym.make through env_kwargs, and the fixed observation scaling of the
 # shipped models is the public Gymnasium wrapper fsmc_gym.wrappers.ScaledObservation (its defaults
 # are the models' scales: errors in mm, error rates in cm/s, torques / 500 N m, the time dropped).
 # The project's own trainer (`fsmc-gym train ppo --config configs/agents/ppo.yaml`) reads the same
 # hyper-parameters plus its evaluation and model-selection keys, which rl-zoo3 does not know.
+# (.yaml rather than rl-zoo3's usual .yml: the package ships configs/**/*.yaml; rl-zoo3 reads both.)
 TaskSpaceTwoLink-v0:
   n_envs: 8
   n_timesteps: !!float 3e6
