@@ -160,6 +160,19 @@ def test_agent_runs_an_episode(trained):
     ("eval: {best_metric: episode_length}\n", "eval.best_metric"),
     ("eval: {best_metric: terminated}\n", "eval.best_metric"),
     ("eval: {best_metric: rmsee}\n", "eval.best_metric"),
+    ("eval: {best_metric: predict_us}\n", "eval.best_metric"),  # compute time: not the policy's property
+    ("eval: {scenarios: [paper], seeds: {randomized: [1]}}\n", "eval.seeds"),
+    ("eval: {seeds: [true]}\n", "eval.seeds"),
+    ("n_envs: true\n", "n_envs"),
+    ("n_timesteps: 1.5\n", "n_timesteps"),
+    ("seed: -1\n", "seed"),
+    ("learning_rate: lin_abc\n", "learning_rate"),
+    ("learning_rate: -0.1\n", "learning_rate"),
+    ("use_sde: 'yes'\n", "use_sde"),
+    ("checkpoint_freq: -5\n", "checkpoint_freq"),
+    ("n_steps: 8\nbatch_size: 512\n", "batch_size"),
+    ("Pendulum-v1: {n_envs: 2}\n", "Pendulum-v1"),
+    ("policy_kwargs: \"dict(net_arch=[64, -1])\"\n", "policy_kwargs.net_arch"),
 ])
 def test_bad_config_names_the_key_and_the_file(tmp_path, body, needle):
     path = tmp_path / "bad.yaml"
@@ -281,3 +294,14 @@ def test_residual_run_starts_from_the_fuzzy_smc(tmp_path):
     final = load_agent(env, out / "final")
     assert isinstance(final, ResidualPPOAgent)
     assert np.all(np.abs(final.predict(obs, deterministic=True)[0] - base) <= 0.05 + 1e-6)
+
+
+def test_config_numbers_as_rl_zoo3_writes_them(tmp_path):
+    path = tmp_path / "ok.yaml"
+    path.write_text("n_timesteps: 1e6\nn_envs: 4\neval: {freq: 2.0e4, seeds: 3}\nlearning_rate: 3e-4\n")
+    cfg = load_config("ppo", path)  # PyYAML reads 1e6 as a string and 2.0e4 as a float
+    assert (cfg.n_timesteps, cfg.eval.freq, cfg.eval.seeds, cfg.ppo_kwargs["learning_rate"]) == \
+        (1_000_000, 20_000, {"paper": [3]}, 3e-4)
+    assert cfg.checkpoint_every() == 100_000  # a tenth of the run by default
+    path.write_text("checkpoint_freq: 0\n")
+    assert load_config("ppo", path).checkpoint_every() == 0

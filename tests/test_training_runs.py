@@ -79,17 +79,18 @@ def test_shipped_models_are_never_touched_without_force(tmp_path, target):
         train_from_config("ppo", config(tmp_path, 256), out=target, progress_bar=False)
     assert digest(MODELS_DIR) == before
     assert not (MODELS_DIR / "ppo" / "new").exists()
-    training_run._check_out(target, force=True)  # --force lets it through (not run here: it would overwrite)
-    training_run._check_out(tmp_path / "models" / "ppo", force=False)  # a folder merely called models is fine
+    training_run.check_out_folder(target, force=True)  # --force lets it through (not run here: it would overwrite)
+    training_run.check_out_folder(tmp_path / "models" / "ppo", force=False)  # a folder merely called models is fine
 
 
-def test_cli_refuses_the_shipped_folder(tmp_path):
+@pytest.mark.parametrize("target", [MODELS_DIR / "ppo", MODELS_DIR / "ppo" / "new"])
+def test_cli_refuses_the_shipped_folder(tmp_path, target):
     before = digest(MODELS_DIR)
     out = subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "train", "ppo", "--config",
-                          str(config(tmp_path, 256)), "--out", str(MODELS_DIR / "ppo"), "--no-progress"],
+                          str(config(tmp_path, 256)), "--out", str(target), "--no-progress"],
                          capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert out.returncode == 2 and "--force" in out.stderr and "Traceback" not in out.stderr
-    assert digest(MODELS_DIR) == before
+    assert digest(MODELS_DIR) == before and not (MODELS_DIR / "ppo" / "new").exists()
 
 
 def _default_signals():

@@ -86,8 +86,10 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     # Deferred on purpose: training imports stable-baselines3 and torch (seconds).
-    from fsmc_gym.experiments.training import TrainingInterrupted, train_from_config
+    from fsmc_gym.experiments.training import TrainingInterrupted, check_out_folder, train_from_config
 
+    if args.out:  # before _output_folder creates it: nothing is made inside the shipped models
+        check_out_folder(Path(args.out), args.force)
     try:
         train_from_config(args.algo, Path(args.config), out=_output_folder(args.out) if args.out else None,
                           timesteps=args.timesteps, seed=args.seed, progress_bar=not args.no_progress,

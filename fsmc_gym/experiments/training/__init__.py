@@ -13,8 +13,8 @@ The config, the VecEnv wrappers and the callbacks are the agents' (:mod:`agents.
 
 from fsmc_gym.experiments.training.plots import plot_learning_curve
 from fsmc_gym.experiments.training.report import evaluation_table
-from fsmc_gym.experiments.training.run import RUNS_DIR, TrainingInterrupted, default_run_folder, \
-    reference_metrics, train_from_config
+from fsmc_gym.experiments.training.run import RUNS_DIR, TrainingInterrupted, check_out_folder, \
+    default_run_folder, reference_metrics, train_from_config
 
-__all__ = ["RUNS_DIR", "TrainingInterrupted", "default_run_folder", "evaluation_table", "plot_learning_curve",
+__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "default_run_folder", "evaluation_table", "plot_learning_curve",
            "reference_metrics", "train_from_config"]

@@ -51,7 +51,7 @@ from fsmc_gym.files import json_default
 from fsmc_gym.resources import MODELS_DIR
 from fsmc_gym.experiments.training.plots import plot_learning_curve
 
-__all__ = ["RUNS_DIR", "TrainingInterrupted", "default_run_folder", "reference_metrics", "train_from_config"]
+__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "default_run_folder", "reference_metrics", "train_from_config"]
 
 RUNS_DIR = Path("runs")
 """Where runs go by default (relative to the current folder): ``runs/<algo>-<YYYYmmdd-HHMMSS>/``."""
@@ -79,7 +79,8 @@ def default_run_folder(algo: str, root: Path = RUNS_DIR) -> Path:
     return folder
 
 
-def _check_out(out: Path, force: bool) -> None:
+def check_out_folder(out: Path, force: bool = False) -> None:
+    """``ValueError`` when ``out`` resolves inside the shipped models and ``force`` is not given."""
     shipped = MODELS_DIR.resolve()
     target = out.resolve()
     if (target == shipped or shipped in target.parents) and not force:
@@ -155,7 +156,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
     if seed is not None:
         cfg.seed = count(0)(seed, At("--seed"))
     out = Path(out) if out is not None else default_run_folder(algo)
-    _check_out(out, force)
+    check_out_folder(out, force)
     _prepare(out)
     stop = StopRequest()
     with _stop_on_signals(stop):
