@@ -148,11 +148,11 @@ def test_shipped_quick_leaderboard_writes_every_output(tmp_path):
     assert main(["leaderboard", "--quick", "--workers", "2", "--out", str(out), "--no-progress"]) == 0
     data = json.loads((out / "leaderboard.json").read_text())
     cfg = load_config(DEFAULT_CONFIG, quick=True)
-    assert {e["agent"] for e in data["table"]} == set(cfg["agents"])
-    assert {e["scenario"] for e in data["table"]} == {"all", *cfg["scenarios"]}
+    assert {e["agent"] for e in data["table"]} == set(cfg.agents)
+    assert {e["scenario"] for e in data["table"]} == {"all", *cfg.scenarios}
     assert len(data["cells"]) == len(cells_of(cfg))
     for name in ["leaderboard.md", "leaderboard.csv", "error_vs_chattering.png",
-                 *(f"traces_{s}.png" for s in cfg["scenarios"])]:
+                 *(f"traces_{s}.png" for s in cfg.scenarios)]:
         assert (out / name).stat().st_size > 0, name
     assert "Quick run" in (out / "leaderboard.md").read_text()
 
