@@ -68,34 +68,29 @@ class ZShaped(MembershipFunction):
     """Standard Z-shaped (spline) membership on ``[a, b]``, ``a < b`` (E3; paper eq. 38 with
     ``a = -gamma``, ``b = gamma``): 1 below ``a``, 0 above ``b``, C1, ``zmf((a+b)/2) = 1/2``.
 
-    With ``z = clip((x - a) / (b - a), 0, 1)``: ``1 - 2 z^2`` for ``z <= 1/2``, ``2 (1 - z)^2`` beyond."""
+    Written as ``zmf = (1 - u (2 - |u|)) / 2`` with ``u = clip((2x - a - b) / (b - a), -1, 1)``:
+    ``1 - 2 z^2`` for ``z = (x - a) / (b - a) <= 1/2`` and ``2 (1 - z)^2`` beyond (E3's standard
+    form), and ``u (2 - |u|)`` is E4's ``phi = smf - zmf``.
+    """
 
     a: float
     b: float
+    _sign = -1.0  # zmf = 1/2 - phi/2; SShaped: smf = 1/2 + phi/2
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.a) and math.isfinite(self.b) and self.a < self.b):
-            raise ValueError(f"ZShaped needs finite a < b, got a={self.a!r}, b={self.b!r}")
+            raise ValueError(f"{type(self).__name__} needs finite a < b, got a={self.a!r}, b={self.b!r}")
 
     def degree(self, x, xp):
-        z = xp.clip((x - self.a) / (self.b - self.a), 0.0, 1.0)
-        w = 1.0 - z
-        return xp.where(z <= 0.5, 1.0 - 2.0 * z * z, 2.0 * w * w)
+        u = xp.clip((2.0 * x - self.a - self.b) / (self.b - self.a), -1.0, 1.0)
+        return 0.5 + self._sign * 0.5 * (u * (2.0 - abs(u)))
 
 
 @dataclass(frozen=True)
-class SShaped(MembershipFunction):
+class SShaped(ZShaped):
     """Standard S-shaped membership on ``[a, b]``: ``smf = 1 - zmf`` (E3; paper eq. 39)."""
 
-    a: float
-    b: float
-    _z: ZShaped = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "_z", ZShaped(self.a, self.b))
-
-    def degree(self, x, xp):
-        return 1.0 - self._z.degree(x, xp)
+    _sign = 1.0
 
 
 @dataclass(frozen=True)
@@ -110,7 +105,7 @@ class Interval(MembershipFunction):
             raise ValueError(f"Interval needs lo <= hi, got lo={self.lo!r}, hi={self.hi!r}")
 
     def degree(self, x, xp):
-        return xp.where(x >= self.lo, xp.where(x <= self.hi, 1.0, 0.0), 0.0)
+        return 1.0 * ((x >= self.lo) & (x <= self.hi))
 
 
 @dataclass(frozen=True)

@@ -216,6 +216,65 @@ def test_predict_shapes_and_errors():
         agent.predict(np.zeros((2, 3, OBS_SIZE)))
 
 
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("entry, bad", [("q", np.nan), ("dq", np.inf), ("e", -np.inf), ("de", np.nan),
+                                        ("ddx_ref", np.inf)])
+def test_non_finite_observations_raise_instead_of_nan_actions(name, entry, bad):
+    """Issue 9 item 11: a non-finite entry the law reads is a clear error, single or batched."""
+    agent = agents.make(name, Scenario())
+    obs = random_observations(4, seed=5)
+    obs[2, OBS_SLICES[entry].start + 1] = bad
+    with pytest.raises(ValueError, match=rf"{entry}\[1\] are not finite"):
+        agent.predict(obs[2])
+    with pytest.raises(ValueError, match=r"row\(s\) \[2\]"):
+        agent.predict(obs)
+
+
+def test_entries_the_law_does_not_read_may_be_anything():
+    agent = agents.make("fsmc", Scenario())
+    obs = random_observations(2, seed=6)
+    reference = agent.predict(obs[0])[0]
+    obs[:, OBS_SLICES["t"]] = np.inf  # not read by the law
+    obs[:, OBS_SLICES["x_ref"]] = np.nan
+    np.testing.assert_array_equal(agent.predict(obs[0])[0], reference)
+    assert np.all(np.isfinite(agent.predict(obs)[0]))
+
+
+@pytest.mark.parametrize("gain, value", [("lam", "50"), ("lam", [True, True]), ("K", "15"), ("K", [100.0, "2"]),
+                                         ("A", True), ("A", ["90", "100"]), ("gamma", np.array([True, False])),
+                                         ("phi", None)])
+def test_gains_that_are_not_numbers_are_refused_by_name(gain, value):
+    name = {"gamma": "fsmc", "phi": "bl-smc"}.get(gain, "smc")
+    with pytest.raises(ValueError, match=rf"{gain} must be"):
+        agents.make(name, Scenario(), **{gain: value})
+
+
+@pytest.mark.parametrize("A", [(90.0, -1.0), (0.0, 100.0), [[1.0, 0.0], [0.0, 0.0]], [[1.0, 3.0], [0.0, 1.0]],
+                               [[0.0, 1.0], [-1.0, 0.0]]])
+def test_a_gain_a_that_is_not_positive_definite_is_refused(A):
+    with pytest.raises(ValueError, match="A = .* is not positive definite"):
+        agents.make("ctc", Scenario(), A=A)
+
+
+def test_a_positive_definite_full_gain_a_is_accepted():
+    agent = agents.make("ctc", Scenario(), A=[[90.0, 20.0], [-10.0, 100.0]])  # s^T A s > 0, not symmetric
+    assert agent.A.tolist() == [[90.0, 20.0], [-10.0, 100.0]]
+
+
+def test_agents_read_only_a_nominal_spec():
+    from agents.nominal import NominalSpec
+
+    sc = Scenario()
+    spec = NominalSpec.of(sc)
+    assert spec == NominalSpec(sc.nominal_arm, sc.torque_limit, sc.force_bound)
+    agent = agents.make("fsmc", spec)  # no env, no scenario: the spec is all a classical agent needs
+    obs = random_observations(5, seed=7)
+    np.testing.assert_array_equal(agent.predict(obs)[0], agents.make("fsmc", sc).predict(obs)[0])
+    assert NominalSpec.of(gym.make_vec(fsmc_gym.ENV_ID, num_envs=2)) == spec
+    with pytest.raises(TypeError, match="NominalSpec"):
+        NominalSpec.of(object())
+
+
 LEARNED = {"ppo": MODELS / "ppo", "ppo-residual": MODELS / "ppo_residual"}
 
 

@@ -233,3 +233,134 @@ def test_render_modes(mode, monkeypatch):
     else:
         assert frame is None
     env.close()
+
+
+# ---------------------------------------------------------------- reset is atomic (issue 9, item 9)
+UNREACHABLE = ArmParams(L1=0.3, L2=0.3, I1=0.002, I2=0.002)  # cannot reach the start point at ~1.4 m
+
+
+def _generator_state(env):
+    return env.unwrapped.np_random.bit_generator.state
+
+
+@pytest.mark.parametrize("seed", [None, 7])
+def test_a_failed_reset_leaves_the_episode_and_the_generator_as_they_were(seed):
+    def run(with_failed_reset):
+        env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized", observation_noise={"x": 1e-4, "dx": 1e-3})
+        env.reset(seed=3)
+        for _ in range(3):
+            env.step(np.array([0.1, 0.2], np.float32))
+        if with_failed_reset:
+            before = (_generator_state(env), env.unwrapped.true_arm, env.unwrapped.backend.state)
+            with pytest.raises(fsmc_gym.episode.ResetError, match="cannot put its end effector.*unchanged"):
+                env.reset(seed=seed, options={"true_arm": UNREACHABLE})
+            assert (_generator_state(env), env.unwrapped.true_arm, env.unwrapped.backend.state) == before
+        return [env.step(np.array([0.3, -0.1], np.float32)) for _ in range(3)] + [env.reset()]
+
+    for good, after in zip(run(False), run(True)):
+        assert np.array_equal(good[0], after[0])
+        assert good[1:-1] == after[1:-1] if len(good) == 5 else True
+
+
+def test_a_failed_first_reset_says_reset_is_needed():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    with pytest.raises(ValueError, match="cannot put its end effector"):
+        env.reset(options={"true_arm": UNREACHABLE})
+    with pytest.raises(gym.error.ResetNeeded):
+        env.step(np.zeros(2, np.float32))
+    obs, _ = env.reset(seed=0)  # a good reset then works
+    assert env.observation_space.contains(obs)
+
+
+def test_a_pinned_arm_beyond_the_declared_space_is_refused():
+    env = gym.make("TaskSpaceTwoLink-v0")
+    with pytest.raises(ValueError, match="beyond the observation space"):
+        env.reset(options={"true_arm": ArmParams(L1=3.0, L2=3.0)})
+
+
+# ---------------------------------------------------------------- the observation stays in its space (item 10)
+def _light_arm_scenario(backend):
+    """Light arms under full random torque with the singularity check off: the state runs away."""
+    return dict(backend=backend, true_arm={"m1": 0.5, "m2": 0.3, "I1": 1e-4, "I2": 1e-4},
+                termination={"min_abs_sin_q2": 0.0, "max_error": 100.0}, horizon=2.0,
+                observation_noise={"x": 1e-3, "dx": 1e-2})
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_fuzzed_episodes_never_leave_the_observation_space(backend):
+    env = gym.make("TaskSpaceTwoLink-v0", **_light_arm_scenario(backend))
+    space = env.observation_space
+    rng = np.random.default_rng(0)
+    reasons = []
+    for episode in range(12):
+        obs, _ = env.reset(seed=episode)
+        assert space.contains(obs)
+        hold_for = int(rng.integers(1, 50))
+        for k in range(2000):
+            if k % hold_for == 0:
+                action = rng.choice([-1.0, 1.0], 2).astype(np.float32) * rng.uniform(0.5, 1.5, 2).astype(np.float32)
+            obs, reward, term, trunc, info = env.step(action)
+            assert space.contains(obs), (episode, k, obs[~((obs >= space.low) & (obs <= space.high))])
+            assert math.isfinite(reward)
+            if term or trunc:
+                reasons.append(info.get("termination_reason"))
+                break
+    assert "state_bound" in reasons  # the bound was reached, and the episode ended inside it
+
+
+def test_the_state_bound_ends_the_episode_with_the_last_state_inside():
+    env = gym.make("TaskSpaceTwoLink-v0", **_light_arm_scenario("analytic"))
+    obs, _ = env.reset(seed=0)
+    w = env.unwrapped.rules.max_joint_speed
+    for _ in range(5000):
+        new, reward, term, trunc, info = env.step(np.array([1.0, -1.0], np.float32))
+        if term:
+            break
+        obs = new
+    assert info["termination_reason"] == "state_bound" and np.all(np.abs(new[2:4]) <= w)
+    assert np.max(np.abs(obs[2:4])) <= w < 2 * np.max(np.abs(obs[2:4]))  # it stopped near the bound
+    assert reward < -5
+
+
+def test_reference_bounds_come_from_the_reference():
+    """A fast circle (0.2 m at 250 rad/s: |x_d''| = 12 500 m/s^2) is inside the space from the first step."""
+    env = gym.make("TaskSpaceTwoLink-v0", reference={"omega": 250.0}, horizon=0.1)
+    space = env.observation_space
+    hi = unpack(space.high)
+    assert hi["ddx_ref"] == pytest.approx([0.2 * 250.0**2] * 2, rel=1e-4)  # its largest value at t_k = k dt
+    assert hi["dx_ref"] == pytest.approx([0.2 * 250.0] * 2, rel=1e-4)
+    obs, _ = env.reset(seed=0)
+    for _ in range(100):
+        assert space.contains(obs)
+        obs, _, term, trunc, _ = env.step(np.zeros(2, np.float32))
+        if term or trunc:
+            break
+
+
+# ---------------------------------------------------------------- the spec's step limit (item 15)
+def test_the_registered_spec_carries_the_default_step_limit():
+    spec = gym.spec("TaskSpaceTwoLink-v0")
+    assert spec.max_episode_steps == fsmc_gym.MAX_EPISODE_STEPS == fsmc_gym.Scenario().max_episode_steps == 10_000
+    assert gym.make("TaskSpaceTwoLink-v0").spec.max_episode_steps == 10_000
+
+
+def test_time_aware_observation_counts_to_the_scenarios_own_horizon():
+    from gymnasium.wrappers import TimeAwareObservation
+
+    env = TimeAwareObservation(fsmc_gym.make_env(horizon=0.05))
+    assert env.spec.max_episode_steps == 50 == env.unwrapped.spec.max_episode_steps
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (OBS_SIZE + 1,) and obs[-1] == 0
+    truncations = []
+    for k in range(1, 51):
+        obs, _, term, trunc, _ = env.step(np.zeros(2, np.float32))
+        assert obs[-1] == k and not term
+        truncations.append(trunc)
+    assert truncations == [False] * 49 + [True]  # the TimeLimit and the env end the episode together
+
+
+def test_a_shorter_horizon_truncates_once_under_the_registered_time_limit():
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.02)
+    env.reset(seed=0)
+    flags = [env.step(np.zeros(2, np.float32))[3] for _ in range(20)]
+    assert flags == [False] * 19 + [True] and env.unwrapped.spec.max_episode_steps == 20

@@ -290,3 +290,45 @@ def test_batched_arms_are_arm_params_of_arrays():
            - np.einsum("...ji,...j->...i", model.jacobian(arms, q), f))
     ref = np.linalg.solve(model.mass_matrix(arms, q), rhs[..., None])[..., 0]
     assert np.allclose(np.stack(fast, -1), ref, rtol=1e-10, atol=1e-10)
+
+
+def test_a_failed_reset_leaves_every_sub_env_as_it_was():
+    """Issue 9 item 9: an arm that cannot reach the start raises, and the episodes go on unchanged."""
+    bad = ArmParams(L1=0.3, L2=0.3)
+    a = np.array([[0.1, 0.2], [0.3, -0.1], [0.0, 0.05]])
+
+    def run(with_failed_reset):
+        vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, scenario="randomized",
+                           observation_noise={"x": 1e-4, "dx": 1e-3})
+        vec.reset(seed=1)
+        vec.step(a)
+        if with_failed_reset:
+            before = [rng.bit_generator.state for rng in vec.unwrapped.np_randoms], vec.unwrapped.backend.state.copy()
+            for options in ({"true_arm": bad}, {"true_arm": bad, "reset_mask": np.array([False, True, False])}):
+                with pytest.raises(ValueError, match="cannot put its end effector"):
+                    vec.reset(seed=9, options=options)
+            after = [rng.bit_generator.state for rng in vec.unwrapped.np_randoms], vec.unwrapped.backend.state
+            assert after[0] == before[0] and np.array_equal(after[1], before[1])
+        return [vec.step(a) for _ in range(3)]
+
+    for k, (good, after) in enumerate(zip(run(False), run(True))):
+        compare(good, after, f"step {k}", atol=0.0)
+
+
+def test_fuzzed_vector_episodes_stay_in_the_space_and_equal_the_single_envs():
+    """Issue 9 item 10 for the vector env: light arms, full torque, no singularity check."""
+    kwargs = dict(true_arm={"m1": 0.5, "m2": 0.3, "I1": 1e-4, "I2": 1e-4},
+                  termination={"min_abs_sin_q2": 0.0, "max_error": 100.0}, horizon=0.5)
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=4, **kwargs)
+    ref = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=4, vectorization_mode="sync", **kwargs)
+    space = vec.single_observation_space
+    compare(vec.reset(seed=0), ref.reset(seed=0))
+    rng = np.random.default_rng(1)
+    reasons = set()
+    for k in range(600):
+        a = rng.choice([-1.0, 1.0], (4, 2)).astype(np.float32)
+        out = vec.step(a)
+        compare(out, ref.step(a), f"step {k}")
+        assert all(space.contains(o) for o in out[0])
+        reasons |= {r for r in out[4].get("termination_reason", ()) if r}
+    assert "state_bound" in reasons
