@@ -1,4 +1,15 @@
+"""Write the project's notebooks from the cells below (without outputs).
+
+    python tools/make_notebooks.py                     # both
+    python tools/make_notebooks.py leaderboard         # only notebooks/leaderboard.ipynb
+
+Executing them (and storing outputs) is a separate step, e.g. ``jupyter nbconvert --execute --inplace``.
+"""
+
+import sys
+
 import nbformat as nbf
+
 
 def nb(cells):
     n = nbf.v4.new_notebook()
@@ -91,7 +102,6 @@ about `|df| / (A + K slope)` in `s` and a further `1/lam` in `e`.
 Jacobian; `df_total` below includes that mismatch, and stays below `K` as well."""),
 ("code", "display(Markdown(stability_table(rows)))"),
 ])
-nbf.write(repro, "notebooks/paper_reproduction.ipynb")
 
 lb = nb([
 ("md", """# The fsmc-gym leaderboard
@@ -102,14 +112,17 @@ the ranked tables and the plots. Set `FSMC_LEADERBOARD` to another folder to rea
 from pathlib import Path
 from IPython.display import Image, Markdown, display
 
+from fsmc_gym.metrics import METRICS
+
 OUT = Path(os.environ.get("FSMC_LEADERBOARD", "../out/leaderboard"))
 data = json.loads((OUT / "leaderboard.json").read_text())
 print(f"fsmc-gym {data['version']}, configs hash {data['config_hash']}, {len(data['cells'])} cells")
 display(Markdown((OUT / "leaderboard.md").read_text()))"""),
-("code", """best = [e for e in data["table"] if e["scenario"] == "all"]
+("code", """rmse = METRICS["rmse"]  # the metric registry: unit, display scale, label
+best = [e for e in data["table"] if e["scenario"] == "all"]
 for e in best:
-    print(f"{e['rank']:>2} {e['agent']:<15} RMSE {e['rmse'] * 1e3:8.4f} mm   HF share {max(e['hf_power_share_1'], e['hf_power_share_2']):.3f}"
-          f"   {'chatters' if e['chatters'] else ''}")"""),
+    print(f"{e['rank']:>2} {e['agent']:<15} {rmse.label} {e['rmse'] * rmse.scale():8.4f} {rmse.display_unit}"
+          f"   HF share {max(e['hf_power_share_1'], e['hf_power_share_2']):.3f}   {'chatters' if e['chatters'] else ''}")"""),
 ("md", "## Tracking error against chattering"),
 ("code", "display(Image(str(OUT / 'error_vs_chattering.png')))"),
 ("md", "## Error and torque traces per agent"),
@@ -117,4 +130,10 @@ for e in best:
     display(Markdown(f"### {png.stem.removeprefix('traces_')}"))
     display(Image(str(png)))"""),
 ])
-nbf.write(lb, "notebooks/leaderboard.ipynb")
+NOTEBOOKS = {"paper_reproduction": repro, "leaderboard": lb}
+
+if __name__ == "__main__":
+    for name in sys.argv[1:] or NOTEBOOKS:
+        if name not in NOTEBOOKS:
+            sys.exit(f"make_notebooks: no notebook {name!r}; known: {sorted(NOTEBOOKS)}")
+        nbf.write(NOTEBOOKS[name], f"notebooks/{name}.ipynb")

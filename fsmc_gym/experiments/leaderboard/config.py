@@ -26,8 +26,8 @@ from pathlib import Path
 from typing import Any
 
 import agents
-from fsmc_gym.config import At, ConfigError, check_fields, checked, choice, integer, mapping, optional, positive, \
-    read_yaml, real
+from fsmc_gym.config import At, ConfigError, check_fields, check_instance, checked, choice, integer, mapping, \
+    optional, positive, read_yaml, real
 from fsmc_gym.metrics import require_metric_window
 from fsmc_gym.resources import LEADERBOARD_CONFIG
 from fsmc_gym.scenario import Scenario, load_scenario
@@ -74,6 +74,9 @@ class LeaderboardConfig:
     chatter_share: float = field(default=0.5, metadata=checked(real(0.0, 1.0, low_open=True)))
     source: str = "<config>"
     quick: bool = False
+
+    def __post_init__(self) -> None:  # a config built directly is checked (and its lists made tuples) too
+        check_instance(self, At(self.source, error=LeaderboardError))
 
     def scenario(self, name: str) -> Scenario:
         """The scenario ``name`` with the suite's horizon laid over it (when one is set)."""
