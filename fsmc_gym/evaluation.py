@@ -105,8 +105,8 @@ def run_episodes(agent: Predictor, vec_env: Any, seeds: Sequence[int], determini
                 reasons[i] = info["termination_reason"][i]
         alive &= ~done
     stacked = {key: np.stack(v) for key, v in rows.items()}
-    return [_metrics.record_episode({key: v[: length[i] + 1, i] for key, v in stacked.items()}, terminated_at[i], reasons[i],
-                                    predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz,
+    return [_metrics.record_episode({key: v[: length[i] + 1, i] for key, v in stacked.items()}, terminated_at[i],
+                                    reasons[i], predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz,
                                     base.torque_limit)
             for i in range(n)]
 

@@ -127,6 +127,7 @@ def test_signal_stops_a_parallel_run_and_keeps_its_cells(tmp_path, signum, statu
     assert f"interrupted by {signal.Signals(signum).name}" in lines[0] and str(out / "cells") in lines[0]
     finished = cell_files(out)
     assert kept <= finished and len(finished) < total  # finished cells kept; the queue was not run out
+    assert f": {len(finished)} of {total} cells are finished" in lines[0]
     wait_for(lambda: not any(alive(p) for p in descendants), "exit of every worker", bound=STOP_BOUND)
     store = CellStore(out / "cells", LONG["seeds"][0])
     rows = [store.read(c) for c in cells_of(load_config(config)) if store.json_path(c) in finished]

@@ -107,8 +107,8 @@ PAPER_DIGITS = 3
 
 def format_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, float]] = METRIC_COLUMNS) -> str:
     """A markdown table of ``rows`` (controllers) by ``columns`` ``(key, header, scale)``."""
-    return rows_table(rows, [Column("controller"),
-                             *(Column(key, header, scale=scale, digits=PAPER_DIGITS) for key, header, scale in columns)])
+    cols = [Column(key, header, scale=scale, digits=PAPER_DIGITS) for key, header, scale in columns]
+    return rows_table(rows, [Column("controller"), *cols])
 
 
 def paper_table(rows: Sequence[dict] | None = None, horizon: float = 10.0) -> str:

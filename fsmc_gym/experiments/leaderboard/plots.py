@@ -30,7 +30,8 @@ def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table:
             ax.scatter([x], [e["rmse"] * rmse.scale()], s=60)
             ax.annotate(e["agent"], (x, e["rmse"] * rmse.scale()), textcoords="offset points", xytext=(5, 5))
     axes[0].set(xscale="log", yscale="log", xlabel=f"torque total-variation rate, joints 1+2 [{tv_unit}]",
-                ylabel=f"RMSE after settling [{rmse.display_unit}]", title="tracking against chattering (all scenarios)")
+                ylabel=f"RMSE after settling [{rmse.display_unit}]",
+                title="tracking against chattering (all scenarios)")
     axes[1].set(yscale="log", xlabel=f"max HF power share (> {cfg.cutoff_hz} Hz)", ylabel=rmse.header(),
                 title="tracking against high-frequency torque")
     for ax in axes:

@@ -105,7 +105,9 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
                         bar.update(1)
             except KeyboardInterrupt:
                 bar.close()
-                raise LeaderboardInterrupted(caught["signal"] or signal.SIGINT, len(done), len(cells),
+                # counted on disk: a worker may have stored cells it had not yet reported
+                kept = sum(store.json_path(c).is_file() for c in cells)
+                raise LeaderboardInterrupted(caught["signal"] or signal.SIGINT, kept, len(cells),
                                              store.directory) from None
         bar.close()
         rows = [done[c.key] for c in cells]
