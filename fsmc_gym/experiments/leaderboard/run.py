@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import signal
+from contextlib import closing
 from pathlib import Path
 
 from filelock import FileLock, Timeout
@@ -97,12 +98,15 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         bar = _progress(len(cells), len(done), progress)
         computed = 0
         with interrupts_as_keyboard() as caught:
+            # closing(): the workers are stopped here, wherever the interrupt lands, not when the
+            # generator is collected
             try:
-                for job_rows in run_jobs(jobs_of(todo), cfg, str(store.directory), workers):
-                    for row in job_rows:
-                        done[row["key"]] = row
-                        computed += 1
-                        bar.update(1)
+                with closing(run_jobs(jobs_of(todo), cfg, str(store.directory), workers)) as finished_jobs:
+                    for job_rows in finished_jobs:
+                        for row in job_rows:
+                            done[row["key"]] = row
+                            computed += 1
+                            bar.update(1)
             except KeyboardInterrupt:
                 bar.close()
                 # counted on disk: a worker may have stored cells it had not yet reported
