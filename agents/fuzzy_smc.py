@@ -22,6 +22,7 @@ eq. 38-39 are both 0.5 in Table 2, where the two readings coincide).
 from __future__ import annotations
 
 from agents.base import gain_pair, smooth_sign
+from fsmc_gym.elementwise import FLOATS
 from agents.sliding_mode import SlidingModeControl
 from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -59,7 +60,9 @@ class FuzzySMC(SlidingModeControl):
 
     def _axis_force(self, i, s, f_eq, xp):
         k = self.K[i]
-        y, strength = self.tsk[i].evaluate((s, f_eq + k, f_eq - k))
+        tsk = self.tsk[i]
+        x = (s, f_eq + k, f_eq - k)
+        y, strength = tsk.evaluate_floats(x) if xp is FLOATS else tsk.evaluate(x)
         fallback = strength <= 0.0
         if xp.any(fallback):  # no rule fired (E5)
             bound = self.force_bound[i]

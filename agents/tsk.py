@@ -75,22 +75,24 @@ class ZShaped(MembershipFunction):
 
     a: float
     b: float
-    _sign = -1.0  # zmf = 1/2 - phi/2; SShaped: smf = 1/2 + phi/2
+    _half = -0.5  # zmf = 1/2 - phi/2; SShaped: smf = 1/2 + phi/2
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.a) and math.isfinite(self.b) and self.a < self.b):
             raise ValueError(f"{type(self).__name__} needs finite a < b, got a={self.a!r}, b={self.b!r}")
+        object.__setattr__(self, "_mid2", self.a + self.b)  # u = (2x - (a + b)) / (b - a)
+        object.__setattr__(self, "_width", self.b - self.a)
 
     def degree(self, x, xp):
-        u = xp.clip((2.0 * x - self.a - self.b) / (self.b - self.a), -1.0, 1.0)
-        return 0.5 + self._sign * 0.5 * (u * (2.0 - abs(u)))
+        u = xp.clip((2.0 * x - self._mid2) / self._width, -1.0, 1.0)
+        return 0.5 + self._half * (u * (2.0 - abs(u)))
 
 
 @dataclass(frozen=True)
 class SShaped(ZShaped):
     """Standard S-shaped membership on ``[a, b]``: ``smf = 1 - zmf`` (E3; paper eq. 39)."""
 
-    _sign = 1.0
+    _half = 0.5
 
 
 @dataclass(frozen=True)
@@ -149,10 +151,10 @@ class Rule:
             f = f * mf(x[j])
         return f
 
-    def _strength_scalar(self, x: Sequence[float]) -> float:
+    def _strength_scalar(self, x: Sequence[float], xp=FLOATS) -> float:
         f = 1.0
         for j, mu in self._scalar_mfs:
-            f *= mu(x[j], FLOATS)
+            f *= mu(x[j], xp)
             if f == 0.0:  # the product stays 0: skip the rest
                 return 0.0
         return f
@@ -198,10 +200,10 @@ class TSKSystem:
     def evaluate(self, x):
         """``(y, sum_i f^i)`` with ``y`` the weighted average of the rule outputs (paper eq. 42)."""
         if type(x) is tuple and len(x) == self.n_inputs and _all_floats(x):
-            return self._evaluate_floats(x)
+            return self.evaluate_floats(x)
         x = self._inputs(x)
         if _all_floats(x):
-            return self._evaluate_floats(x)
+            return self.evaluate_floats(x)
         num = den = 0.0
         for rule in self.rules:
             f = rule.strength(x)
@@ -212,8 +214,9 @@ class TSKSystem:
         y = np.divide(num, den, out=np.full(num.shape, np.nan), where=fired)
         return y, den
 
-    def _evaluate_floats(self, x: Sequence[float]):
-        """The plain-float fast path of :meth:`evaluate` (strengths by :meth:`Rule._strength_scalar`)."""
+    def evaluate_floats(self, x: tuple):
+        """:meth:`evaluate` of one sample given as a tuple of ``n_inputs`` Python floats (unchecked):
+        the plain-float fast path (strengths by :meth:`Rule._strength_scalar`)."""
         num = den = 0.0
         for strength, a0, terms in self._compiled:
             f = strength(x)

@@ -199,7 +199,7 @@ def cases(args) -> list[Case]:
                         note="agents.make('fsmc', env).predict in the loop"))
         for n in args.agent_sizes:
             out.append(Case(f"batched fuzzy SMC + vector env N={n}", (lambda n=n: vector_env(n, "fsmc")),
-                            target=10.0 if n == 4096 else None, note="predict on (N, 21) observations"))
+                            target=20.0 if n == 4096 else None, note="predict on (N, 21) observations"))
     if args.ppo_steps > 0:
         for n_envs in args.n_envs:
             for kind in ("adapter", "DummyVecEnv"):

@@ -246,14 +246,14 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         obs = self._observe(state)
         ex, ey = self._true_error
         err = hypot(ex, ey)
-        code = rules.termination(bounded, finite, self._sin_q2, err)
-        tracking, chattering, reward = rules.reward(err, hypot(u1 - pu1, u2 - pu2), code)
+        code, tracking, chattering, reward, truncated = rules.outcome(bounded, finite, self._sin_q2, err,
+                                                                      hypot(u1 - pu1, u2 - pu2), self._steps)
         info = self._info(tracking, chattering, clipped)
         if code:
             info["termination_reason"] = TERMINATION_REASONS[code]
         if self.render_mode is not None:
             self._render_frame_if_due()
-        return obs, reward, code != 0, rules.truncated(self._steps, code), info
+        return obs, reward, code != 0, truncated, info
 
     # -------------------------------------------------------------- internals
     def _observe(self, state) -> np.ndarray:
@@ -274,27 +274,28 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if self.render_mode is not None:
             self._trace.append((x, y))
         u1, u2 = self._u
-        # one new array a step: the observation and, after it, the info's arrays (no overlap)
-        self._buf = np.array(EpisodeRules.observation(q1, q2, dq1, dq2, xm, ym, vxm, vym, ref, u1, u2, t)
-                             + (q1, q2, dq1, dq2, x, y, vx, vy) + tuple(ref) + (u1, u2, fx, fy))
-        self._obs = self._buf[:OBS_SIZE]
+        # one new array a step: the observation, a pad, then the info's pairs as rows (no overlap)
+        flat = np.array((*EpisodeRules.observation(q1, q2, dq1, dq2, xm, ym, vxm, vym, ref, u1, u2, t), 0.0,
+                         q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy), dtype=np.float64)
+        self._info_rows = flat[OBS_SIZE + 1:].reshape(9, 2)
+        self._obs = flat[:OBS_SIZE]
         return self._obs
 
     def _info(self, tracking: float, chattering: float, clipped: bool) -> dict:
         """The step's info; its arrays are views of the step's new array that do not overlap the
         observation's, shared with nothing returned before."""
-        v = self._buf
+        v = self._info_rows
         return {
             "t": self._t,
-            "q": v[21:23],
-            "dq": v[23:25],
-            "x": v[25:27],
-            "dx": v[27:29],
-            "x_ref": v[29:31],
-            "dx_ref": v[31:33],
-            "ddx_ref": v[33:35],
-            "torque": v[35:37],
-            "disturbance": v[37:39],
+            "q": v[0],
+            "dq": v[1],
+            "x": v[2],
+            "dx": v[3],
+            "x_ref": v[4],
+            "dx_ref": v[5],
+            "ddx_ref": v[6],
+            "torque": v[7],
+            "disturbance": v[8],
             "reward_terms": {"tracking": tracking, "chattering": chattering},
             "action_clipped": clipped,
             "clip_count": self._clip_count,

@@ -13,9 +13,9 @@ reset              :meth:`~EpisodeRules.reset_arm` (options), :meth:`~EpisodeRul
                    (inverse kinematics of the true arm; :class:`ResetError` before any change)
 action             :func:`action_array` (structure), :meth:`~EpisodeRules.torques` (clip, scale)
 state bound        :meth:`~EpisodeRules.in_bounds` (finite, ``|q| <= q_max``, ``|q'| <= max_joint_speed``)
-termination        :meth:`~EpisodeRules.termination` (order and codes of :data:`TERMINATION_REASONS`)
-reward             :meth:`~EpisodeRules.reward` (terms of :func:`fsmc_gym.metrics.reward_terms`, penalty)
-truncation         :meth:`~EpisodeRules.truncated` (the scenario's horizon)
+step outcome       :meth:`~EpisodeRules.outcome`: termination (order and codes of
+                   :data:`TERMINATION_REASONS`), reward (terms of :func:`fsmc_gym.metrics.reward_terms`,
+                   penalty), truncation (the scenario's horizon)
 observation        :meth:`~EpisodeRules.observation` (the layout of :mod:`fsmc_gym.observation`),
                    :meth:`~EpisodeRules.measurement_noise`, :attr:`~EpisodeRules.observation_space`
 =================  ===========================================================================
@@ -152,22 +152,25 @@ class EpisodeRules:
         w, a = self.max_joint_speed, self.max_joint_angle
         return (abs(dq1) <= w) & (abs(dq2) <= w) & (abs(q1) <= a) & (abs(q2) <= a)
 
-    def termination(self, bounded, finite, sin_q2, error_norm, xp=FLOATS):
-        """The termination code (:data:`TERMINATION_REASONS`), checks in this order: the new state
-        not finite, outside the bound, ``|sin q2| < min_abs_sin_q2``, ``|e| > max_error``."""
-        code = xp.where(abs(sin_q2) < self.min_abs_sin_q2, NEAR_SINGULARITY,
-                        xp.where(error_norm > self.max_error, LEFT_WORKSPACE, NOT_TERMINATED))
-        return xp.where(bounded, code, xp.where(finite, STATE_BOUND, STATE_NOT_FINITE))
+    def outcome(self, bounded, finite, sin_q2, error_norm, torque_change_norm, steps, xp=FLOATS) -> tuple:
+        """``(code, tracking, chattering, reward, truncated)`` of a step.
 
-    def reward(self, error_norm, torque_change_norm, code, xp=FLOATS) -> tuple:
-        """``(tracking, chattering, reward)`` of the env's docstring, the penalty included if ``code``."""
+        * termination ``code`` (:data:`TERMINATION_REASONS`), checks in this order: the new state not
+          ``finite``, not ``bounded`` (:meth:`in_bounds`), ``|sin q2| < min_abs_sin_q2``,
+          ``|e| > max_error``;
+        * the reward terms of the env's docstring (:func:`fsmc_gym.metrics.reward_terms`) and the
+          reward, the termination penalty included if ``code``;
+        * ``truncated``: at the horizon (``steps >= max_episode_steps``) and not terminated.
+        """
+        # the first check that fails gives the code; selections by 0/1 products of the checks (booleans
+        # or boolean arrays), which cost no call on floats
+        singular = abs(sin_q2) < self.min_abs_sin_q2
+        inside = NEAR_SINGULARITY * singular + LEFT_WORKSPACE * (error_norm > self.max_error) * (1 - singular)
+        code = inside * bounded + (STATE_NOT_FINITE + (STATE_BOUND - STATE_NOT_FINITE) * finite) * (1 - bounded)
         tracking, chattering, reward = reward_terms(error_norm, torque_change_norm, self.reward_config,
                                                     exp=xp.exp, tanh=xp.tanh)
-        return tracking, chattering, reward - self.penalty * (code != NOT_TERMINATED)
-
-    def truncated(self, steps, code):
-        """At the horizon (``max_episode_steps``) and not terminated."""
-        return (steps >= self.max_episode_steps) & (code == NOT_TERMINATED)
+        return (code, tracking, chattering, reward - self.penalty * (code != NOT_TERMINATED),
+                (steps >= self.max_episode_steps) & (code == NOT_TERMINATED))
 
     # ------------------------------------------------------------ observation
     def measurement_noise(self, draws, xp=FLOATS) -> tuple:

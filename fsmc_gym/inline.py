@@ -58,8 +58,9 @@ class _Rename(ast.NodeTransformer):
 
 
 def _term_body(func: Callable, terms: dict) -> tuple[list, list, ast.expr]:
-    """``(params, statements, returned expression)`` of a term function, itself flattened."""
-    node = _flatten(_tree(func), terms)
+    """``(params, statements, returned expression)`` of a term function, itself flattened (a term that
+    is itself an inlined composite brings its own terms)."""
+    node = _flatten(_tree(func), {**getattr(func, "__inline_terms__", {}), **terms})
     args = node.args
     if args.vararg or args.kwarg or args.kwonlyargs or args.posonlyargs:
         raise NotInlinable(f"inline: term {func.__name__} must take positional parameters only")
@@ -170,7 +171,8 @@ def inline(*functions: Callable) -> Callable:
         module = ast.fix_missing_locations(ast.Module([node], type_ignores=[]))
         namespace: dict = {}
         exec(compile(module, f"<inlined {func.__module__}.{func.__qualname__}>", "exec"), func.__globals__, namespace)
-        flat = namespace[func.__name__]
-        return functools.wraps(func)(flat)
+        flat = functools.wraps(func)(namespace[func.__name__])
+        flat.__inline_terms__ = terms
+        return flat
 
     return decorate

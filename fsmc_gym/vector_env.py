@@ -268,10 +268,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             self._obs_t = np.empty((OBS_SIZE, n))
             self._observe(_ALL, None if all_active else np.flatnonzero(active), lock)
             err = _norm(*self._true_error)
-            code = rules.termination(bounded, finite, self._sin_q2, err, ARRAYS)
-            tracking, chattering, reward = rules.reward(err, _norm(u1 - pu1, u2 - pu2), code, ARRAYS)
+            code, tracking, chattering, reward, truncated = rules.outcome(
+                bounded, finite, self._sin_q2, err, _norm(u1 - pu1, u2 - pu2), self._steps, ARRAYS)
         terminated = code != NOT_TERMINATED
-        truncated = rules.truncated(self._steps, code)
         if self._time_limit is not None:
             truncated |= self._steps >= self._time_limit
         self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, code

@@ -12,6 +12,7 @@ import numpy as np
 
 from fsmc_gym.backends.base import DisturbanceFn, JointState
 from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.inline import inline
 from fsmc_gym.model import ArmParams, dynamics_constants, forward_dynamics
 
 
@@ -77,16 +78,44 @@ class TrigCache:
         return getattr(ARRAYS, name)
 
 
+@inline(forward_dynamics)
+def rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0x, f0y, fmx, fmy, f1x, f1y, xp, start_xp):
+    """One classic RK4 step of ``h`` from ``(q1, q2, w1, w2)`` with the torques held and the
+    disturbance force ``f0`` at its start, ``fm`` at its middle and ``f1`` at its end; ``start_xp``
+    serves the first stage's angles. Run as a flat copy (:mod:`fsmc_gym.inline`)."""
+    a1, b1 = forward_dynamics(dc, q1, q2, w1, w2, u1, u2, f0x, f0y, start_xp)
+    qa1 = q1 + 0.5 * h * w1
+    qa2 = q2 + 0.5 * h * w2
+    wa1 = w1 + 0.5 * h * a1
+    wa2 = w2 + 0.5 * h * b1
+    a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, u1, u2, fmx, fmy, xp)
+    qb1 = q1 + 0.5 * h * wa1
+    qb2 = q2 + 0.5 * h * wa2
+    wb1 = w1 + 0.5 * h * a2
+    wb2 = w2 + 0.5 * h * b2
+    a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, u1, u2, fmx, fmy, xp)
+    qc1 = q1 + h * wb1
+    qc2 = q2 + h * wb2
+    wc1 = w1 + h * a3
+    wc2 = w2 + h * b3
+    a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, u1, u2, f1x, f1y, xp)
+    step = h / 6.0
+    return (q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1), q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2),
+            w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4), w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
+
+
 def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=ARRAYS,
                 start_xp=None, force_at_start: tuple | None = None) -> tuple:
-    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` with the torques ``(u1, u2)`` held.
+    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` (:func:`rk4_step`) with the torques
+    ``(u1, u2)`` held.
 
     ``dc`` is :func:`~fsmc_gym.model.dynamics_constants` of the arm(s); ``state`` is
     ``(q1, q2, dq1, dq2)``. With ``xp = FLOATS`` everything is a plain float (one arm); with
     ``ARRAYS`` the entries are arrays of shape ``(N,)`` and ``t`` may be one (``dc`` floats for one
     arm shared by all, or arrays), and each row equals the float step bitwise (tested).
-    ``disturbance(t)`` returns ``(fx, fy)``; ``force_at_start`` is ``disturbance(t)`` when the
-    caller has it; ``start_xp`` (a :class:`TrigCache` of ``state``) serves the first stage's angles.
+    ``disturbance(t)`` returns ``(fx, fy)``, evaluated at each stage's time; ``force_at_start`` is
+    ``disturbance(t)`` when the caller has it; ``start_xp`` (a :class:`TrigCache` of ``state``)
+    serves the first stage's angles.
     """
     q1, q2, w1, w2 = state
     h = dt / substeps
@@ -95,19 +124,8 @@ def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=
         f0 = force_at_start if k == 0 and force_at_start is not None else disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
         f1 = disturbance(t0 + h)
-        a1, b1 = forward_dynamics(dc, q1, q2, w1, w2, u1, u2, f0[0], f0[1],
+        q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
                                   start_xp if k == 0 and start_xp is not None else xp)
-        qa1, qa2, wa1, wa2 = q1 + 0.5 * h * w1, q2 + 0.5 * h * w2, w1 + 0.5 * h * a1, w2 + 0.5 * h * b1
-        a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, u1, u2, fm[0], fm[1], xp)
-        qb1, qb2, wb1, wb2 = q1 + 0.5 * h * wa1, q2 + 0.5 * h * wa2, w1 + 0.5 * h * a2, w2 + 0.5 * h * b2
-        a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, u1, u2, fm[0], fm[1], xp)
-        qc1, qc2, wc1, wc2 = q1 + h * wb1, q2 + h * wb2, w1 + h * a3, w2 + h * b3
-        a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, u1, u2, f1[0], f1[1], xp)
-        step = h / 6.0
-        q1 = q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1)
-        q2 = q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2)
-        w1 = w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-        w2 = w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
     return q1, q2, w1, w2
 
 
