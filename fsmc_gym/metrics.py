@@ -244,6 +244,6 @@ def record_episode(steps: dict, terminated: bool, reason: str | None, predict_se
 # needs from here is defined.
 from fsmc_gym.evaluation import Predictor, run_episode, run_episodes  # noqa: E402
 
-__all__ = ["EpisodeRecord", "METRICS", "Metric", "Predictor", "UNIT_SCALES", "episode_metrics",
+__all__ = ["EpisodeRecord", "METRICS", "Metric", "Predictor", "UNIT_SCALES", "WINDOW_TOLERANCE", "episode_metrics",
            "high_frequency_power_share", "metric", "record_episode", "require_metric_window", "reward_terms",
            "run_episode", "run_episodes", "settle_window", "settling_time"]

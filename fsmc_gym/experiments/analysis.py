@@ -29,7 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fsmc_gym.metrics import EpisodeRecord, run_episode
+from fsmc_gym.evaluation import run_episode
+from fsmc_gym.metrics import WINDOW_TOLERANCE, EpisodeRecord
 from fsmc_gym.model import ArmParams, jacobian, task_bias, task_mass_matrix
 from fsmc_gym.observation import unpack
 from fsmc_gym.scenario import Scenario
@@ -154,7 +155,7 @@ def stability_margins(run, scenario: Scenario | None = None, *, K=None, A=None, 
         process = scenario.make_disturbance()
         process.reset(np.random.default_rng(0))
         disturbance = process.evaluate(t)
-    window = t >= settle - 1e-12
+    window = t >= settle - WINDOW_TOLERANCE  # the metrics' window, without its reset row (t holds predicts here)
     if not np.any(window):
         raise ValueError(f"no recorded step lies after the settle window ({settle} s)")
     q, dq = np.asarray(arrays["q"])[window], np.asarray(arrays["dq"])[window]
