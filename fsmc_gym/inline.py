@@ -154,6 +154,32 @@ def _propagate_copies(body: list) -> list:
     return [rename.visit(stmt) for stmt in out]
 
 
+def _free_dead(body: list, params: set) -> list:
+    """``del`` each local after its last read: on arrays the flat copy then holds no more live
+    temporaries than the composition did (each term's died at its return), which keeps a step's
+    working set in cache."""
+    last_read: dict = {}
+    assigned: set = set()
+    for i, stmt in enumerate(body):
+        reads = stmt.value if isinstance(stmt, (ast.Assign, ast.Return, ast.Expr)) else stmt
+        for n in ast.walk(reads):
+            if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load):
+                last_read[n.id] = i
+        for target in getattr(stmt, "targets", ()):
+            assigned.update(t.id for t in ast.walk(target) if isinstance(t, ast.Name))
+    out = []
+    for i, stmt in enumerate(body):
+        out.append(stmt)
+        if isinstance(stmt, ast.Return):
+            continue
+        here = {t.id for target in getattr(stmt, "targets", ()) for t in ast.walk(target) if isinstance(t, ast.Name)}
+        dead = sorted(n for n in assigned - params
+                      if last_read.get(n) == i or (n in here and n not in last_read))
+        if dead:
+            out.append(ast.Delete([ast.Name(n, ast.Del()) for n in dead], lineno=stmt.lineno))
+    return out
+
+
 def inline(*functions: Callable) -> Callable:
     """Decorator: the flat copy of a function whose statements ``targets = term(...)`` call one of the
     term ``functions`` (by name).
@@ -167,7 +193,8 @@ def inline(*functions: Callable) -> Callable:
             node = _flatten(_tree(func), terms)
         except NotInlinable:
             return func
-        node.body = _propagate_copies(_split_tuple_assignments(node.body))
+        params = {a.arg for a in node.args.args}
+        node.body = _free_dead(_propagate_copies(_split_tuple_assignments(node.body)), params)
         module = ast.fix_missing_locations(ast.Module([node], type_ignores=[]))
         namespace: dict = {}
         exec(compile(module, f"<inlined {func.__module__}.{func.__qualname__}>", "exec"), func.__globals__, namespace)
