@@ -215,3 +215,54 @@ def test_env_return_and_saturated_share_from_a_run():
     assert rec.metrics["saturated_share"] == 1.0
     rec = run_episode(_Constant([0.9, 0.1]), env, seed=0)
     assert rec.metrics["saturated_share"] == 0.0
+
+
+def test_window_of_exactly_two_rows_has_metrics_and_fewer_has_none():
+    e = np.zeros((12, 2))
+    e[10:] = (1e-3, 0.0)
+    assert episode_metrics(record(e), DT, settle_time=10 * DT)["rmse_x"] == pytest.approx(1e-3)
+    assert "rmse_x" not in episode_metrics(record(e), DT, settle_time=11 * DT)
+
+
+def test_defaults_cutoff_10_hz_and_settle_band_1_mm():
+    """The documented defaults: a 10.5 Hz tone is above the default cut-off; 1.5 mm is outside the band."""
+    t = np.arange(2001) * DT  # the window: rows 1 .. 2000, whole periods of both tones
+    u = np.stack([np.sin(2 * np.pi * 10.5 * t), np.sin(2 * np.pi * 3.0 * t)], -1)
+    e = np.zeros((2001, 2))
+    e[:1000] = (1.5e-3, 0.0)
+    met = episode_metrics(record(e, u), DT, settle_time=0.0)
+    assert met["hf_power_share_1"] == pytest.approx(1.0, abs=1e-9) and met["hf_power_share_2"] < 1e-9
+    assert met["settling_time"] == pytest.approx(1000 * DT)
+
+
+def test_terminated_flag_and_predict_time_per_step():
+    rec = record(np.zeros((11, 2)))
+    rec.terminated, rec.termination_reason, rec.predict_seconds = True, "left_workspace", 0.5
+    met = episode_metrics(rec, DT, settle_time=0.0)
+    assert met["terminated"] is True and met["termination_reason"] == "left_workspace"
+    assert met["predict_us"] == pytest.approx(0.5e6 / 10)
+
+
+def test_settling_on_the_last_step():
+    e = np.zeros((20, 2))
+    e[:18] = (0.0, 5e-3)  # outside up to row 17, inside at rows 18 and 19
+    assert episode_metrics(record(e), DT, 0.0)["settling_time"] == pytest.approx(18 * DT)
+    e[18] = (0.0, 5e-3)
+    assert episode_metrics(record(e), DT, 0.0)["settling_time"] == pytest.approx(19 * DT)
+
+
+def test_hf_share_of_a_weak_signal_is_scale_free():
+    t = np.arange(2000) * DT
+    assert high_frequency_power_share(1e-4 * hf_signal(t), DT, 10.0) == pytest.approx(1.25 / 5.25, rel=1e-9)
+
+
+def test_run_episode_records_every_array():
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.04, settle_time=0.0)
+    rec = run_episode(_Constant([1.0, 0.1]), env, seed=0, cutoff_hz=10.0)
+    n = rec.t.size
+    assert n == 41 and rec.q.shape == rec.x.shape == rec.action.shape == (n, 2)
+    assert np.all(rec.action[1:] == np.float32([1.0, 0.1])) and np.all(rec.action[0] == 0)
+    assert rec.tracking.shape == rec.chattering.shape == (n,) and np.all(rec.tracking[1:] > 0)
+    assert rec.chattering[1] > 0 and np.all(rec.chattering[2:] == 0)  # the torque jumps once, at the first step
+    assert not rec.saturated[0] and rec.saturated[1:].all()
+    assert rec.terminated is False and rec.termination_reason is None
