@@ -25,7 +25,6 @@ positive definite (``s^T A s > 0`` for ``s != 0``: the ``-A s`` term damps the s
 
 from __future__ import annotations
 
-from math import isfinite
 from typing import Any, ClassVar
 
 import numpy as np
@@ -131,10 +130,7 @@ class TaskSpaceAgent:
         ``ValueError`` if an entry the law reads (``q``, ``dq``, ``e``, ``de``, ``ddx_ref``) is not finite.
         """
         if type(observation) is np.ndarray and observation.shape == (OBS_SIZE,):
-            o = observation.tolist()
-            out = self._control(o, FLOATS)
-            if not (isfinite(out[0]) and isfinite(out[1])) or not isfinite(sum(o)):
-                self._check_finite(observation[None])
+            out = self._control(observation.tolist(), FLOATS)
             self._raw, self._batch = out, None
             return np.array((out[0], out[1])), state
         obs = np.asarray(observation, dtype=float)
@@ -142,8 +138,6 @@ class TaskSpaceAgent:
             return self.predict(obs, state, episode_start, deterministic)
         if obs.ndim != 2 or obs.shape[1] != OBS_SIZE:
             raise ValueError(f"observation has shape {obs.shape}; expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
-        if not np.isfinite(obs.sum()):
-            self._check_finite(obs)
         out = self._control(np.ascontiguousarray(obs.T), ARRAYS)
         self._raw, self._batch = out, obs.shape[0]
         return np.stack((out[0], out[1]), -1), state
@@ -192,6 +186,9 @@ class TaskSpaceAgent:
         l1, l2 = self.lam
         e1, e2, de1, de2 = o[_E], o[_E + 1], o[_DE], o[_DE + 1]
         q1, q2 = o[_Q], o[_Q + 1]
+        # every entry the law reads is finite iff their sum is (or the sum overflowed: checked one by one)
+        if not xp.all(xp.isfinite(e1 + e2 + de1 + de2 + q1 + q2 + o[_DQ] + o[_DQ + 1] + o[_DDXR] + o[_DDXR + 1])):
+            self._check_finite(np.atleast_2d(np.asarray(o, dtype=float).T))
         s1 = de1 + l1 * e1                            # eq. 14, E2
         s2 = de2 + l2 * e2
         xr1 = o[_DDXR] - l1 * de1                     # eq. 17, E2

@@ -34,6 +34,7 @@ class Floats:
     sqrt = staticmethod(math.sqrt)
     abs = staticmethod(abs)
     any = staticmethod(bool)
+    all = staticmethod(bool)
     isfinite = staticmethod(math.isfinite)
 
     @staticmethod
@@ -65,6 +66,7 @@ class Arrays:
     sqrt = staticmethod(np.sqrt)
     abs = staticmethod(np.abs)
     any = staticmethod(np.any)
+    all = staticmethod(np.all)
     isfinite = staticmethod(np.isfinite)
     sign = staticmethod(np.sign)
     clip = staticmethod(np.clip)

@@ -190,15 +190,16 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         raises :class:`~fsmc_gym.episode.ResetError` and leaves the env, its generator included,
         exactly as it was (the previous episode goes on)."""
         pinned = self.rules.reset_arm(options)  # bad options fail here, before anything changes
+        draws = pinned is None and bool(self.scenario.randomize)  # the generator draws the arm
         saved = (self._np_random, self._np_random_seed,
-                 None if self._np_random is None else self._np_random.bit_generator.state)
+                 self._np_random.bit_generator.state if draws and self._np_random is not None else None)
         super().reset(seed=seed)
         try:
             arm = pinned or self.scenario.sample_true_arm(self.np_random)
             state = self.rules.initial_state(arm)
-        except BaseException:
+        except BaseException:  # put the generator back as it was
             self._np_random, self._np_random_seed = saved[0], saved[1]
-            if saved[0] is not None:
+            if saved[2] is not None:
                 saved[0].bit_generator.state = saved[2]
             raise
         self.true_arm = arm
@@ -257,14 +258,13 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     # -------------------------------------------------------------- internals
     def _observe(self, state) -> np.ndarray:
-        """The observation of ``state`` now; keeps the noise-free task state, the true error, the
-        disturbance force and ``sin q2`` for the rules, and the step's values for :meth:`_info`."""
+        """The observation of ``state`` now; keeps the true error, the disturbance force and ``sin q2``
+        for the rules, and the step's values for :meth:`_info`."""
         q1, q2, dq1, dq2 = state
         x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
         t = self._t
         ref = self.reference.at(t)
         self._true_error = (x - ref[0], y - ref[1])
-        self._true_task = (x, y, vx, vy)
         fx, fy = self._last_force = self.disturbance(t)
         if self._noisy:
             nx, ny, nvx, nvy = self.rules.measurement_noise(self.np_random.normal(size=4).tolist())

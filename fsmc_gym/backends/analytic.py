@@ -49,8 +49,11 @@ class AnalyticBackend:
                 force_at_start: tuple | None = None) -> JointState:
         """See :class:`~fsmc_gym.backends.base.Backend`; ``force_at_start``, if the caller has it,
         is ``disturbance(t)`` (saves one evaluation)."""
-        self._state = rk4_advance(self._dc, self._state, float(torque[0]), float(torque[1]), t, dt, self.substeps,
-                                  disturbance, FLOATS, force_at_start=force_at_start)
+        u1, u2 = torque
+        if type(u1) is not float or type(u2) is not float:
+            u1, u2 = float(u1), float(u2)
+        self._state = rk4_advance(self._dc, self._state, u1, u2, t, dt, self.substeps, disturbance, FLOATS,
+                                  force_at_start=force_at_start)
         return self._state
 
 
