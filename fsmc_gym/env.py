@@ -232,19 +232,22 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if clipped:
             self._clip_count += 1
         prev_state, (pu1, pu2) = self.backend.state, self._u
+        steps = self._steps + 1
+        t = steps * self.dt
+        backend = self.backend
         try:
-            state = self.backend.advance((u1, u2), self._t, self.dt, self.disturbance, self._last_force)
+            state = backend.advance((u1, u2), self._t, self.dt, self.disturbance, self._last_force, t)
+            force = backend.force_at_end
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
-            state = (math.nan,) * 4
-        self._steps += 1
-        self._t = self._steps * self.dt
+            state, force = (math.nan,) * 4, None
+        self._steps, self._t = steps, t
         self._u = (u1, u2)
         bounded, finite = rules.in_bounds(*state), True
         if not bounded:  # the episode ends with the last state inside the bound
             finite = isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])
             state = prev_state
             self.backend.reset(self.true_arm, prev_state)
-        obs = self._observe(state)
+        obs = self._observe(state, force)
         ex, ey = self._true_error
         err = hypot(ex, ey)
         code, tracking, chattering, reward, truncated = rules.outcome(bounded, finite, self._sin_q2, err,
@@ -257,15 +260,16 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         return obs, reward, code != 0, truncated, info
 
     # -------------------------------------------------------------- internals
-    def _observe(self, state) -> np.ndarray:
+    def _observe(self, state, force=None) -> np.ndarray:
         """The observation of ``state`` now; keeps the true error, the disturbance force and ``sin q2``
-        for the rules, and the step's values for :meth:`_info`."""
+        for the rules, and the step's values for :meth:`_info`; ``force`` is the disturbance now if
+        the backend has evaluated it."""
         q1, q2, dq1, dq2 = state
         x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
         t = self._t
         ref = self.reference.at(t)
         self._true_error = (x - ref[0], y - ref[1])
-        fx, fy = self._last_force = self.disturbance(t)
+        fx, fy = self._last_force = self.disturbance(t) if force is None else force
         if self._noisy:
             nx, ny, nvx, nvy = self.rules.measurement_noise(self.np_random.normal(size=4).tolist())
             xm, ym, vxm, vym = x + nx, y + ny, vx + nvx, vy + nvy

@@ -255,10 +255,11 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         lock = self._lockstep
         with np.errstate(all="ignore"):
             # in lockstep every sub-env's time is one float that broadcasts: the same numbers
+            steps = self._steps + 1
+            t = steps * self.dt
             state = self.backend.advance(u1, u2, float(self._t[0]) if lock else self._t, self.dt,
-                                         self.disturbance)
-            self._steps += 1
-            self._t = self._steps * self.dt
+                                         self.disturbance, float(t[0]) if lock else t)
+            self._steps, self._t = steps, t
             self._u = (u1, u2)
             bounded = rules.in_bounds(*self.backend.rows)
             finite = True
@@ -274,7 +275,7 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if self._time_limit is not None:
             truncated |= self._steps >= self._time_limit
         self._tracking, self._chattering, self._clipped, self._reason = tracking, chattering, clipped, code
-        fx, fy = self.disturbance(float(self._t[0]) if lock else self._t)
+        fx, fy = self.backend.force_at_end  # the disturbance now, evaluated by RK4's last stage
         self._force = np.empty((2, n))
         self._force[0], self._force[1] = fx, fy
         if not all_active:  # NEXT_STEP autoreset of the sub-envs that were done

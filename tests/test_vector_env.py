@@ -234,8 +234,8 @@ def test_batched_rk4_equals_the_scalar_backend_bitwise():
             single = AnalyticBackend(substeps)
             single.reset(arms[i], states[i])
             assert np.array_equal(new[:, i], single.advance(u[i], float(t[i]), 0.001, dist))
-    one = rk4_advance(dynamics_constants(arms[0].floats()), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1,
-                      DisturbanceBatch(dist, 1), ARRAYS)
+    one, _ = rk4_advance(dynamics_constants(arms[0].floats()), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1,
+                         DisturbanceBatch(dist, 1), ARRAYS)
     single = AnalyticBackend()
     single.reset(arms[0], states[0])
     assert np.array_equal(np.concatenate(one), single.advance(u[0], float(t[0]), 0.001, dist))

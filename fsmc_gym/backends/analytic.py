@@ -36,9 +36,11 @@ class AnalyticBackend:
         self.substeps = _check_substeps(substeps)
         self._dc: tuple = ()
         self._state: JointState = (0.0, 0.0, 0.0, 0.0)
+        self.force_at_end: tuple | None = None
 
     def reset(self, params: ArmParams, state: JointState) -> None:
         self._dc = dynamics_constants(params.floats())
+        self.force_at_end = None
         self._state = tuple(float(v) for v in state)
 
     @property
@@ -46,14 +48,15 @@ class AnalyticBackend:
         return self._state
 
     def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
-                force_at_start: tuple | None = None) -> JointState:
+                force_at_start: tuple | None = None, t_end: float | None = None) -> JointState:
         """See :class:`~fsmc_gym.backends.base.Backend`; ``force_at_start``, if the caller has it,
-        is ``disturbance(t)`` (saves one evaluation)."""
+        is ``disturbance(t)`` (saves one evaluation); :attr:`force_at_end` is ``disturbance(t_end)``
+        (``t_end`` default ``t + dt``), evaluated by the last Runge-Kutta stage."""
         u1, u2 = torque
         if type(u1) is not float or type(u2) is not float:
             u1, u2 = float(u1), float(u2)
-        self._state = rk4_advance(self._dc, self._state, u1, u2, t, dt, self.substeps, disturbance, FLOATS,
-                                  force_at_start=force_at_start)
+        self._state, self.force_at_end = rk4_advance(self._dc, self._state, u1, u2, t, dt, self.substeps, disturbance,
+                                                     FLOATS, force_at_start=force_at_start, t_end=t_end)
         return self._state
 
 
@@ -108,28 +111,30 @@ def rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0x, f0y, fmx, fmy, f1x, f1y, xp, st
 
 
 def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=ARRAYS,
-                start_xp=None, force_at_start: tuple | None = None) -> tuple:
+                start_xp=None, force_at_start: tuple | None = None, t_end=None) -> tuple:
     """Classic RK4 over ``substeps`` steps of ``dt / substeps`` (:func:`rk4_step`) with the torques
-    ``(u1, u2)`` held.
+    ``(u1, u2)`` held; returns ``((q1, q2, dq1, dq2), force_at_end)``.
 
     ``dc`` is :func:`~fsmc_gym.model.dynamics_constants` of the arm(s); ``state`` is
     ``(q1, q2, dq1, dq2)``. With ``xp = FLOATS`` everything is a plain float (one arm); with
     ``ARRAYS`` the entries are arrays of shape ``(N,)`` and ``t`` may be one (``dc`` floats for one
     arm shared by all, or arrays), and each row equals the float step bitwise (tested).
     ``disturbance(t)`` returns ``(fx, fy)``, evaluated at each stage's time; ``force_at_start`` is
-    ``disturbance(t)`` when the caller has it; ``start_xp`` (a :class:`TrigCache` of ``state``)
-    serves the first stage's angles.
+    ``disturbance(t)`` when the caller has it; ``t_end`` (default ``t + dt``) is the end time as the
+    caller counts it (``k dt``), where the last stage's force is evaluated and returned as
+    ``force_at_end``; ``start_xp`` (a :class:`TrigCache` of ``state``) serves the first stage's angles.
     """
     q1, q2, w1, w2 = state
     h = dt / substeps
+    f1 = None
     for k in range(substeps):
         t0 = t + k * h
-        f0 = force_at_start if k == 0 and force_at_start is not None else disturbance(t0)
+        f0 = force_at_start if k == 0 and force_at_start is not None else f1 if f1 is not None else disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
-        f1 = disturbance(t0 + h)
+        f1 = disturbance(t_end if k == substeps - 1 and t_end is not None else t0 + h)
         q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
                                   start_xp if k == 0 and start_xp is not None else xp)
-    return q1, q2, w1, w2
+    return (q1, q2, w1, w2), f1
 
 
 class BatchedAnalyticBackend:
@@ -195,10 +200,11 @@ class BatchedAnalyticBackend:
         self.state[:, mask] = state[:, mask]
         self._trig = None
 
-    def advance(self, u1, u2, t, dt: float, disturbance) -> np.ndarray:
-        """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state."""
-        new = rk4_advance(self._dc, self.rows, u1, u2, t, dt, self.substeps, disturbance, ARRAYS,
-                          start_xp=self._trig)
+    def advance(self, u1, u2, t, dt: float, disturbance, t_end=None) -> np.ndarray:
+        """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state
+        (and keeps ``force_at_end = disturbance(t_end)``, as :class:`AnalyticBackend`)."""
+        new, self.force_at_end = rk4_advance(self._dc, self.rows, u1, u2, t, dt, self.substeps, disturbance, ARRAYS,
+                                             start_xp=self._trig, t_end=t_end)
         out = np.empty((4, self.n))
         out[0], out[1], out[2], out[3] = new
         self._set_state(out)

@@ -28,12 +28,17 @@ class Backend(Protocol):
     def reset(self, params: ArmParams, state: JointState) -> None:
         """Rebuild the simulation for the arm ``params`` at joint state ``state``."""
 
+    force_at_end: tuple | None
+    """``disturbance(t_end)`` if the last :meth:`advance` evaluated it, else None (the caller evaluates)."""
+
     def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
-                force_at_start: tuple | None = None) -> JointState:
+                force_at_start: tuple | None = None, t_end: float | None = None) -> JointState:
         """Hold ``torque`` (N m, joint 1 and 2) over ``[t, t + dt]`` and return the new state.
 
         ``force_at_start`` is ``disturbance(t)`` when the caller has it already (a backend may use it
-        instead of evaluating the disturbance at ``t`` again)."""
+        instead of evaluating the disturbance at ``t`` again); ``t_end`` is ``t + dt`` as the caller
+        counts time (``k dt``): a backend that evaluates the disturbance at the end evaluates it
+        there and keeps it as :attr:`force_at_end`."""
 
     @property
     def state(self) -> JointState:

@@ -138,8 +138,10 @@ class PymunkBackend:
     def state(self) -> JointState:
         return self._state
 
+    force_at_end = None  # the kicks see the disturbance mid-substep only
+
     def advance(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
-                force_at_start: tuple | None = None) -> JointState:
+                force_at_start: tuple | None = None, t_end: float | None = None) -> JointState:
         space, b1, b2 = self._space, self._b1, self._b2
         if space is None:
             raise RuntimeError("pymunk backend: call reset() before advance()")
