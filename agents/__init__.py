@@ -15,6 +15,7 @@ name               law (``s = e' + lam e``, ``F_hat = Mx_hat x_r'' + Hx_hat``)  
 ``bl-smc-mid``     phi = (0.15, 0.05)                                           Table 3 (2)
 ``bl-smc-narrow``  phi = (0.003, 0.001)                                         Table 3 (3)
 ``fsmc``           first-order TSK system per axis, ``u = J_hat^T F``            eq. 36-43
+``sta-smc``        ``F = F_hat - A s + w``, super-twisting ``w`` (2nd-order SM)  Levant 1993 (not the paper)
 =================  =========================================================  ==========================
 
 Gains: ``configs/agents/<name>.yaml`` (Table 2), each overridable by keyword in :func:`make`.
@@ -24,6 +25,7 @@ from agents.base import DIAGNOSTIC_KEYS, TaskSpaceAgent, smooth_sign
 from agents.fuzzy_smc import FuzzySMC
 from agents.registry import AgentConfigError, available, load_config, make, register
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
+from agents.super_twisting import SuperTwistingSMC
 from fsmc_gym.resources import model_dir
 
 PAPER_CONTROLLERS = ("ctc", "smc", "bl-smc-wide", "bl-smc-mid", "bl-smc-narrow", "fsmc")
@@ -49,5 +51,5 @@ register("ppo", _learned("ppo", "PPOAgent"))
 register("ppo-residual", _learned("ppo-residual", "ResidualPPOAgent"))
 
 __all__ = ["AgentConfigError", "BoundaryLayerSMC", "ComputedTorqueControl", "DIAGNOSTIC_KEYS", "FuzzySMC",
-           "PAPER_CONTROLLERS", "SlidingModeControl", "TaskSpaceAgent", "available", "load_config", "make",
-           "register", "smooth_sign"]
+           "PAPER_CONTROLLERS", "SlidingModeControl", "SuperTwistingSMC", "TaskSpaceAgent", "available",
+           "load_config", "make", "register", "smooth_sign"]

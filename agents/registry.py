@@ -1,7 +1,7 @@
 """One registry of agents: ``agents.make(name, env, **overrides)`` and ``agents.available()``.
 
 A name is a gain file ``configs/agents/<name>.yaml`` (or a path to one). Its keys: ``agent`` (the
-controller kind: ``ctc``, ``smc``, ``bl-smc``, ``fsmc``), optional ``extends`` (another gain file
+controller kind: ``ctc``, ``smc``, ``bl-smc``, ``fsmc``, ``sta-smc``), optional ``extends`` (another gain file
 whose keys it overrides, e.g. ``table2``, the paper's Table 2) and the gains of the kind. Keyword
 overrides replace gains: ``agents.make("bl-smc", env, phi=(0.15, 0.05))``. Other agents join with
 :func:`register`; the learned ones (``ppo``, ``ppo-residual``) are registered by :mod:`agents`.
@@ -19,12 +19,14 @@ from fsmc_gym.resources import AGENT_CONFIG_DIR
 from agents.base import TaskSpaceAgent
 from agents.fuzzy_smc import FuzzySMC
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
+from agents.super_twisting import SuperTwistingSMC
 
 __all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "load_config", "make", "register"]
 
 CONFIG_DIR = AGENT_CONFIG_DIR
 KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in
-                                          (ComputedTorqueControl, SlidingModeControl, BoundaryLayerSMC, FuzzySMC)}
+                                          (ComputedTorqueControl, SlidingModeControl, BoundaryLayerSMC, FuzzySMC,
+                                           SuperTwistingSMC)}
 _FACTORIES: dict[str, Callable[..., Any]] = {}
 _META_KEYS = ("agent", "extends")
 
@@ -62,6 +64,9 @@ GAIN_CHECKS = {
     "phi": pair(positive()),  # [m/s] eq. 34, Table 3
     "gamma": pair(positive()),  # [m/s] eq. 38-39
     "force_bound": optional(pair(positive())),  # [N] eq. 40-41
+    "k1": pair(positive()),  # [N/(m/s)^(1/2)] super-twisting (agents/super_twisting.py)
+    "k2": pair(positive()),  # [N/s] super-twisting
+    "control_period": optional(positive()),  # [s] super-twisting's integration period
 }
 
 

@@ -1,0 +1,188 @@
+"""Super-twisting sliding-mode control in task space: the field's chattering-free second-order
+sliding mode (Levant 1993; gains by the Lyapunov argument of Moreno and Osorio 2012).
+
+On the paper's sliding variable ``s = e' + lam e`` (eq. 14, E2) and feed-forward
+``F_hat = Mx_hat x_r'' + Hx_hat`` (eq. 20) of :class:`~agents.base.TaskSpaceAgent`, per task axis ``i``::
+
+    F_i = (F_hat - A s)_i + w_i
+    w_i = -k1_i |s_i|^(1/2) sgn(s_i) + v_i,     v_i' = -k2_i sgn(s_i),   v_i(0) = 0
+
+The switching term ``w`` is continuous in time: the discontinuous ``sgn`` acts only on the
+derivative of the integral ``v``. On ``s' = b (w + d(t))`` with ``|d'| <= L`` the super-twisting
+algorithm reaches ``s = s' = 0`` in finite time (a second-order sliding mode); sampled with period
+``h`` it keeps ``|s| = O(h^2)`` and ``|s'| = O(h)``, where a first-order ``-K sgn(s)`` keeps
+``|s| = O(h)`` with a control that jumps by ``2 K`` (Levant 1993, "Sliding order and sliding accuracy
+in sliding mode control", Int. J. Control 58(6); Levant 2003, Int. J. Control 76(9-10)).
+
+Gains. Substituting ``z = v + d`` in the unit-gain plant ``s' = w + d`` gives
+``s' = -k1 |s|^(1/2) sgn s + z``, ``z' = -k2 sgn s + rho``, ``|rho| = |d'| <= L``. Moreno and Osorio
+(2012, "Strict Lyapunov functions for the super-twisting algorithm", IEEE TAC 57(4)) take
+``zeta = (|s|^(1/2) sgn s, z)``, ``V = zeta^T P zeta`` with ``P = 1/2 [[4 k2 + k1^2, -k1], [-k1, 2]]``:
+``zeta' = (A zeta + B varrho) / |zeta_1|`` with ``A = [[-k1/2, 1/2], [-k2, 0]]``, ``B = (0, 1)``,
+``varrho = |zeta_1| rho``, ``varrho^2 <= L^2 zeta_1^2``. By the S-procedure with a multiplier
+``mu > 0``, ``V' <= -zeta^T Q zeta / |zeta_1|`` with
+``Q = -(A^T P + P A + mu L^2 C^T C + P B B^T P / mu)``, ``C = (1, 0)``; when ``Q > 0``,
+``V' <= -gamma V^(1/2)``, ``gamma = lambda_min(Q) / lambda_max(P)^(1/2)``, and ``s = z = 0`` after at
+most ``T = 2 V(0)^(1/2) / gamma`` (:func:`reaching_time_bound`, which searches ``mu``). Their
+sufficient condition for a time-only perturbation reads ``k1 > 0``,
+``k2 > 3 L + 2 L^2 / k1^2`` (:func:`moreno_osorio_k2`). The classical hand choice
+``k1 = 1.5 L^(1/2)``, ``k2 = 1.1 L`` (Levant 1998, Automatica 34(3), by a geometric argument)
+satisfies Levant's condition but not this quadratic-Lyapunov one. The plant of the arm is
+``s' = Mx^-1 (w + Delta)`` with an effective mass ``m_i`` per axis: with ``w = m k_hat`` the
+unit-gain gains scale as ``k1 = m k1_hat``, ``k2 = m k2_hat`` and the condition becomes
+``k2 > 3 L_F + 2 m L_F^2 / k1^2`` for a force perturbation of rate ``L_F`` [N/s]
+(``configs/agents/sta-smc.yaml`` explains the shipped numbers).
+
+State. ``v`` is the agent's state, integrated by explicit Euler with the control period ``h``
+(the scenario's ``control_period``): ``predict`` at step ``k`` acts with ``v_k`` and stores
+``v_(k+1) = v_k - h k2 sgn(s_k)``. ``v`` is ``(2,)`` for one observation and ``(N, 2)`` for a batch,
+one row per env; a row restarts at 0 when ``episode_start`` marks it (stable-baselines3's
+argument, which :func:`fsmc_gym.evaluation.run_episode` and :func:`~fsmc_gym.evaluation.run_episodes`
+pass as True at their first step) **or** when the observation's time ``t`` is 0 (every reset; so
+loops that pass no ``episode_start``, e.g. ``predict(obs)``, and a vector env's autoreset restart
+it too). A batch of another size than the stored state restarts every row at 0. Each ``predict``
+is one control period: calling it twice on one observation advances ``v`` twice. ``state`` is
+passed through, as by the other agents.
+"""
+
+from __future__ import annotations
+
+from math import inf, isfinite, sqrt
+from typing import Any
+
+import numpy as np
+
+from agents.base import TaskSpaceAgent, gain_pair
+from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.observation import OBS_SLICES
+from fsmc_gym.scenario import Scenario
+
+__all__ = ["SuperTwistingSMC", "moreno_osorio_k2", "reaching_time_bound", "super_twisting"]
+
+_T = OBS_SLICES["t"].start
+
+
+def super_twisting(s, v, k1: float, k2: float, h: float, xp=FLOATS) -> tuple:
+    """One sample of the super-twisting law: ``(w, v_next)`` for the sliding variable ``s`` and the
+    integral ``v`` (floats with ``xp=FLOATS``, arrays with ``ARRAYS``).
+
+    ``w = -k1 |s|^(1/2) sgn(s) + v`` (Levant 1993) and ``v_next = v - h k2 sgn(s)``: ``v' = -k2 sgn(s)``
+    integrated by explicit Euler over the sampling period ``h``; ``sgn(0) = 0`` (E7).
+    """
+    sg = xp.sign(s)
+    return v - k1 * xp.sqrt(xp.abs(s)) * sg, v - (h * k2) * sg
+
+
+def moreno_osorio_k2(k1: float, L: float) -> float:
+    """The least ``k2`` of Moreno and Osorio's (2012) sufficient condition for a perturbation of
+    ``s' = w + d`` with ``|d'| <= L`` only: ``k2 > 3 L + 2 L^2 / k1^2`` (with ``k1 > 0``)."""
+    return 3.0 * L + 2.0 * L * L / (k1 * k1)
+
+
+def _certificate(k1: float, k2: float, L: float, mu: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(P, Q)`` of the module docstring for the multiplier ``mu``."""
+    P = 0.5 * np.array([[4.0 * k2 + k1 * k1, -k1], [-k1, 2.0]])
+    A = np.array([[-0.5 * k1, 0.5], [-k2, 0.0]])
+    PB = P[:, 1:2]
+    Q = -(A.T @ P + P @ A + mu * L * L * np.array([[1.0, 0.0], [0.0, 0.0]]) + (PB @ PB.T) / mu)
+    return P, Q
+
+
+def reaching_time_bound(k1: float, k2: float, L: float, s0: float, z0: float) -> float:
+    """An upper bound of the time the super-twisting algorithm takes to reach ``s = s' = 0`` on
+    ``s' = w + d`` with ``|d'| <= L``, from ``s(0) = s0`` and ``z(0) = v(0) + d(0) = z0``.
+
+    ``T = 2 V(0)^(1/2) / gamma`` of the quadratic Lyapunov function of Moreno and Osorio (2012) with
+    the S-procedure (module docstring), minimized over the multiplier ``mu`` on a log grid;
+    ``inf`` when no ``mu`` of the grid certifies the gains (``Q`` not positive definite).
+    """
+    zeta = np.array([sqrt(abs(s0)) * np.sign(s0), z0])
+    best = inf
+    for mu in np.logspace(-4, 4, 801):
+        P, Q = _certificate(k1, k2, L, float(mu))
+        q_min = np.linalg.eigvalsh(0.5 * (Q + Q.T))[0]
+        if q_min <= 0.0:
+            continue
+        gamma = q_min / sqrt(np.linalg.eigvalsh(P)[-1])
+        best = min(best, 2.0 * sqrt(float(zeta @ P @ zeta)) / gamma)
+    return best
+
+
+def _control_period(env: Any, control_period) -> float:
+    """``control_period`` if given, else the scenario's (of an env, wrapped or not, or a Scenario)."""
+    if control_period is not None:
+        h = gain_pair(control_period, "control_period", positive=True)
+        if h[0] != h[1]:
+            raise ValueError(f"control_period must be one number, got {control_period!r}")
+        return h[0]
+    scenario = env if isinstance(env, Scenario) else getattr(getattr(env, "unwrapped", env), "scenario", None)
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"control_period: not given and {type(env).__name__} has no scenario to take it from "
+                         "(pass control_period=<seconds> with a NominalSpec)")
+    return float(scenario.control_period)
+
+
+class SuperTwistingSMC(TaskSpaceAgent):
+    """Super-twisting SMC ``F = F_hat - A s - k1 |s|^(1/2) sgn(s) + v``, ``v' = -k2 sgn(s)`` per task
+    axis (module docstring).
+
+    Args:
+        k1: the square-root gains per task axis [N / (m/s)^(1/2)].
+        k2: the integral gains per task axis [N/s] (``v`` in N).
+        control_period: the period ``h`` [s] ``v`` is integrated with; default the scenario's
+            ``control_period`` (required when ``env`` is a bare NominalSpec).
+        lam, A: see :class:`~agents.base.TaskSpaceAgent`.
+    """
+
+    kind = "sta-smc"
+    parameters = ("lam", "A", "k1", "k2")
+
+    def __init__(self, env, *, lam, A, k1, k2, control_period=None) -> None:
+        super().__init__(env, lam=lam, A=A)
+        self.k1 = gain_pair(k1, "k1", positive=True)
+        self.k2 = gain_pair(k2, "k2", positive=True)
+        self.control_period = _control_period(env, control_period)
+        self._v: Any = None   # [v1, v2] floats (one env) or an (N, 2) array (a batch); None: at rest
+        self._now: list = [0.0, 0.0]
+        self._next: list = [0.0, 0.0]
+
+    @property
+    def integral(self) -> np.ndarray | None:
+        """The integral ``v`` [N] the next ``predict`` acts with: ``(2,)`` or ``(N, 2)``; None before the first."""
+        return None if self._v is None else np.array(self._v, dtype=float)
+
+    def reset(self) -> None:
+        """Forget the integral (the next ``predict`` starts every env at ``v = 0``)."""
+        self._v = None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = False):
+        """As :meth:`TaskSpaceAgent.predict`, one control period of ``v`` per call (module docstring)."""
+        obs = observation if type(observation) is np.ndarray else np.asarray(observation, dtype=float)
+        if obs.ndim == 1:
+            start = obs.shape == (_T + 1,) and (obs[_T] == 0.0 or (episode_start is not None
+                                                                   and bool(np.any(episode_start))))
+            v = self._v
+            if start or not isinstance(v, list):
+                v = [0.0, 0.0]
+            self._now, self._next = v, [0.0, 0.0]
+            out = super().predict(obs, state, episode_start, deterministic)
+            self._v = self._next
+            return out
+        n = obs.shape[0] if obs.ndim == 2 else 0
+        v = self._v
+        if not isinstance(v, np.ndarray) or v.shape != (n, 2):
+            v = np.zeros((n, 2))
+        elif obs.ndim == 2 and obs.shape[1] > _T:
+            fresh = obs[:, _T] == 0.0
+            if episode_start is not None:
+                fresh = fresh | np.broadcast_to(np.asarray(episode_start, dtype=bool), (n,))
+            if fresh.any():
+                v = np.where(fresh[:, None], 0.0, v)
+        self._now, self._next = [v[:, 0], v[:, 1]], [None, None]
+        out = super().predict(obs, state, episode_start, deterministic)
+        self._v = np.stack(self._next, -1)
+        return out
+
+    def _axis_force(self, i, s, f_eq, xp):
+        w, self._next[i] = super_twisting(s, self._now[i], self.k1[i], self.k2[i], self.control_period, xp)
+        return f_eq + w, False
