@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench setup clean
+.PHONY: run test bench setup clean mutation
 
 setup: $(STAMP)
 
@@ -24,6 +24,11 @@ run: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -n 2 -q tests
+
+# Mutation testing of the core (not part of `make test`): the score per module and the wall time (< 30 min
+# on 2 cores; results cached in mutants/, survivors explained in tests/MUTANTS.md)
+mutation: $(STAMP)
+	$(PY) tools/mutation.py
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_env.py

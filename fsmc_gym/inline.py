@@ -22,6 +22,7 @@ import copy
 import functools
 import inspect
 import itertools
+import os
 import textwrap
 from typing import Callable
 
@@ -189,6 +190,8 @@ def inline(*functions: Callable) -> Callable:
     terms = {f.__name__: f for f in functions}
 
     def decorate(func: Callable) -> Callable:
+        if os.environ.get("MUTANT_UNDER_TEST") is not None:  # under mutmut (tools/mutation.py) every function
+            return func  # is a trampoline to its mutants: run the composition, the readable source
         try:
             node = _flatten(_tree(func), terms)
         except NotInlinable:
