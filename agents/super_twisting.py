@@ -23,11 +23,13 @@ Gains. Substituting ``z = v + d`` in the unit-gain plant ``s' = w + d`` gives
 ``mu > 0``, ``V' <= -zeta^T Q zeta / |zeta_1|`` with
 ``Q = -(A^T P + P A + mu L^2 C^T C + P B B^T P / mu)``, ``C = (1, 0)``; when ``Q > 0``,
 ``V' <= -gamma V^(1/2)``, ``gamma = lambda_min(Q) / lambda_max(P)^(1/2)``, and ``s = z = 0`` after at
-most ``T = 2 V(0)^(1/2) / gamma`` (:func:`reaching_time_bound`, which searches ``mu``). Their
-sufficient condition for a time-only perturbation reads ``k1 > 0``,
-``k2 > 3 L + 2 L^2 / k1^2`` (:func:`moreno_osorio_k2`). The classical hand choice
-``k1 = 1.5 L^(1/2)``, ``k2 = 1.1 L`` (Levant 1998, Automatica 34(3), by a geometric argument)
-satisfies Levant's condition but not this quadratic-Lyapunov one. The plant of the arm is
+most ``T = 2 V(0)^(1/2) / gamma`` (:func:`reaching_time_bound`, which searches ``mu``; the bound
+is conservative, ~50x the reaching time simulated on the test's plant). Their closed-form
+sufficient condition for a time-only perturbation (state-dependent part 0) reads ``k1 > 0``,
+``k2 > 3 L + 2 L^2 / k1^2`` (:func:`moreno_osorio_k2`); the multiplier search certifies these gains
+and some below it. The classical hand choice ``k1 = 1.5 L^(1/2)``, ``k2 = 1.1 L`` (Levant 1998,
+Automatica 34(3), by a geometric argument) converges too, but this Lyapunov function with this
+``P`` does not certify it. The plant of the arm is
 ``s' = Mx^-1 (w + Delta)`` with an effective mass ``m_i`` per axis: with ``w = m k_hat`` the
 unit-gain gains scale as ``k1 = m k1_hat``, ``k2 = m k2_hat`` and the condition becomes
 ``k2 > 3 L_F + 2 m L_F^2 / k1^2`` for a force perturbation of rate ``L_F`` [N/s]
@@ -47,13 +49,13 @@ passed through, as by the other agents.
 
 from __future__ import annotations
 
-from math import inf, isfinite, sqrt
+from math import inf, sqrt
 from typing import Any
 
 import numpy as np
 
 from agents.base import TaskSpaceAgent, gain_pair
-from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.elementwise import FLOATS
 from fsmc_gym.observation import OBS_SLICES
 from fsmc_gym.scenario import Scenario
 

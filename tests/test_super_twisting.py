@@ -14,6 +14,7 @@ from agents.nominal import NominalSpec
 from agents.super_twisting import SuperTwistingSMC, moreno_osorio_k2, reaching_time_bound, super_twisting
 from fsmc_gym import Scenario, make_env
 from fsmc_gym.chattering import high_frequency_rms
+from fsmc_gym.elementwise import ARRAYS
 from fsmc_gym.evaluation import run_episode, run_episodes
 from fsmc_gym.observation import OBS_SLICES
 
@@ -78,6 +79,10 @@ def test_the_gains_are_certified_by_the_lyapunov_function():
     assert reaching_time_bound(*CERTIFIED, 50.0 * L, S0, D0) == math.inf
     # the bound grows with the initial condition (V(0)^(1/2) is homogeneous of degree 1/2 in s0)
     assert reaching_time_bound(*CERTIFIED, L, 4.0 * S0, D0) > bound
+    # Moreno-Osorio's closed-form condition (with 1 % margin) is certified by the multiplier search
+    for rate in (0.5, 1.0, 3.0):
+        for k1 in (0.5, 1.0, 2.0, 4.0, 8.0):
+            assert reaching_time_bound(k1, 1.01 * moreno_osorio_k2(k1, rate), rate, S0, D0) < math.inf, (k1, rate)
 
 
 @pytest.mark.parametrize("gains", [CERTIFIED, CLASSICAL], ids=["moreno-osorio", "levant-classical"])
@@ -139,7 +144,7 @@ def test_sliding_accuracy_is_second_order_in_h():
 def test_the_law_on_floats_and_arrays_is_the_same_bitwise():
     s = np.array([-0.3, -1e-9, 0.0, 2e-7, 1.5])
     v = np.array([0.1, -2.0, 3.0, 0.0, -0.5])
-    w, vn = super_twisting(s, v, 2.0, 4.0, 1e-3, xp=agents.base.ARRAYS)
+    w, vn = super_twisting(s, v, 2.0, 4.0, 1e-3, xp=ARRAYS)
     for j in range(s.size):
         assert super_twisting(float(s[j]), float(v[j]), 2.0, 4.0, 1e-3) == (w[j], vn[j])
     assert super_twisting(0.0, 0.7, 2.0, 4.0, 1e-3) == (0.7, 0.7)  # sgn(0) = 0 (E7)
