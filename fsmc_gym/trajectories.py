@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fsmc_gym.config import At, check_fields, checked, pair, positive, real
+from fsmc_gym.config import At, check_fields, checked, flag, nonnegative, pair, positive, real
 from fsmc_gym.model import ArmParams
 
 _POINT = checked(pair(real(), scalar=False))
@@ -140,33 +140,53 @@ class FigureEight:
 @dataclass(frozen=True)
 class QuinticPointToPoint:
     """Rest-to-rest move from ``start`` to ``goal`` in ``duration`` s along a quintic time law,
-    ``X_d = start + (goal - start) (10 tau^3 - 15 tau^4 + 6 tau^5)``, then holding ``goal``."""
+    ``X_d = start + (goal - start) (10 tau^3 - 15 tau^4 + 6 tau^5)``, then holding ``goal``.
+
+    With ``back: true`` the path returns: after holding ``goal`` for ``hold`` s it moves back to
+    ``start`` along the same quintic law (``X_d = goal + (start - goal) p(tau)``, ``tau`` counted from
+    ``duration + hold``) and holds ``start``."""
 
     start: tuple = field(default=(1.2, 0.8), metadata=_POINT)
     goal: tuple = field(default=(0.9, 1.0), metadata=_POINT)
     duration: float = field(default=2.0, metadata=_LENGTH)
+    back: bool = field(default=False, metadata=checked(flag()))
+    hold: float = field(default=1.0, metadata=checked(nonnegative()))
+
+    def _leg(self, t: float):
+        """``(origin, target, time into the leg)`` of the leg that holds ``t``."""
+        if self.back and t > self.duration + self.hold:
+            return self.goal, self.start, t - (self.duration + self.hold)
+        return self.start, self.goal, t
 
     def at(self, t: float):
+        origin, target, t = self._leg(t)
         tau = min(max(t / self.duration, 0.0), 1.0)
         p = tau**3 * (10 - 15 * tau + 6 * tau * tau)
         dp = 30 * tau * tau * (1 - tau) ** 2 / self.duration
         ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / self.duration**2
-        dx, dy = self.goal[0] - self.start[0], self.goal[1] - self.start[1]
-        return (self.start[0] + dx * p, self.start[1] + dy * p, dx * dp, dy * dp, dx * ddp, dy * ddp)
+        dx, dy = target[0] - origin[0], target[1] - origin[1]
+        return (origin[0] + dx * p, origin[1] + dy * p, dx * dp, dy * dp, dx * ddp, dy * ddp)
 
     def evaluate(self, t):
-        tau = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)
+        t = np.asarray(t, dtype=float)
+        origin = np.broadcast_to(np.asarray(self.start, dtype=float), t.shape + (2,))
+        d = np.broadcast_to(np.subtract(self.goal, self.start), t.shape + (2,))
+        if self.back:
+            second = t > self.duration + self.hold
+            t = np.where(second, t - (self.duration + self.hold), t)
+            origin = np.where(second[..., None], np.asarray(self.goal, dtype=float), origin)
+            d = np.where(second[..., None], np.subtract(self.start, self.goal), d)
+        tau = np.clip(t / self.duration, 0.0, 1.0)
         p = tau**3 * (10 - 15 * tau + 6 * tau * tau)
         dp = 30 * tau * tau * (1 - tau) ** 2 / self.duration
         ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / self.duration**2
-        d = np.subtract(self.goal, self.start)
-        return (np.asarray(self.start) + p[..., None] * d, dp[..., None] * d, ddp[..., None] * d)
+        return (origin + p[..., None] * d, dp[..., None] * d, ddp[..., None] * d)
 
     def radius_squared_range(self, horizon: float) -> RadiusRange:
-        """Exact: the path over ``[0, horizon]`` is the segment from ``start`` to ``X_d(horizon)``
-        (the time law is monotone), nearest to the base at the clamped projection of the base,
-        farthest at an end."""
-        x_end = self.at(horizon)[:2]
+        """Exact: the path over ``[0, horizon]`` is the segment from ``start`` to ``X_d(min(horizon,
+        duration))`` (the time law is monotone; the way back runs along the same segment), nearest to
+        the base at the clamped projection of the base, farthest at an end."""
+        x_end = self.at(min(horizon, self.duration))[:2]
         (sx, sy), (ex, ey) = self.start, x_end
         dx, dy = ex - sx, ey - sy
         length2 = dx * dx + dy * dy
