@@ -155,3 +155,19 @@ def test_mean_ci_ignores_missing_values_and_reports_degenerate_cases():
     mean, half = mean_ci([None, float("nan")])
     assert math.isnan(mean) and math.isnan(half)
     assert mean_ci(np.full(5, 2.5).tolist()) == (2.5, 0.0)
+
+
+def test_aggregate_reads_a_typed_config_like_a_mapping():
+    from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
+
+    rows = [cell("ctc", "paper", 1e-3, hf1=0.55), cell("fsmc", "paper", 2e-3)]
+    typed = LeaderboardConfig(agents=("ctc", "fsmc"), scenarios=("paper",), chatter_share=0.5)
+    assert order(aggregate(rows, typed), "paper") == ["fsmc", "ctc"]
+    typed = LeaderboardConfig(agents=("ctc", "fsmc"), scenarios=("paper",), chatter_share=0.6)
+    assert order(aggregate(rows, typed), "paper") == ["ctc", "fsmc"]
+
+
+@pytest.mark.parametrize("dof", [1, 3, 30])
+def test_student_t_cdf_at_the_ends_and_the_centre(dof):
+    assert student_t_cdf(math.inf, dof) == 1.0 and student_t_cdf(-math.inf, dof) == 0.0
+    assert student_t_cdf(0.0, dof) == 0.5
