@@ -18,19 +18,30 @@ from fsmc_gym.config import At, flag, integer, mapping, nonnegative, pair, posit
 class Sinusoid:
     """``T_dx = amplitude * sin(omega t + phase)`` per axis: the paper's ``4 sin t`` (Table 1).
 
-    ``random_phase=True`` draws one phase per axis per episode, uniform on ``[0, 2 pi)``.
+    ``random_phase=True`` draws one phase per axis per episode, uniform on ``[0, 2 pi)``. ``omega``
+    may be a range ``(low, high)`` and each axis of ``amplitude`` may be one too: drawn uniformly per
+    episode. :meth:`reset` draws in this order: the phases (x, y), then omega, then the amplitudes
+    (x, y), each only if random (so a process with nothing random draws nothing).
     """
 
-    def __init__(self, amplitude=(4.0, 4.0), omega: float = 1.0, phase=(0.0, 0.0),
+    def __init__(self, amplitude=(4.0, 4.0), omega=1.0, phase=(0.0, 0.0),
                  random_phase: bool = False) -> None:
-        self.amplitude = tuple(float(a) for a in amplitude)
-        self.omega = float(omega)
+        self.amplitude_range = tuple(_as_range(a) for a in amplitude)
+        self.omega_range = _as_range(omega)
         self.base_phase = tuple(float(p) for p in phase)
         self.random_phase = bool(random_phase)
+        self._random_omega = self.omega_range[0] != self.omega_range[1]
+        self._random_amplitude = any(lo != hi for lo, hi in self.amplitude_range)
         self.phase = self.base_phase
+        self.omega = self.omega_range[0]
+        self.amplitude = tuple(lo for lo, _ in self.amplitude_range)
 
     def reset(self, rng: np.random.Generator) -> None:
         self.phase = tuple(rng.uniform(0, 2 * np.pi, 2)) if self.random_phase else self.base_phase
+        if self._random_omega:
+            self.omega = float(rng.uniform(*self.omega_range))
+        if self._random_amplitude:
+            self.amplitude = tuple(lo if lo == hi else float(rng.uniform(lo, hi)) for lo, hi in self.amplitude_range)
 
     def __call__(self, t: float):
         (a0, a1), (p0, p1), wt = self.amplitude, self.phase, self.omega * t
@@ -41,15 +52,33 @@ class Sinusoid:
         return np.asarray(self.amplitude) * np.sin(self.omega * t + np.asarray(self.phase))
 
     def random_parts(self) -> dict:
-        """The random parts drawn by the last :meth:`reset` (none unless ``random_phase``)."""
-        return {"phase": np.asarray(self.phase)} if self.random_phase else {}
+        """The random parts drawn by the last :meth:`reset` (none unless something is random)."""
+        parts = {"phase": np.asarray(self.phase)} if self.random_phase else {}
+        if self._random_omega:
+            parts["omega"] = self.omega
+        if self._random_amplitude:
+            parts["amplitude"] = np.asarray(self.amplitude)
+        return parts
 
     def evaluate_batch(self, t, parts: dict):
         """``(fx, fy)`` for ``N`` sub-envs at times ``t`` (shape ``(N,)``), each with its row of ``parts``."""
-        w = self.omega
+        w = parts.get("omega", self.omega)
         phase = parts.get("phase")
+        amplitude = parts.get("amplitude")
         p0, p1 = self.base_phase if phase is None else (phase[:, 0], phase[:, 1])
-        return self.amplitude[0] * np.sin(w * t + p0), self.amplitude[1] * np.sin(w * t + p1)
+        a0, a1 = self.amplitude if amplitude is None else (amplitude[:, 0], amplitude[:, 1])
+        wt = w * t
+        return a0 * np.sin(wt + p0), a1 * np.sin(wt + p1)
+
+    def largest(self) -> tuple:
+        """The largest ``|T_dx|`` per axis any draw can give [N]."""
+        return tuple(max(abs(lo), abs(hi)) for lo, hi in self.amplitude_range)
+
+
+def _as_range(value) -> tuple:
+    if isinstance(value, (tuple, list)):
+        return (float(value[0]), float(value[1]))
+    return (float(value), float(value))
 
 
 class Step:
@@ -208,8 +237,35 @@ class DisturbanceBatch:
 MAX_COMPONENTS = 1024  # band-limited noise: sinusoids per axis (each costs a sin per RK4 stage)
 
 _PAIR = pair(real(), scalar=False)
+
+
+def _number_or_range(value, at: At):
+    """A number, or a range ``[low, high]`` drawn uniformly per episode -> ``float`` or ``(low, high)``."""
+    if isinstance(value, (list, tuple)):
+        if len(value) != 2:
+            at.fail("must be a number or a range [low, high]", value)
+        low, high = real()(value[0], at), real()(value[1], at)
+        if low > high:
+            at.fail("must be a range [low, high] with low <= high", value)
+        return (low, high)
+    return real()(value, at)
+
+
+def _pair_or_ranges(value, at: At) -> tuple:
+    """``[x, y]`` with each a number or a range ``[low, high]``."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    what = "must be two numbers [x, y] (each may be a range [low, high])"
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        at.fail(what, value)
+    try:
+        return tuple(_number_or_range(v, at / axis) for axis, v in zip("xy", value))
+    except at.error:
+        at.fail(what, value)
+
+
 FIELDS = {  # the checked arguments of each kind, as written in a scenario's ``disturbance:``
-    "sinusoid": {"amplitude": _PAIR, "omega": real(), "phase": _PAIR, "random_phase": flag()},
+    "sinusoid": {"amplitude": _pair_or_ranges, "omega": _number_or_range, "phase": _PAIR, "random_phase": flag()},
     "step": {"magnitude": _PAIR, "time": real()},
     "impulse": {"magnitude": _PAIR, "time": real(), "width": positive()},
     "band_limited_noise": {"std": pair(nonnegative(), scalar=False), "cutoff_hz": positive(),

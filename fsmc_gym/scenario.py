@@ -31,8 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from fsmc_gym.config import (At, ConfigError, check_fields, check_instance, checked, flag, integer, mapping,
-                             nonnegative, optional, pair, positive, real)
+from fsmc_gym.config import (At, ConfigError, check_fields, check_instance, checked, choice, flag, integer,
+                             mapping, nonnegative, optional, pair, positive, real)
 from fsmc_gym.config import name as identifier
 from fsmc_gym.disturbances import check_disturbance, make_disturbance
 from fsmc_gym.model import ArmParams
@@ -75,6 +75,61 @@ class TerminationConfig:
 
     min_abs_sin_q2: float = field(default=0.05, metadata=checked(real(0.0, 1.0, high_open=True)))
     max_error: float = field(default=0.25, metadata=checked(positive()))  # m
+
+
+TASK_SPACE_SOURCES = ("camera", "from_joints")
+MAX_DELAY = 1000  # control periods
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """What the agent measures (``sensors:``): Gaussian noise standard deviations per channel, where
+    the task-space measurement comes from, and a measurement delay.
+
+    * ``q`` [rad], ``dq`` [rad/s]: each joint angle (the encoder) and each joint velocity estimate;
+    * ``task_space``: ``camera`` (``X``, ``X'`` measured independently, with noise ``x`` [m] and
+      ``dx`` [m/s] per axis) or ``from_joints`` (``X = FK(q_m)``, ``X' = J(q_m) dq_m`` from the
+      measured joints with the true arm's kinematics: a calibrated kinematic model; ``x``, ``dx``
+      must then be 0);
+    * ``delay``: the observation at step ``n`` shows the measurement taken at step ``n - delay``
+      (control periods; the first measurement is repeated until there is one that old).
+    """
+
+    q: float = field(default=0.0, metadata=checked(nonnegative()))
+    dq: float = field(default=0.0, metadata=checked(nonnegative()))
+    task_space: str = field(default="camera", metadata=checked(choice(TASK_SPACE_SOURCES)))
+    x: float = field(default=0.0, metadata=checked(nonnegative()))
+    dx: float = field(default=0.0, metadata=checked(nonnegative()))
+    delay: int = field(default=0, metadata=checked(integer(0, MAX_DELAY)))
+
+    @property
+    def joint_noise(self) -> bool:
+        return bool(self.q or self.dq)
+
+    @property
+    def camera_noise(self) -> bool:
+        return self.task_space == "camera" and bool(self.x or self.dx)
+
+    @property
+    def active(self) -> bool:
+        """Anything to do beyond the exact measurement (a branch taken once, at construction)."""
+        return self.joint_noise or self.camera_noise or self.delay > 0 or self.task_space != "camera"
+
+
+@dataclass(frozen=True)
+class ActuatorConfig:
+    """The joint drives (``actuators:``), applied in this order each control period: the command is
+    clipped to ``torque_limit``, then its change from the previous command is limited to
+    ``rate_limit * control_period`` per joint (``rate_limit`` [N m/s], null: none), then the applied
+    torque follows it through a first-order lag ``lag u' = u_cmd - u`` (``lag`` [s], 0: none), which
+    the integrators follow exactly (``u(t) = u_cmd + (u_0 - u_cmd) exp(-t / lag)`` over the period)."""
+
+    lag: float = field(default=0.0, metadata=checked(nonnegative()))
+    rate_limit: tuple | None = field(default=None, metadata=checked(optional(pair(positive()))))
+
+    @property
+    def active(self) -> bool:
+        return self.lag > 0.0 or self.rate_limit is not None
 
 
 def _arm(value: Any, at: At) -> ArmParams:
@@ -150,6 +205,8 @@ class Scenario:
     force_bound: tuple = field(default=(3000.0, 3000.0), metadata=checked(pair(positive())))
     observation_noise: dict = field(default_factory=lambda: {"x": 0.0, "dx": 0.0},
                                     metadata=checked(_observation_noise))
+    sensors: SensorConfig = field(default_factory=SensorConfig, metadata=checked(_sub(SensorConfig)))
+    actuators: ActuatorConfig = field(default_factory=ActuatorConfig, metadata=checked(_sub(ActuatorConfig)))
     reward: RewardConfig = field(default_factory=RewardConfig, metadata=checked(_sub(RewardConfig)))
     termination: TerminationConfig = field(default_factory=TerminationConfig,
                                            metadata=checked(_sub(TerminationConfig)))
@@ -157,8 +214,29 @@ class Scenario:
     source: str = field(default="<defaults>", compare=False)
 
     def __post_init__(self) -> None:
-        check_instance(self, At(str(self.source), (), ScenarioError))
+        at = At(str(self.source), (), ScenarioError)
+        check_instance(self, at)
+        self._apply_legacy_noise(at)
         self._validate()
+
+    def _apply_legacy_noise(self, at: At) -> None:
+        """``observation_noise: {x, dx}`` is an alias of ``sensors: {x, dx}`` (camera): merged into
+        ``sensors`` unless both give different values for the same channel (an error naming both)."""
+        sensors = self.sensors
+        changes = {}
+        for key in ("x", "dx"):
+            legacy = float(self.observation_noise.get(key, 0.0))
+            if legacy and getattr(sensors, key) and legacy != getattr(sensors, key):
+                (at / "observation_noise" / key).fail(f"({legacy:g}) conflicts with sensors.{key} "
+                                                       f"({getattr(sensors, key):g}); give one of them (sensors)")
+            if legacy:
+                changes[key] = legacy
+        if changes:
+            object.__setattr__(self, "sensors", dataclasses.replace(sensors, **changes))
+        if self.sensors.task_space == "from_joints" and (self.sensors.x or self.sensors.dx):
+            (at / "sensors" / "task_space").fail("is from_joints: the task-space measurement comes from the "
+                                                 "measured joints, so sensors.x and sensors.dx (and "
+                                                 "observation_noise) must be 0", self.sensors.task_space)
 
     @property
     def max_episode_steps(self) -> int:
@@ -203,13 +281,18 @@ class Scenario:
             raise ScenarioError(f"{source}: unknown scenario key(s) {unknown}; known keys: {sorted(known)}")
         defaults = cls() if base is None else base
         kwargs: dict[str, Any] = {f: getattr(defaults, f) for f in known} if base is not None else {}
+        if base is not None:  # the legacy alias is re-applied from the new scenario's observation_noise
+            kwargs["sensors"] = dataclasses.replace(base.sensors, x=self_noise(base, "x"), dx=self_noise(base, "dx"))
         kwargs["source"] = source
         at = At(str(source), (), ScenarioError)
         for key, value in data.items():
             if key in ("true_arm", "nominal_arm"):
                 value = _arm_from(value, getattr(defaults, key), at / key)
-            elif key in ("reward", "termination"):
-                value = check_fields(type(getattr(defaults, key)), value, at / key, base=getattr(defaults, key))
+            elif key in ("reward", "termination", "sensors", "actuators"):
+                if value is None and key in ("sensors", "actuators"):
+                    value = {}
+                base_value = kwargs[key] if key == "sensors" and base is not None else getattr(defaults, key)
+                value = check_fields(type(base_value), value, at / key, base=base_value)
             elif key == "reference" and value is None:
                 (at / key).fail("must be a mapping with a type (circle, figure_eight, quintic); null has no meaning")
             elif key in ("disturbance", "randomize", "observation_noise") and value is None:
@@ -253,6 +336,11 @@ class Scenario:
                                 min_abs_sin_q2=max(2 * self.termination.min_abs_sin_q2, 0.1))
             except ValueError as exc:
                 (at / "reference").fail(f"is not reachable: {exc}")
+
+
+def self_noise(scenario: "Scenario", key: str) -> float:
+    """``sensors.<key>`` of ``scenario`` without what its ``observation_noise`` alias put there."""
+    return 0.0 if scenario.observation_noise.get(key, 0.0) else getattr(scenario.sensors, key)
 
 
 def resolve_scenario_path(path: str | Path) -> Path:

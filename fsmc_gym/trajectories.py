@@ -17,13 +17,14 @@ them depends on the horizon's length (a long horizon costs nothing and misses no
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from fsmc_gym.config import At, check_fields, checked, flag, nonnegative, pair, positive, real
+from fsmc_gym.config import At, check_fields, checked, flag, mapping, nonnegative, pair, positive, real
 from fsmc_gym.model import ArmParams
 
 _POINT = checked(pair(real(), scalar=False))
@@ -200,43 +201,244 @@ REFERENCES = {"circle": Circle, "figure_eight": FigureEight, "quintic": QuinticP
 
 Reference = Circle | FigureEight | QuinticPointToPoint
 
+QUINTIC_PEAK_SPEED = 1.875  # max of p'(tau) = 30 tau^2 (1 - tau)^2 (at tau = 1/2)
+QUINTIC_PEAK_ACCELERATION = 10.0 / math.sqrt(3.0)  # max |p''(tau)| = 60 tau (1 - tau)(1 - 2 tau) at tau = (3 -+ sqrt 3)/6
+
+
+def _range(item):
+    """A checker of a number (a fixed value) or ``[low, high]`` (a uniform draw) -> ``(low, high)``."""
+    def check(value: Any, at: At) -> tuple:
+        if isinstance(value, (list, tuple)):
+            if len(value) != 2:
+                at.fail("must be a number or a range [low, high]", value)
+            low, high = item(value[0], at), item(value[1], at)
+            if low > high:
+                at.fail("must be a range [low, high] with low <= high", value)
+            return (low, high)
+        v = item(value, at)
+        return (v, v)
+    return check
+
+
+def _pair_range(value: Any, at: At) -> tuple:
+    """``[x, y]``, each a number or a range ``[low, high]`` -> ``((x_lo, x_hi), (y_lo, y_hi))``."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        at.fail("must be [x, y], each a number or a range [low, high]", value)
+    return tuple(_range(real())(v, at / axis) for axis, v in zip("xy", value))
+
+
+def _direction(value: Any, at: At) -> tuple:
+    values = value if isinstance(value, (list, tuple)) else [value]
+    out = []
+    for v in values:
+        if not _is_real_number(v) or float(v) not in (-1.0, 1.0):
+            at.fail("must be -1, 1 or a list of them to choose from (the sign of omega)", value)
+        out.append(float(v))
+    if not out:
+        at.fail("must name at least one direction", value)
+    return tuple(out)
+
+
+def _is_real_number(v: Any) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def _field_checkers(cls) -> dict:
+    """How each field of ``cls`` may be given in a random choice: pairs by :func:`_pair_range`,
+    numbers by :func:`_range` of the field's own checker, flags as they are."""
+    out = {}
+    for f in dataclasses.fields(cls):
+        check = f.metadata["check"]
+        if isinstance(f.default, tuple):
+            out[f.name] = _pair_range
+        elif isinstance(f.default, bool):
+            out[f.name] = check
+        else:
+            out[f.name] = _range(check)
+    if "omega" in out:
+        out["direction"] = _direction
+    return out
+
+
+class RandomReference:
+    """A reference drawn per episode (``reference: {type: random, choices: [...]}``).
+
+    Each choice is a reference spec whose numbers may be ranges ``[low, high]`` (pairs: ``[x, y]``
+    with each a number or a range), plus, for the circle and the figure eight, ``direction`` (``-1``,
+    ``1`` or a list to choose from: the sign of ``omega``). :meth:`draw` takes one from ``rng`` in a
+    fixed order: the choice (``rng.integers``, if there are several), then each field in the
+    reference class's order (``rng.uniform(low, high)`` per range that is not one value; a pair x then
+    y), then the direction (``rng.integers``, if several). Every draw is reachable: the scenario
+    checks the whole range (:meth:`radius_bounds`: the nearest and farthest point any draw can reach,
+    a superset of every path).
+    """
+
+    def __init__(self, choices: list) -> None:
+        self.choices = tuple(choices)
+
+    def draw(self, rng: np.random.Generator) -> Reference:
+        choice = self.choices[int(rng.integers(len(self.choices)))] if len(self.choices) > 1 else self.choices[0]
+        cls = REFERENCES[choice["type"]]
+        values = {}
+        for f in dataclasses.fields(cls):
+            spec = choice.get(f.name)
+            if spec is None:
+                continue
+            if isinstance(f.default, tuple):
+                values[f.name] = tuple(_uniform(rng, axis) for axis in spec)
+            elif isinstance(f.default, bool):
+                values[f.name] = spec
+            else:
+                values[f.name] = _uniform(rng, spec)
+        directions = choice.get("direction", (1.0,))
+        sign = directions[int(rng.integers(len(directions)))] if len(directions) > 1 else directions[0]
+        if sign != 1.0:
+            values["omega"] = sign * values.get("omega", 1.0)
+        return cls(**values)
+
+    # -------------------------------------------------------------- bounds of every draw
+    def _boxes(self, choice: dict) -> tuple:
+        """``(box of every point of every path of the choice, the largest |speed| and |acceleration|
+        per axis)``; a box is ``((x_lo, x_hi), (y_lo, y_hi))``."""
+        cls = REFERENCES[choice["type"]]
+        get = {f.name: choice.get(f.name, _as_range(f.default)) for f in dataclasses.fields(cls)}
+        if cls is Circle:
+            (cx, cy), r = get["center"], get["radius"][1]
+            w = max(abs(get["omega"][0]), abs(get["omega"][1]))
+            box = ((cx[0] - r, cx[1] + r), (cy[0] - r, cy[1] + r))
+            return box, (r * w, r * w), (r * w * w, r * w * w)
+        if cls is FigureEight:
+            (cx, cy), a, b = get["center"], get["width"][1], get["height"][1]
+            w = max(abs(get["omega"][0]), abs(get["omega"][1]))
+            box = ((cx[0] - a, cx[1] + a), (cy[0] - b / 2, cy[1] + b / 2))
+            return box, (a * w, b * w), (a * w * w, 2 * b * w * w)
+        (sx, sy), (gx, gy), duration = get["start"], get["goal"], get["duration"][0]
+        box = ((min(sx[0], gx[0]), max(sx[1], gx[1])), (min(sy[0], gy[0]), max(sy[1], gy[1])))
+        dist = (max(abs(gx[1] - sx[0]), abs(sx[1] - gx[0])), max(abs(gy[1] - sy[0]), abs(sy[1] - gy[0])))
+        return (box, tuple(QUINTIC_PEAK_SPEED * d / duration for d in dist),
+                tuple(QUINTIC_PEAK_ACCELERATION * d / duration**2 for d in dist))
+
+    def radius_bounds(self, offset=(0.0, 0.0)) -> tuple:
+        """``(nearest, farthest)`` distance [m] from the base of any point of any draw's path (and of
+        its start shifted by ``offset``), widened by ``|offset|``: for circles ``|c| -+ r_max`` over the
+        centre's box (exact), for a quintic's segments the distance to the box holding both ends and
+        the farthest corner of the start's and of the goal's box (exact), for figure eights the
+        distance to and the farthest corner of the box holding every path."""
+        near, far = math.inf, 0.0
+        widen = math.hypot(float(offset[0]), float(offset[1]))
+        for choice in self.choices:
+            box, _, _ = self._boxes(choice)
+            if choice["type"] == "circle":
+                r = choice.get("radius", (0.2, 0.2))[1]
+                centre = choice.get("center", ((1.0, 1.0), (0.8, 0.8)))
+                lo, hi = _box_distance(centre)[0] - r, _box_distance(centre)[1] + r
+            elif choice["type"] == "quintic":
+                ends = [choice.get(k, _as_range(default)) for k, default in (("start", (1.2, 0.8)), ("goal", (0.9, 1.0)))]
+                lo, hi = _box_distance(box)[0], max(_box_distance(end)[1] for end in ends)
+            else:
+                lo, hi = _box_distance(box)
+            near, far = min(near, lo - widen), max(far, hi + widen)
+        return max(near, 0.0), far
+
+    def bounds(self) -> np.ndarray:
+        """``max |X_d|, |X_d'|, |X_d''|`` per axis over every draw and time, shape ``(6,)``."""
+        out = np.zeros(6)
+        for choice in self.choices:
+            (x, y), v, a = self._boxes(choice)
+            out = np.maximum(out, [max(map(abs, x)), max(map(abs, y)), *v, *a])
+        return out
+
+
+def _box_distance(box) -> tuple:
+    """``(nearest, farthest)`` distance from the origin of the box ``((x_lo, x_hi), (y_lo, y_hi))``."""
+    (x0, x1), (y0, y1) = box
+    near = math.hypot(max(x0, 0.0, -x1), max(y0, 0.0, -y1))
+    return near, max(math.hypot(a, b) for a in (x0, x1) for b in (y0, y1))
+
+
+def _as_range(default):
+    if isinstance(default, tuple):
+        return tuple((float(v), float(v)) for v in default)
+    return default if isinstance(default, bool) else (float(default), float(default))
+
+
+def _uniform(rng: np.random.Generator, spec: tuple) -> float:
+    low, high = spec
+    return low if low == high else float(rng.uniform(low, high))
+
+
+def _check_random(spec: dict, at: At) -> dict:
+    unknown = sorted(set(spec) - {"choices"})
+    if unknown:
+        at.fail(f"has unknown key(s) {unknown} for type random; known: ['choices']")
+    choices = spec.get("choices")
+    if not isinstance(choices, (list, tuple)) or not choices:
+        (at / "choices").fail("must be a non-empty list of references (circle, figure_eight, quintic)", choices)
+    out = []
+    for k, choice in enumerate(choices):
+        where = at / "choices" / str(k)
+        choice = dict(mapping()(choice, where))
+        kind = choice.pop("type", "circle")
+        if kind not in REFERENCES:
+            (where / "type").fail(f"is unknown; choose one of {', '.join(REFERENCES)}", kind)
+        checks = _field_checkers(REFERENCES[kind])
+        bad = sorted(set(choice) - set(checks))
+        if bad:
+            where.fail(f"has unknown key(s) {bad} for type {kind}; known: {sorted(checks)}")
+        out.append({"type": kind, **{key: checks[key](value, where / key) for key, value in choice.items()}})
+    return {"type": "random", "choices": out}
+
 
 def check_reference(spec: dict, at: At | None = None) -> dict:
     """``spec`` (``{"type": name, **fields}``) checked field by field, values normalized (pairs as
-    tuples of floats); unknown names, keys or bad values raise ``at.error`` (default ValueError)
-    naming ``reference.<key>``."""
+    tuples of floats; a ``random`` reference's numbers as ranges ``(low, high)``); unknown names,
+    keys or bad values raise ``at.error`` (default ValueError) naming ``reference.<key>``."""
     at = at or At("<reference>", ("reference",), ValueError)
     spec = dict(spec)
     kind = spec.pop("type", "circle")
+    if kind == "random":
+        return _check_random(spec, at)
     if kind not in REFERENCES:
-        (at / "type").fail(f"is unknown; choose one of {', '.join(REFERENCES)}", kind)
+        (at / "type").fail(f"is unknown; choose one of {', '.join(REFERENCES)}, random", kind)
     ref = check_fields(REFERENCES[kind], spec, at)
     return {"type": kind, **{key: getattr(ref, key) for key in spec}}
 
 
-def make_reference(spec: dict, at: At | None = None) -> Reference:
+def make_reference(spec: dict, at: At | None = None) -> "Reference | RandomReference":
     """Build a reference from ``{"type": name, **fields}`` (checked as :func:`check_reference`)."""
     spec = check_reference(spec, at)
-    return REFERENCES[spec.pop("type")](**spec)
+    kind = spec.pop("type")
+    if kind == "random":
+        return RandomReference(spec["choices"])
+    return REFERENCES[kind](**spec)
 
 
-def check_reachable(ref: Reference, params: ArmParams, horizon: float, offset=(0.0, 0.0),
+def check_reachable(ref: "Reference | RandomReference", params: ArmParams, horizon: float, offset=(0.0, 0.0),
                     min_abs_sin_q2: float = 0.1) -> None:
     """Raise ValueError unless the path over ``[0, horizon]`` (and its start shifted by ``offset``)
     lies inside the arm's reach with ``|sin q2| >= min_abs_sin_q2`` everywhere (module docstring:
-    exact or error-bounded for every reference, whatever the horizon)."""
+    exact or error-bounded for every reference, whatever the horizon; for a random reference, every
+    draw, by :meth:`RandomReference.radius_bounds`)."""
     L1, L2 = float(params.L1), float(params.L2)
     c_max = math.sqrt(max(0.0, 1.0 - min_abs_sin_q2**2))
-    rng = ref.radius_squared_range(horizon)
-    x0, y0 = ref.at(0.0)[:2]
-    start = (x0 + float(offset[0]), y0 + float(offset[1]))
-    for rho2, point in ((rng.low, rng.low_point), (rng.high, rng.high_point), (_rho2(start), start)):
+    if isinstance(ref, RandomReference):
+        near, far = ref.radius_bounds(offset)
+        extremes = ((near * near, (near, 0.0), "the nearest point of any draw (from the base)"),
+                    (far * far, (far, 0.0), "the farthest point of any draw (from the base)"))
+    else:
+        rng = ref.radius_squared_range(horizon)
+        x0, y0 = ref.at(0.0)[:2]
+        start = (x0 + float(offset[0]), y0 + float(offset[1]))
+        extremes = ((rng.low, rng.low_point, None), (rng.high, rng.high_point, None), (_rho2(start), start, None))
+    for rho2, point, what in extremes:
         c2 = (rho2 - L1 * L1 - L2 * L2) / (2.0 * L1 * L2)
-        shown = [round(float(v), 4) for v in point]
+        shown = f"{what} at {math.sqrt(rho2):.4g} m" if what else f"reference point {[round(float(v), 4) for v in point]}"
         if abs(c2) > 1.0:
-            raise ValueError(f"reference point {shown} is outside the arm's reach (L1={L1}, L2={L2}): "
+            raise ValueError(f"{shown} is outside the arm's reach (L1={L1}, L2={L2}): "
                              f"its distance from the base is {math.sqrt(max(rho2, 0.0)):.4g} m, the reach "
                              f"is [{abs(L1 - L2):.4g}, {L1 + L2:.4g}] m")
         if abs(c2) > c_max:
-            raise ValueError(f"reference point {shown} is too near the singularity: "
+            raise ValueError(f"{shown} is too near the singularity: "
                              f"|sin q2| = {math.sqrt(1.0 - c2 * c2):.3g} < {min_abs_sin_q2}")

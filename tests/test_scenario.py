@@ -158,7 +158,9 @@ def test_keyword_overrides_merge_into_a_named_scenario():
     assert ref["type"] == "figure_eight" and ref["omega"] == 2.0 and ref["width"] == 0.2
     dist = load_scenario("heavy_disturbance", disturbance={"omega": 2.0}).disturbance
     assert dist["amplitude"] == (40.0, 40.0) and dist["random_phase"] is True and dist["omega"] == 2.0
-    assert load_scenario("measurement_noise", observation_noise={"x": 0.0}).observation_noise == {"x": 0.0, "dx": 0.001}
+    noisy = Scenario.from_dict({"observation_noise": {"x": 1e-4, "dx": 1e-3}})
+    assert noisy.replace(observation_noise={"x": 0.0}).observation_noise == {"x": 0.0, "dx": 0.001}
+    assert load_scenario("measurement_noise", sensors={"x": 0.0}).sensors.dx == 0.01  # sensors merge too
     assert load_scenario("randomized", true_arm={"m1": 11.0}).randomize["L2"] == 0.1
     assert load_scenario("randomized", randomize={}).randomize == {}  # randomize replaces
     replaced = load_scenario("figure_eight").replace(reference={"omega": 3.0}, horizon=2.0)
