@@ -18,6 +18,9 @@ from fsmc_gym.backends.pymunk_backend import PymunkBackend
 from fsmc_gym.model import ArmParams
 
 ARM = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=10.0 * 0.02**2 / 2, I2=8.0 * 0.02**2 / 2)
+# links with their centres of mass inside (not the paper's point masses at the ends): the disturbance
+# then acts at the end effector with a lever arm about link 2's centre of mass
+SOLID_ARM = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=0.9, I2=0.45, lc1=0.55, lc2=0.35)
 START = (0.3, 1.2, 1.5, -2.0)  # q1, q2 [rad], dq1, dq2 [rad/s]: far from the singularity, moving fast
 PERIOD = 0.02  # control period [s]
 PERIODS = 10
@@ -38,8 +41,8 @@ def scalar_disturbance(t):
     return float(fx), float(fy)
 
 
-def run_single(backend, substeps=None):
-    backend.reset(ARM, START)
+def run_single(backend, arm=ARM):
+    backend.reset(arm, START)
     for k in range(PERIODS):
         t = k * PERIOD
         state = backend.advance(torque(t), t, PERIOD, scalar_disturbance)
@@ -105,7 +108,11 @@ def test_the_disturbance_is_what_moves_the_error_here():
     assert still < noisy / 3, (still, noisy)
 
 
-def test_pymunk_backend_is_second_order():
-    errors, ratios = error_ratios(lambda s: run_single(PymunkBackend(substeps=s)), (4, 8, 16), reference())
+@pytest.mark.parametrize("arm", [ARM, SOLID_ARM], ids=["point-masses", "solid-links"])
+def test_pymunk_backend_is_second_order(arm):
+    """pymunk converges to the analytic RK4 reference (an independent model of the same arm) as h^2."""
+    ref = run_single(AnalyticBackend(substeps=512), arm)
+    errors, ratios = error_ratios(lambda s: run_single(PymunkBackend(substeps=s), arm), (4, 8, 16), ref)
+    assert errors[-1] < 1e-3, errors
     for r in ratios:
         assert 3.0 < r < 5.0, (errors, ratios)
