@@ -116,3 +116,9 @@ def test_pymunk_backend_is_second_order(arm):
     assert errors[-1] < 1e-3, errors
     for r in ratios:
         assert 3.0 < r < 5.0, (errors, ratios)
+
+
+def test_one_pymunk_substep_and_one_solver_pass_are_allowed():
+    backend = PymunkBackend(substeps=1, iterations=1)
+    assert (backend.substeps, backend.iterations) == (1, 1)
+    assert np.all(np.isfinite(run_single(backend)))
