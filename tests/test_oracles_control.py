@@ -82,3 +82,19 @@ def test_the_fuzzy_law_differs_from_the_literal_eq_38_when_gamma_is_not_one_half
     g = 0.8
     assert zmf(np.array(g / 2), g) == pytest.approx(0.125)
     assert 1 - 2 * (g / 2 + g) ** 2 < 0
+
+
+@pytest.mark.parametrize("cls_name, gains, bad", [
+    ("FuzzySMC", {"gamma": (0.0, 0.5)}, "gamma"),
+    ("FuzzySMC", {"gamma": (0.5, 0.5), "force_bound": (-1.0, 3000.0)}, "force_bound"),
+    ("BoundaryLayerSMC", {"phi": (0.2, 0.0)}, "phi"),
+])
+def test_the_classes_refuse_non_positive_widths_and_bounds(cls_name, gains, bad):
+    """The control laws divide by ``gamma`` and ``phi`` and clip to ``force_bound``: each must be positive,
+    checked by the class itself (not only by the gain files' loader)."""
+    from agents.fuzzy_smc import FuzzySMC
+    from agents.sliding_mode import BoundaryLayerSMC
+
+    cls = {"FuzzySMC": FuzzySMC, "BoundaryLayerSMC": BoundaryLayerSMC}[cls_name]
+    with pytest.raises(ValueError, match=bad):
+        cls(SCENARIO, lam=LAM.tolist(), K=K.tolist(), A=A.tolist(), **gains)

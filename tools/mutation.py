@@ -43,7 +43,7 @@ GROUPS = {  # the issue's target groups: module path prefixes
     "backends": ("fsmc_gym/backends/",),
     "metrics": ("fsmc_gym/metrics.py", "fsmc_gym/chattering.py"),
     "control laws": ("agents/base.py", "agents/sliding_mode.py", "agents/fuzzy_smc.py", "agents/nominal.py",
-                     "agents/tsk.py", "agents/laws.py", "agents/control"),
+                     "agents/tsk.py", "agents/super_twisting.py"),
 }
 TARGET = {"mathematics": 0.9, "backends": 0.9, "metrics": 0.9, "control laws": 0.9, "overall": 0.8}
 
@@ -135,8 +135,10 @@ def report(res: dict[str, dict[str, str]], survivors: bool, diffs: bool = False)
         s = score(counts)
         met = s >= TARGET[g]
         ok &= met
+        tested = sum(counts.values()) - counts["skipped"] - counts["not checked"]
+        with_timeouts = (counts["killed"] + counts["timeout"]) / tested if tested else float("nan")
         print(f"{g:14s} {100 * s:5.1f} % killed of {sum(counts.values())} (target {100 * TARGET[g]:.0f} %: "
-              f"{'met' if met else 'NOT met'})")
+              f"{'met' if met else 'NOT met'}; {100 * with_timeouts:.1f} % counting timeouts as kills)")
     if survivors:
         print("\nnot killed:")
         for rel, by_name in res.items():
