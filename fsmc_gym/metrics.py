@@ -11,6 +11,9 @@ metric                     definition (``k`` over steps with ``t_k >= settle_tim
 ``rmse_{x,y}``             ``sqrt(mean_k e_k^2)`` per axis [m]; ``rmse`` is the norm over both axes
 ``settling_time``          first time after which ``|e|`` stays below ``settle_band`` (default 1 mm) [s]
 ``torque_tv_rate_{1,2}``   torque total-variation rate ``sum_k |u_k - u_{k-1}| / T`` per joint [N m/s]
+``hf_torque_rms_{1,2}``    chattering in N m: RMS of the joint torque's content above ``cutoff_hz``
+                           (:func:`fsmc_gym.chattering.high_frequency_rms`); ``hf_torque_rms`` is the
+                           norm over both joints ``sqrt(hf_1^2 + hf_2^2)`` (the board's chattering measure)
 ``hf_power_share_{1,2}``   share of the torque's (mean-removed) power above ``cutoff_hz`` [0, 1]
 ``peak_torque_{1,2}``      ``max_k |u_k|`` [N m]
 ``saturated_share``        share of steps whose action reached the torque limit on some joint
@@ -36,6 +39,7 @@ from typing import Mapping
 
 import numpy as np
 
+from fsmc_gym.chattering import high_frequency_rms
 from fsmc_gym.tables import Column
 
 # ----------------------------------------------------------------------------- the registry
@@ -96,6 +100,8 @@ _REGISTRY = [
     Metric("rmse", "m", "RMSE", "root mean square of the tracking error's norm over the window", display="mm"),
     *_axes("rmse", "m", "RMSE e_{}", "root mean square of the tracking error on one task axis", "xy", display="mm"),
     Metric("settling_time", "s", "settling time", "first time after which |e| stays below the settle band"),
+    Metric("hf_torque_rms", "N m", "HF torque", "norm over both joints of the torque's RMS above the cut-off"),
+    *_axes("hf_torque_rms", "N m", "HF u{}", "RMS of the torque's content above the cut-off frequency", "12"),
     *_axes("torque_tv_rate", "N m/s", "TV {}", "torque total-variation rate sum |u_k - u_k-1| / T", "12"),
     *_axes("hf_power_share", "", "HF {}", "share of the torque's power above the cut-off frequency", "12"),
     *_axes("peak_torque", "N m", "peak u{}", "max over the window of |u|", "12"),
@@ -215,7 +221,9 @@ def episode_metrics(rec: EpisodeRecord, dt: float, settle_time: float, cutoff_hz
     for j in range(2):
         out[f"torque_tv_rate_{j + 1}"] = float(np.abs(np.diff(uw[:, j])).sum() / span)
         out[f"hf_power_share_{j + 1}"] = high_frequency_power_share(uw[:, j], dt, cutoff_hz)
+        out[f"hf_torque_rms_{j + 1}"] = high_frequency_rms(uw[:, j], dt, cutoff_hz)
         out[f"peak_torque_{j + 1}"] = float(np.max(np.abs(uw[:, j])))
+    out["hf_torque_rms"] = float(math.hypot(out["hf_torque_rms_1"], out["hf_torque_rms_2"]))
     out["saturated_share"] = float(np.mean(rec.saturated[window]))
     return out
 

@@ -1,12 +1,26 @@
-# The leaderboard suite: every agent times every scenario times the seeds
+# The leaderboard suite: every agent times every scenario of one split times its seeds
 # (deterministic scenarios run the first seed only: every seed gives the same episode).
 agents: [ctc, smc, bl-smc-wide, bl-smc-mid, bl-smc-narrow, fsmc, ppo, ppo-residual]
-scenarios: [paper, randomized, figure_eight, heavy_disturbance, measurement_noise]
-seeds: [0, 1, 2, 3, 4]
+# The held-out protocol (notes: ISSUE10_SUITE.md): disjoint seed ranges, each split a list of scenarios.
+# Learned agents train on `training` only; model selection, early stopping and tuning read `validation`
+# only (agents/ppo's eval section names this split); the board reports `test` (nothing selects on it).
+splits:
+  training:
+    scenarios: [randomized]
+    seeds: [0, 999]
+  validation:
+    scenarios: [paper, randomized]
+    seeds: [1000, 1999]
+  test:
+    scenarios: [paper, circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point,
+                disturbance_shift, no_disturbance, heavy_disturbance, arm_beyond, control_period_2ms,
+                measurement_noise]
+    seeds: [2000, 2999]
+episodes: 5            # seeds per stochastic scenario: the first 5 of the split's range
 backend: analytic
 horizon: null          # each scenario's own (10 s)
-cutoff_hz: 10.0        # high-frequency power share above this frequency
-chatter_share: 0.5     # an agent chatters when a joint's HF share exceeds this
+cutoff_hz: 10.0        # the chattering measure (HF torque RMS) and the HF power share above this frequency
+chatter_share: 0.5     # display only: the HF-share flag column; it decides no rank
 quick:                 # `fsmc-gym leaderboard --quick`
   horizon: 3.0
-  seeds: [0, 1]
+  episodes: 2

@@ -4,13 +4,21 @@
 key                     meaning
 ======================  ==========================================================================
 ``agents``              registered agent names (``agents.available()``), a non-empty list
-``scenarios``           scenario names or files, a non-empty list
-``seeds``               non-negative integers, a non-empty list (a deterministic scenario runs the first)
+``splits``              the held-out protocol: ``training``, ``validation`` and ``test``, each a mapping
+                        ``{scenarios: [...], seeds: [first, last]}`` (an inclusive seed range); the
+                        three ranges must be disjoint. The board evaluates one split (``test`` by
+                        default; ``fsmc-gym leaderboard --split validation`` for selection and tuning):
+                        its scenarios, with the first ``episodes`` seeds of its range
+``episodes``            seeds per stochastic scenario, the first of the split's range (default 5)
+``scenarios``/``seeds`` instead of ``splits``: an ad-hoc suite (split ``custom``): scenario names or
+                        files and non-negative seeds, non-empty lists (a deterministic scenario runs the
+                        first seed)
 ``backend``             ``analytic`` (default) or ``pymunk``
 ``horizon``             episode length [s] for every scenario, or ``null`` for each scenario's own
-``cutoff_hz``           the cut-off of the high-frequency power share [Hz] (default 10)
-``chatter_share``       an agent chatters when a joint's HF share exceeds this, in (0, 1] (default 0.5)
-``quick``               a mapping of ``horizon``, ``seeds``, ``scenarios``, ``agents`` that
+``cutoff_hz``           the cut-off of the chattering measure and of the HF power share [Hz] (default 10)
+``chatter_share``       display only: the ``HF share`` flag column marks a joint share above this, in
+                        (0, 1] (default 0.5); it decides no rank
+``quick``               a mapping of ``horizon``, ``episodes``, ``seeds``, ``scenarios``, ``agents`` that
                         ``fsmc-gym leaderboard --quick`` lays over the keys above
 ======================  ==========================================================================
 
@@ -32,11 +40,15 @@ from fsmc_gym.metrics import require_metric_window
 from fsmc_gym.resources import LEADERBOARD_CONFIG
 from fsmc_gym.scenario import Scenario, load_scenario
 
-__all__ = ["DEFAULT_CONFIG", "LeaderboardConfig", "LeaderboardError", "load_config"]
+__all__ = ["DEFAULT_CONFIG", "SPLITS", "LeaderboardConfig", "LeaderboardError", "Split", "load_config", "load_splits"]
 
 DEFAULT_CONFIG = LEADERBOARD_CONFIG
-QUICK_KEYS = ("horizon", "seeds", "scenarios", "agents")
-YAML_KEYS = ("agents", "scenarios", "seeds", "backend", "horizon", "cutoff_hz", "chatter_share", "quick")
+SPLITS = ("training", "validation", "test")
+"""The held-out protocol's splits: what learned agents may train on, what selection and tuning read,
+what the board reports."""
+QUICK_KEYS = ("horizon", "seeds", "episodes", "scenarios", "agents")
+YAML_KEYS = ("agents", "splits", "episodes", "scenarios", "seeds", "backend", "horizon", "cutoff_hz",
+             "chatter_share", "quick")
 
 
 class LeaderboardError(ConfigError):
@@ -62,6 +74,54 @@ def _seeds(value: Any, at: At) -> tuple[int, ...]:
 
 
 @dataclass(frozen=True)
+class Split:
+    """One split of the held-out protocol: its scenarios and its inclusive seed range ``[first, last]``."""
+
+    name: str
+    scenarios: tuple[str, ...]
+    first_seed: int
+    last_seed: int
+
+    def seeds(self, n: int) -> tuple[int, ...]:
+        """The first ``n`` seeds of the range (all of them when the range is shorter)."""
+        return tuple(range(self.first_seed, min(self.first_seed + n, self.last_seed + 1)))
+
+    def holds_seed(self, seed: int) -> bool:
+        return self.first_seed <= seed <= self.last_seed
+
+
+def _split(name: str, value: Any, at: At) -> Split:
+    mapping(("scenarios", "seeds"))(value, at)
+    for key in ("scenarios", "seeds"):
+        if key not in value:
+            (at / key).fail("is required")
+    scenarios = _strings(value["scenarios"], at / "scenarios")
+    seeds = value["seeds"]
+    if not isinstance(seeds, (list, tuple)) or len(seeds) != 2:
+        (at / "seeds").fail("must be an inclusive range [first, last] of seeds", seeds)
+    first, last = (integer(0)(s, at / "seeds" / i) for i, s in enumerate(seeds))
+    if last < first:
+        (at / "seeds").fail("must be a range [first, last] with first <= last", seeds)
+    return Split(name, scenarios, first, last)
+
+
+def _splits(value: Any, at: At) -> dict[str, Split]:
+    """The three splits, their seed ranges pairwise disjoint (the held-out guarantee's first half)."""
+    mapping(SPLITS)(value, at)
+    missing = [s for s in SPLITS if s not in value]
+    if missing:
+        at.fail(f"must declare every split {list(SPLITS)}; missing {missing}")
+    splits = {name: _split(name, value[name], at / name) for name in SPLITS}
+    for i, a in enumerate(SPLITS):
+        for b in SPLITS[i + 1:]:
+            sa, sb = splits[a], splits[b]
+            if sa.first_seed <= sb.last_seed and sb.first_seed <= sa.last_seed:
+                at.fail(f"the seeds of {a} [{sa.first_seed}, {sa.last_seed}] and {b} "
+                        f"[{sb.first_seed}, {sb.last_seed}] overlap; the splits' seed ranges must be disjoint")
+    return splits
+
+
+@dataclass(frozen=True)
 class LeaderboardConfig:
     """The suite: every agent times every scenario times the seeds (module docstring's table)."""
 
@@ -74,6 +134,7 @@ class LeaderboardConfig:
     chatter_share: float = field(default=0.5, metadata=checked(real(0.0, 1.0, low_open=True)))
     source: str = "<config>"
     quick: bool = False
+    split: str = "custom"
 
     def __post_init__(self) -> None:  # a config built directly is checked (and its lists made tuples) too
         check_instance(self, At(self.source, error=LeaderboardError))
@@ -87,21 +148,61 @@ class LeaderboardConfig:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(self).items()}
 
 
-def load_config(path: str | Path, quick: bool = False) -> LeaderboardConfig:
-    """The leaderboard config at ``path``, validated, with its ``quick`` section laid over it if asked."""
+def _read(path: str | Path) -> tuple[dict, At]:
     path = Path(path)
     at = At(str(path), error=LeaderboardError)
     if not path.is_file():
         raise LeaderboardError(f"leaderboard config {str(path)!r} does not exist")
     data = read_yaml(path, LeaderboardError, "leaderboard keys")
     mapping(YAML_KEYS)(data, at)
+    return data, at
+
+
+def load_splits(path: str | Path = DEFAULT_CONFIG) -> dict[str, Split]:
+    """The held-out protocol of the config at ``path``: ``{"training", "validation", "test"}`` ->
+    :class:`Split` (checked: the seed ranges are disjoint)."""
+    data, at = _read(path)
+    if "splits" not in data:
+        (at / "splits").fail("is required here (the training, validation and test splits)")
+    return _splits(data["splits"], at / "splits")
+
+
+def load_config(path: str | Path, quick: bool = False, split: str = "test") -> LeaderboardConfig:
+    """The leaderboard config at ``path``, validated, with its ``quick`` section laid over it if asked.
+
+    With ``splits``, the board's scenarios and seeds are those of ``split`` (``test`` by default;
+    ``validation`` for selection and tuning code); ``training`` is refused (not a board)."""
+    path = Path(path)
+    data, at = _read(path)
     quick_part = mapping(QUICK_KEYS)(data.pop("quick", None) or {}, at / "quick")
     if quick:
         data.update(quick_part)
+    split_name = "custom"
+    if "splits" in data:
+        splits = _splits(data.pop("splits"), at / "splits")
+        if split not in ("validation", "test"):
+            raise LeaderboardError(f"{path}: split {split!r}: the board evaluates the validation or the test split")
+        for key in ("scenarios", "seeds"):
+            if key in data and not (quick and key in quick_part):
+                (at / key).fail(f"comes from splits.{split} in a config with splits; remove it")
+        chosen = splits[split]
+        episodes = integer(1)(data.pop("episodes", 5), at / "episodes")
+        data.setdefault("scenarios", list(chosen.scenarios))
+        data["seeds"] = list(chosen.seeds(episodes))
+        split_name = split
+        for i, name in enumerate(data["scenarios"]):
+            if name not in chosen.scenarios:
+                (at / "quick" / "scenarios" / i).fail(f"is not a scenario of splits.{split}", name)
+    else:
+        for key in ("episodes",):
+            if key in data:
+                (at / key).fail("needs splits (an ad-hoc config lists its seeds)")
+        if split != "test":
+            raise LeaderboardError(f"{path}: --split {split}: this config declares no splits")
     for key in ("agents", "scenarios"):
         if key not in data:
             (at / key).fail("is required (a non-empty list of names)")
-    cfg = check_fields(LeaderboardConfig, {**data, "source": str(path), "quick": bool(quick)}, at)
+    cfg = check_fields(LeaderboardConfig, {**data, "source": str(path), "quick": bool(quick), "split": split_name}, at)
     for name in cfg.scenarios:
         try:
             sc = cfg.scenario(name)

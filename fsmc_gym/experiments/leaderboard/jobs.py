@@ -35,6 +35,7 @@ import agents
 from fsmc_gym.evaluation import run_episode, run_episodes
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
+from fsmc_gym.experiments.leaderboard.score import score_terms
 from fsmc_gym.scenario import Scenario
 
 __all__ = ["LATENCY_STEPS", "Job", "Timed", "interrupts_as_keyboard", "jobs_of", "predict_latency_us", "run_job",
@@ -119,7 +120,7 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
     store = CellStore(cells_dir, cfg.seeds[0])
     rows = []
     for cell, rec in zip(job.cells, records):
-        row = {**cell.as_dict(), **rec.metrics, "predict_us": latency, "wall_seconds": wall}
+        row = {**cell.as_dict(), **rec.metrics, **score_terms(rec, sc), "predict_us": latency, "wall_seconds": wall}
         store.write(cell, row, {"t": rec.t, "error": rec.error, "torque": rec.torque})
         rows.append(row)
     return rows

@@ -18,18 +18,48 @@ from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig  # noqa: E
 from fsmc_gym.metrics import METRICS  # noqa: E402
 
 
+HF_FLOOR = 1e-12
+"""Chattering measures below this [N m] are drawn at it (a log axis has no zero)."""
+
+
+def plot_pareto(out: Path, cfg: LeaderboardConfig, table: list[dict]) -> None:
+    """``pareto_<scenario>.png``: RMSE against the chattering measure per agent, the front joined."""
+    rmse, hf = METRICS["rmse"], METRICS["hf_torque_rms"]
+    for scenario in cfg.scenarios:
+        entries = [e for e in table if e["scenario"] == scenario and math.isfinite(e["rmse"])
+                   and math.isfinite(e["hf_torque_rms"])]
+        if not entries:
+            continue
+        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        front = sorted((e for e in entries if not e["dominated_by"]), key=lambda e: e["hf_torque_rms"])
+        for e in entries:
+            x, y = max(e["hf_torque_rms"], HF_FLOOR), e["rmse"] * rmse.scale()
+            ax.scatter([x], [y], s=50, marker="o" if not e["dominated_by"] else "x")
+            ax.annotate(f"{e['agent']} (#{e['rank']})", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
+        ax.step([max(e["hf_torque_rms"], HF_FLOOR) for e in front], [e["rmse"] * rmse.scale() for e in front],
+                where="post", color="k", lw=0.8, alpha=0.6, label="Pareto front")
+        ax.set(xscale="log", yscale="log", xlabel=f"chattering: {hf.header()} (> {cfg.cutoff_hz} Hz)",
+               ylabel=rmse.header(), title=f"{scenario}: tracking against chattering (o front, x dominated)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / f"pareto_{scenario}.png", dpi=100)
+        plt.close(fig)
+
+
 def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict]) -> None:
-    """Write ``error_vs_chattering.png`` and ``traces_<scenario>.png`` into ``out``."""
-    rmse, error, tv_unit = METRICS["rmse"], METRICS["max_abs_error"], METRICS["torque_tv_rate_1"].display_unit
+    """Write ``error_vs_chattering.png``, ``pareto_<scenario>.png`` and ``traces_<scenario>.png`` into ``out``."""
+    plot_pareto(out, cfg, table)
+    rmse, error = METRICS["rmse"], METRICS["max_abs_error"]
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
     for e in (e for e in table if e["scenario"] == "all"):
-        tv = e["torque_tv_rate_1"] + e["torque_tv_rate_2"]
+        tv = max(e["hf_torque_rms"], HF_FLOOR)
         if not (math.isfinite(e["rmse"]) and math.isfinite(tv)):
             continue
         for ax, x in zip(axes, (tv, max(e["hf_power_share_1"], e["hf_power_share_2"]))):
             ax.scatter([x], [e["rmse"] * rmse.scale()], s=60)
             ax.annotate(e["agent"], (x, e["rmse"] * rmse.scale()), textcoords="offset points", xytext=(5, 5))
-    axes[0].set(xscale="log", yscale="log", xlabel=f"torque total-variation rate, joints 1+2 [{tv_unit}]",
+    axes[0].set(xscale="log", yscale="log", xlabel=f"chattering: {METRICS['hf_torque_rms'].header()} (mean of scenarios)",
                 ylabel=f"RMSE after settling [{rmse.display_unit}]",
                 title="tracking against chattering (all scenarios)")
     axes[1].set(yscale="log", xlabel=f"max HF power share (> {cfg.cutoff_hz} Hz)", ylabel=rmse.header(),

@@ -1,10 +1,23 @@
 """The leaderboard's aggregation and ranking rule, and the Student t interval it reports.
 
-Ranking (printed in ``leaderboard.md``): agents with terminated episodes rank last; then an agent
-whose torques chatter (more than ``chatter_share`` of a joint torque's power above the cut-off
-frequency) ranks after every agent that does not -- over all scenarios, by the number of scenarios
-in which it chatters; within each group agents rank by mean RMSE. The "all scenarios" means are over
-cells, so a scenario run with five seeds weighs five times a deterministic one.
+**Ranking** (printed in ``leaderboard.md``): agents rank by their score, highest first -- the mean
+over the split's scenarios of each scenario's mean (over seeds) per-step score, every scenario
+weighted equally (:mod:`.score`: the env's tracking term minus its weighted chattering term, with
+terminated episodes' missing steps scored as the worst step and the termination penalty); ties by
+name. Within one scenario, agents rank by that scenario's mean score. No flag or threshold decides
+a rank: the HF-share flag is a display column.
+
+Why this aggregate: each scenario asks one question (a reference, a disturbance, an arm, a sensor)
+and the suite's scenarios run 1 (deterministic) to 5 (stochastic) seeds; a mean over cells would let
+the stochastic scenarios outvote the others five to one. The per-step score is bounded
+(``[-w_c - P, w_t]``) and on one scale in every scenario, so a plain mean of scenario means is
+meaningful, keeps how much better an agent is (ranks averaged would not) and is linear in the
+chattering weight, which makes the sensitivity line exact.
+
+**Beside the score** (per scenario): the Pareto front of tracking error (RMSE) against the
+chattering measure (``hf_torque_rms``, N m); the "dominated by" column lists the agents at least as
+good on both and strictly better on one (:func:`dominated_by`). **Sensitivity**:
+:func:`sensitivity` says which ranks change when the chattering weight is halved or doubled.
 
 The 95 % interval of a mean is ``t_{0.975, n-1} s / sqrt(n)``; :func:`t_quantile` computes Student's
 t quantile from its distribution function, written with the regularized incomplete beta function
@@ -20,13 +33,20 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
+from fsmc_gym.experiments.leaderboard.score import cell_score
 
-__all__ = ["RANKED_METRICS", "aggregate", "mean_ci", "student_t_cdf", "t_quantile", "t_quantile_975"]
+__all__ = ["PARETO_AXES", "RANKED_METRICS", "SCORED", "aggregate", "dominated_by", "mean_ci", "rank_agents",
+           "sensitivity", "student_t_cdf", "t_quantile", "t_quantile_975"]
 
-RANKED_METRICS = ("max_abs_error", "max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1",
-                  "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2", "saturated_share", "episode_return",
-                  "predict_us")
+RANKED_METRICS = ("max_abs_error", "max_abs_error_x", "max_abs_error_y", "rmse", "hf_torque_rms", "hf_torque_rms_1",
+                  "hf_torque_rms_2", "torque_tv_rate_1", "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2",
+                  "saturated_share", "episode_return", "predict_us")
 """The registered metrics (:data:`fsmc_gym.metrics.METRICS`) the board averages per (scenario, agent)."""
+SCORED = ("score", "tracking_term", "chattering_term", "penalty_term")
+"""The score and its terms (:mod:`.score`), averaged like the metrics."""
+PARETO_AXES = ("rmse", "hf_torque_rms")
+"""Tracking error and the chattering measure, both lower-is-better: the axes of the Pareto front."""
+SENSITIVITY_FACTORS = (0.5, 2.0)
 
 
 # ----------------------------------------------------------------------------- Student t
@@ -108,37 +128,96 @@ def mean_ci(values: Sequence[float | None]) -> tuple[float, float]:
 
 
 # ----------------------------------------------------------------------------- the table
+def _config(cfg: LeaderboardConfig | Mapping[str, Any]) -> tuple[Sequence[str], float]:
+    return (cfg["scenarios"], cfg["chatter_share"]) if isinstance(cfg, Mapping) else (cfg.scenarios, cfg.chatter_share)
+
+
+def _finite_or(value: float, default: float) -> float:
+    return value if math.isfinite(value) else default
+
+
+def dominated_by(entries: Sequence[dict], axes: Sequence[str] = PARETO_AXES) -> dict[str, list[str]]:
+    """For each entry's agent, the agents that dominate it on ``axes`` (lower is better; a missing
+    value counts as the worst): at least as good on every axis and strictly better on one. An agent
+    dominated by nobody is on the Pareto front. The lists are sorted by name."""
+    points = {e["agent"]: [_finite_or(e[a], math.inf) for a in axes] for e in entries}
+    return {a: sorted(b for b, q in points.items()
+                      if b != a and all(y <= x for x, y in zip(p, q)) and any(y < x for x, y in zip(p, q)))
+            for a, p in points.items()}
+
+
+def rank_agents(scores: Mapping[str, float]) -> dict[str, int]:
+    """Ranks 1, 2, ... by score, highest first (a missing score last), ties by agent name."""
+    order = sorted(scores, key=lambda a: (-_finite_or(scores[a], -math.inf), a))
+    return {a: i + 1 for i, a in enumerate(order)}
+
+
+def _scenario_scores(rows: list[dict], factor: float) -> dict[str, dict[str, float]]:
+    """``{agent: {scenario: mean over its seeds of the cell score}}`` with the chattering weight times ``factor``."""
+    cells: dict[tuple[str, str], list[float]] = {}
+    for r in rows:
+        cells.setdefault((r["agent"], r["scenario"]), []).append(cell_score(r, factor))
+    out: dict[str, dict[str, float]] = {}
+    for (agent, scenario), values in cells.items():
+        out.setdefault(agent, {})[scenario] = math.fsum(values) / len(values)
+    return out
+
+
+def _overall(per_scenario: Mapping[str, Mapping[str, float]]) -> dict[str, float]:
+    """The mean over scenarios of each scenario's mean score, scenarios weighted equally."""
+    return {agent: math.fsum(sorted(s.values())) / len(s) for agent, s in per_scenario.items()}
+
+
+def sensitivity(rows: list[dict], factors: Sequence[float] = SENSITIVITY_FACTORS) -> list[dict]:
+    """For each factor on the chattering weight: the overall ranks that change, as
+    ``{"factor": f, "changes": {agent: (rank, rank with f)}}`` (empty when no rank moves)."""
+    base = rank_agents(_overall(_scenario_scores(rows, 1.0)))
+    out = []
+    for f in factors:
+        ranks = rank_agents(_overall(_scenario_scores(rows, f)))
+        out.append({"factor": f, "changes": {a: (base[a], ranks[a]) for a in sorted(base) if ranks[a] != base[a]}})
+    return out
+
+
 def aggregate(rows: list[dict], cfg: LeaderboardConfig | Mapping[str, Any]) -> list[dict]:
-    """One entry per (scenario, agent) and per agent over all scenarios (scenario ``"all"``), ranked.
+    """One entry per (scenario, agent) and per agent over all scenarios (scenario ``"all"``), ranked
+    by score (module docstring).
 
     Of ``cfg`` (a :class:`~.config.LeaderboardConfig`, or a mapping with these keys) it reads only
-    ``scenarios`` (the order of the tables) and ``chatter_share``."""
-    scenarios, chatter_share = (cfg["scenarios"], cfg["chatter_share"]) if isinstance(cfg, Mapping) \
-        else (cfg.scenarios, cfg.chatter_share)
-    table = []
+    ``scenarios`` (the order of the tables) and ``chatter_share`` (the display flag)."""
+    scenarios, chatter_share = _config(cfg)
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault((r["scenario"], r["agent"]), []).append(r)
-        groups.setdefault(("all", r["agent"]), []).append(r)
-    for (scenario, agent), rs in groups.items():
+    table = []
+    for (scenario, agent), rs in sorted(groups.items()):
         entry = {"scenario": scenario, "agent": agent, "episodes": len(rs),
                  "terminated": sum(bool(r.get("terminated")) for r in rs)}
-        for m in RANKED_METRICS:
-            entry[m], entry[m + "_ci"] = mean_ci([r.get(m) for r in rs])
-        hf = max(entry["hf_power_share_1"], entry["hf_power_share_2"])
-        entry["chatters"] = bool(hf > chatter_share)
-        entry["chatters_in"] = [scenario] if entry["chatters"] else []
+        for m in (*SCORED, *RANKED_METRICS):
+            entry[m], entry[m + "_ci"] = mean_ci(sorted(r.get(m) for r in rs if r.get(m) is not None))
+        entry["chatters"] = bool(max(entry["hf_power_share_1"], entry["hf_power_share_2"]) > chatter_share)
         table.append(entry)
-    for e in table:  # over all scenarios: chattering counts in each scenario, not on the average
-        if e["scenario"] == "all":
-            e["chatters_in"] = [s["scenario"] for s in table
-                                if s["agent"] == e["agent"] and s["scenario"] != "all" and s["chatters"]]
-            e["chatters"] = bool(e["chatters_in"])
+    for scenario in scenarios:
+        entries = [e for e in table if e["scenario"] == scenario]
+        dom = dominated_by(entries)
+        ranks = rank_agents({e["agent"]: e["score"] for e in entries})
+        for e in entries:
+            e["dominated_by"], e["rank"] = dom[e["agent"]], ranks[e["agent"]]
+    overall = []
+    for agent in sorted({e["agent"] for e in table}):
+        own = [e for e in table if e["agent"] == agent]
+        entry = {"scenario": "all", "agent": agent, "episodes": sum(e["episodes"] for e in own),
+                 "terminated": sum(e["terminated"] for e in own), "scenarios": len(own),
+                 "chatters_in": [e["scenario"] for e in own if e["chatters"]],
+                 "pareto_in": [e["scenario"] for e in own if not e["dominated_by"]]}
+        entry["chatters"] = bool(entry["chatters_in"])
+        for m in (*SCORED, *RANKED_METRICS):  # the mean of the scenario means, every scenario weighted equally
+            values = sorted(e[m] for e in own if math.isfinite(e[m]))
+            entry[m], entry[m + "_ci"] = (math.fsum(values) / len(values) if values else math.nan), 0.0
+        overall.append(entry)
+    for agent, rank in rank_agents({e["agent"]: e["score"] for e in overall}).items():
+        next(e for e in overall if e["agent"] == agent)["rank"] = rank
     order = {name: i for i, name in enumerate(["all", *scenarios])}
-    table.sort(key=lambda e: (order[e["scenario"]], e["terminated"] > 0, len(e["chatters_in"]),
-                              e["rmse"] if math.isfinite(e["rmse"]) else math.inf))
-    rank: dict[str, int] = {}
-    for e in table:
-        rank[e["scenario"]] = rank.get(e["scenario"], 0) + 1
-        e["rank"] = rank[e["scenario"]]
+    table = overall + table
+    table.sort(key=lambda e: (order[e["scenario"]], e["rank"]))
     return table
