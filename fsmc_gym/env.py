@@ -77,8 +77,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         reward     = tracking_weight * tracking - chattering_weight * chattering
                      - termination_penalty * [terminated]
 
-    Defaults (``scenario.reward``): weights 1 and 0.1, ``error_scale`` 5 mm, ``torque_rate_scale``
-    10 N m per step, ``termination_penalty`` 10. Both terms are in ``info["reward_terms"]``.
+    Defaults (``scenario.reward``): weights 1 and 0.1, ``error_scale`` 1 mm, ``torque_rate_scale``
+    300 N m per step (calibrated: fsmc_gym/experiments/leaderboard/score.py), ``termination_penalty`` 10. Both terms are in ``info["reward_terms"]``.
 
     ## Starting State
 
@@ -142,7 +142,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
                  render_mode: str | None = None, **overrides: Any) -> None:
         self.scenario = load_scenario(scenario, **overrides)
         sc = self.scenario
-        self.backend = make_backend(backend, sc.substeps)
+        self.backend = make_backend(backend, sc.substeps, lag=sc.actuators.lag)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
@@ -154,7 +154,12 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.torque_limit = rules.torque_limit
         self.action_space = rules.action_space
         self.observation_space = rules.observation_space
-        self._noisy = bool(rules.noise[0] or rules.noise[1])
+        # sensors and actuators: chosen once here, so that the default step runs the same code as without
+        if rules.measuring:
+            self._observe = self._observe_measured
+        self._command = self._actuate if rules.actuated else rules.torques
+        self._delayed: deque = deque(maxlen=rules.delay + 1)  # the last delay + 1 measurements
+        self._cmd = (0.0, 0.0)  # the actuators' last command (after the rate limit)
         self.true_arm = sc.true_arm
         self._dc = self.true_arm.constants()
         self._t = 0.0
@@ -189,24 +194,28 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         """Start an episode (see Starting State). Atomic: a bad option or a true arm that cannot start
         raises :class:`~fsmc_gym.episode.ResetError` and leaves the env, its generator included,
         exactly as it was (the previous episode goes on)."""
-        pinned = self.rules.reset_arm(options)  # bad options fail here, before anything changes
-        draws = pinned is None and bool(self.scenario.randomize)  # the generator draws the arm
+        rules = self.rules
+        pinned = rules.reset_arm(options)  # bad options fail here, before anything changes
+        # the generator draws the arm or the reference before the initial state can fail
+        draws = (pinned is None and bool(self.scenario.randomize)) or rules.random_reference
         saved = (self._np_random, self._np_random_seed,
                  self._np_random.bit_generator.state if draws and self._np_random is not None else None)
         super().reset(seed=seed)
         try:
             arm = pinned or self.scenario.sample_true_arm(self.np_random)
-            state = self.rules.initial_state(arm)
+            reference = rules.episode_reference(self.np_random)
+            state = rules.initial_state(arm, reference)
         except BaseException:  # put the generator back as it was
             self._np_random, self._np_random_seed = saved[0], saved[1]
             if saved[2] is not None:
                 saved[0].bit_generator.state = saved[2]
             raise
         self.true_arm = arm
+        self.reference = reference
         self._dc = arm.constants()
         self.disturbance.reset(self.np_random)
         self.backend.reset(arm, state)
-        self._t, self._steps, self._u, self._clip_count = 0.0, 0, (0.0, 0.0), 0
+        self._t, self._steps, self._u, self._clip_count, self._cmd = 0.0, 0, (0.0, 0.0), 0, (0.0, 0.0)
         self._ready = True
         self._trace.clear()
         if self._renderer is not None:  # a randomized arm is drawn with its own lengths
@@ -228,7 +237,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if not (isfinite(a0) and isfinite(a1)):
             raise ValueError(f"action {[a0, a1]} is not finite; the env's state is unchanged")
         rules = self.rules
-        u1, u2, clipped = rules.torques(a0, a1)
+        u1, u2, clipped = self._command(a0, a1)
         if clipped:
             self._clip_count += 1
         prev_state, (pu1, pu2) = self.backend.state, self._u
@@ -246,7 +255,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if not bounded:  # the episode ends with the last state inside the bound
             finite = isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])
             state = prev_state
-            self.backend.reset(self.true_arm, prev_state)
+            self.backend.reset(self.true_arm, prev_state, (u1, u2))
         obs = self._observe(state, force)
         ex, ey = self._true_error
         err = hypot(ex, ey)
@@ -260,26 +269,58 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         return obs, reward, code != 0, truncated, info
 
     # -------------------------------------------------------------- internals
+    def _actuate(self, a0, a1) -> tuple:
+        """``rules.torques`` then the scenario's actuators (:meth:`EpisodeRules.actuate`): the torque
+        applied at the period's end, which the backend reaches along the lag."""
+        u1, u2, clipped = self.rules.torques(a0, a1)
+        self._cmd, (e1, e2) = self.rules.actuate(self._cmd, self._u, u1, u2)
+        return e1, e2, clipped
+
     def _observe(self, state, force=None) -> np.ndarray:
-        """The observation of ``state`` now; keeps the true error, the disturbance force and ``sin q2``
-        for the rules, and the step's values for :meth:`_info`; ``force`` is the disturbance now if
-        the backend has evaluated it."""
+        """The observation of ``state`` now (exact measurement); keeps the true error, the disturbance
+        force and ``sin q2`` for the rules, and the step's values for :meth:`_info`; ``force`` is the
+        disturbance now if the backend has evaluated it."""
         q1, q2, dq1, dq2 = state
         x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
         t = self._t
         ref = self.reference.at(t)
         self._true_error = (x - ref[0], y - ref[1])
         fx, fy = self._last_force = self.disturbance(t) if force is None else force
-        if self._noisy:
-            nx, ny, nvx, nvy = self.rules.measurement_noise(self.np_random.normal(size=4).tolist())
-            xm, ym, vxm, vym = x + nx, y + ny, vx + nvx, vy + nvy
-        else:
-            xm, ym, vxm, vym = x, y, vx, vy
         if self.render_mode is not None:
             self._trace.append((x, y))
         u1, u2 = self._u
         # one new array a step: the observation, a pad, then the info's pairs as rows (no overlap)
-        flat = np.array((*EpisodeRules.observation(q1, q2, dq1, dq2, xm, ym, vxm, vym, ref, u1, u2, t), 0.0,
+        flat = np.array((*EpisodeRules.observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t), 0.0,
+                         q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy), dtype=np.float64)
+        self._info_rows = flat[OBS_SIZE + 1:].reshape(9, 2)
+        self._obs = flat[:OBS_SIZE]
+        return self._obs
+
+    def _observe_measured(self, state, force=None) -> np.ndarray:
+        """:meth:`_observe` through the scenario's sensors (:meth:`EpisodeRules.measure`): the noise
+        drawn from ``np_random`` (``noise_width`` standard normals per observation), then the delay
+        (the measurement of ``delay`` steps ago; at reset the first one fills the line)."""
+        q1, q2, dq1, dq2 = state
+        x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
+        t = self._t
+        ref = self.reference.at(t)
+        self._true_error = (x - ref[0], y - ref[1])
+        fx, fy = self._last_force = self.disturbance(t) if force is None else force
+        rules = self.rules
+        draws = self.np_random.normal(size=rules.noise_width).tolist() if rules.noise_width else ()
+        measured = rules.measure(q1, q2, dq1, dq2, x, y, vx, vy, draws, self._dc)
+        if rules.delay:
+            line = self._delayed
+            if self._steps == 0:
+                line.clear()
+                line.extend([measured] * (rules.delay + 1))
+            else:
+                line.append(measured)
+            measured = line[0]
+        if self.render_mode is not None:
+            self._trace.append((x, y))
+        u1, u2 = self._u
+        flat = np.array((*EpisodeRules.observation(*measured, ref, u1, u2, t), 0.0,
                          q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy), dtype=np.float64)
         self._info_rows = flat[OBS_SIZE + 1:].reshape(9, 2)
         self._obs = flat[:OBS_SIZE]

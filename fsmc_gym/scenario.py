@@ -64,8 +64,8 @@ class RewardConfig:
 
     tracking_weight: float = field(default=1.0, metadata=checked(nonnegative()))
     chattering_weight: float = field(default=0.1, metadata=checked(nonnegative()))
-    error_scale: float = field(default=0.005, metadata=checked(positive()))  # m: |e| at which the tracking term falls to 1/e
-    torque_rate_scale: float = field(default=10.0, metadata=checked(positive()))  # N m per step: tanh(|du|/scale) = 0.76 at |du| = scale
+    error_scale: float = field(default=0.001, metadata=checked(positive()))  # m: |e| at which the tracking term falls to 1/e (calibrated: fsmc_gym/experiments/leaderboard/score.py)
+    torque_rate_scale: float = field(default=300.0, metadata=checked(positive()))  # N m per step: tanh(|du|/scale) = 0.76 at |du| = scale (calibrated: leaderboard/score.py)
     termination_penalty: float = field(default=10.0, metadata=checked(nonnegative()))
 
 

@@ -38,8 +38,8 @@ observation_noise: {x: 0.0, dx: 0.0}
 reward:
   tracking_weight: 1.0
   chattering_weight: 0.1
-  error_scale: 0.005
-  torque_rate_scale: 10.0
+  error_scale: 0.001        # 1 mm, calibrated on the board agents (fsmc_gym/experiments/leaderboard/score.py)
+  torque_rate_scale: 300.0  # N m per step, calibrated likewise
   termination_penalty: 10.0
 termination:
   min_abs_sin_q2: 0.05
