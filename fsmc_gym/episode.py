@@ -17,7 +17,11 @@ step outcome       :meth:`~EpisodeRules.outcome`: termination (order and codes o
                    :data:`TERMINATION_REASONS`), reward (terms of :func:`fsmc_gym.metrics.reward_terms`,
                    penalty), truncation (the scenario's horizon)
 observation        :meth:`~EpisodeRules.observation` (the layout of :mod:`fsmc_gym.observation`),
-                   :meth:`~EpisodeRules.measurement_noise`, :attr:`~EpisodeRules.observation_space`
+                   :meth:`~EpisodeRules.measure` (the scenario's ``sensors``: noise on every channel,
+                   the task-space source), :attr:`~EpisodeRules.delay`, :attr:`~EpisodeRules.observation_space`
+actuators          :meth:`~EpisodeRules.actuate` (the scenario's ``actuators``: rate limit, then the
+                   torque at the period's end through the lag)
+reference          :meth:`~EpisodeRules.episode_reference` (a random reference's draw per episode)
 =================  ===========================================================================
 
 The declared observation space always contains the observation: its bounds come from the scenario
@@ -37,9 +41,10 @@ from gymnasium import spaces
 
 from fsmc_gym.elementwise import FLOATS
 from fsmc_gym.metrics import reward_terms
-from fsmc_gym.model import ArmParams, inverse_kinematics
+from fsmc_gym.model import ArmParams, inverse_kinematics, task_state
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.scenario import Scenario
+from fsmc_gym.trajectories import RandomReference
 
 __all__ = ["EpisodeRules", "LEFT_WORKSPACE", "MAX_JOINT_SPEED", "NEAR_SINGULARITY", "NOISE_CLIP", "NOT_TERMINATED",
            "RESET_OPTIONS", "ResetError", "STATE_BOUND", "STATE_NOT_FINITE", "TERMINATION_REASONS", "action_array"]
@@ -102,8 +107,23 @@ class EpisodeRules:
         self.min_abs_sin_q2, self.max_error = float(term.min_abs_sin_q2), float(term.max_error)
         self.max_joint_speed = float(getattr(term, "max_joint_speed", MAX_JOINT_SPEED))
         self.max_joint_angle = 2.0 * math.pi + self.max_joint_speed * (sc.horizon + self.dt)
-        self.noise = (float(sc.observation_noise.get("x", 0.0)), float(sc.observation_noise.get("dx", 0.0)))
-        self.x0 = np.asarray(self.reference.at(0.0)[:2], dtype=float) + np.asarray(sc.initial_offset, dtype=float)
+        sensors = self.sensors = sc.sensors
+        self.noise = (sensors.x, sensors.dx)  # the task-space channels' standard deviations [m, m/s]
+        self.measuring = sensors.active  # anything but the exact state in the observation
+        self._joint_noise = (sensors.q, sensors.dq) if sensors.joint_noise else None
+        self._camera_noise = self.noise if sensors.camera_noise else None
+        self.from_joints = sensors.task_space == "from_joints"
+        self.noise_width = 4 * (self._joint_noise is not None) + 4 * (self._camera_noise is not None)
+        """Standard normal draws per observation: (q1, q2, q1', q2') if the joints are noisy, then
+        (x, y, x', y') if a camera is noisy."""
+        self.delay = sensors.delay
+        actuators = sc.actuators
+        self.actuated = actuators.active
+        self.lag_decay = math.exp(-self.dt / actuators.lag) if actuators.lag else None
+        self.rate_step = None if actuators.rate_limit is None else tuple(r * self.dt for r in actuators.rate_limit)
+        self.random_reference = isinstance(self.reference, RandomReference)
+        self._offset = np.asarray(sc.initial_offset, dtype=float)
+        self.x0 = None if self.random_reference else self.start_point(self.reference)
         self.max_reach = 2.0 * self._largest_reach(sc)
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         self.observation_space = self._observation_space()
@@ -126,17 +146,29 @@ class EpisodeRules:
         if reach > self.max_reach:
             raise ResetError(f"reset: options['true_arm'] reaches {reach:g} m, beyond the observation space's "
                              f"bound of {self.max_reach:g} m for this scenario; the env is unchanged")
-        self.initial_state(pinned)  # fails now, before anything changed, if the arm cannot start
+        if not self.random_reference:  # (a random reference's start is drawn later, in the env's try)
+            self.initial_state(pinned)  # fails now, before anything changed, if the arm cannot start
         return pinned
 
-    def initial_state(self, arm: ArmParams) -> tuple:
-        """``(q1, q2, 0, 0)``: the end effector at ``x0`` by inverse kinematics of ``arm`` with the
-        scenario's elbow, at rest; :class:`ResetError` if ``arm`` cannot reach ``x0``."""
+    def start_point(self, reference) -> np.ndarray:
+        """``X_d(0) + initial_offset`` [m]: where the end effector starts."""
+        return np.asarray(reference.at(0.0)[:2], dtype=float) + self._offset
+
+    def episode_reference(self, rng: np.random.Generator):
+        """The reference of one episode: the scenario's, or a draw from ``rng`` if it is random
+        (:meth:`fsmc_gym.trajectories.RandomReference.draw`; nothing is drawn otherwise)."""
+        return self.reference.draw(rng) if self.random_reference else self.reference
+
+    def initial_state(self, arm: ArmParams, reference=None) -> tuple:
+        """``(q1, q2, 0, 0)``: the end effector at ``x0`` (the start of ``reference``, default the
+        scenario's) by inverse kinematics of ``arm`` with the scenario's elbow, at rest;
+        :class:`ResetError` if ``arm`` cannot reach it."""
+        x0 = self.x0 if reference is None or reference is self.reference else self.start_point(reference)
         try:
-            q = inverse_kinematics(arm, self.x0, elbow_up=self.scenario.elbow_up)
+            q = inverse_kinematics(arm, x0, elbow_up=self.scenario.elbow_up)
         except ValueError as exc:
             raise ResetError(f"reset: the true arm {arm} cannot put its end effector at the initial point "
-                             f"{self.x0.tolist()} m ({exc}); the env is unchanged") from None
+                             f"{x0.tolist()} m ({exc}); the env is unchanged") from None
         return float(q[0]), float(q[1]), 0.0, 0.0
 
     # ------------------------------------------------------------------ step
@@ -172,13 +204,44 @@ class EpisodeRules:
         return (code, tracking, chattering, reward - self.penalty * (code != NOT_TERMINATED),
                 (steps >= self.max_episode_steps) & (code == NOT_TERMINATED))
 
+    def actuate(self, command, applied, u1, u2, xp=FLOATS) -> tuple:
+        """``((c1, c2), (e1, e2))``: the actuators' command and the torque applied at the period's end
+        for the clipped torques ``(u1, u2)`` (:meth:`torques`), given the last period's ``command`` and
+        ``applied`` torque. In order: the change of the command is limited to ``rate_limit *
+        control_period`` per joint, ``c = c_prev + clip(u - c_prev, -r dt, r dt)``; then the lag
+        ``lag u' = c - u`` takes the torque from ``applied`` towards ``c``, ``e = c + (applied - c)
+        exp(-dt / lag)`` (without a lag ``e = c``)."""
+        c1, c2 = u1, u2
+        if self.rate_step is not None:
+            (p1, p2), (r1, r2) = command, self.rate_step
+            c1, c2 = p1 + xp.clip(u1 - p1, -r1, r1), p2 + xp.clip(u2 - p2, -r2, r2)
+        if self.lag_decay is None:
+            return (c1, c2), (c1, c2)
+        a1, a2 = applied
+        decay = self.lag_decay
+        return (c1, c2), (c1 + (a1 - c1) * decay, c2 + (a2 - c2) * decay)
+
     # ------------------------------------------------------------ observation
-    def measurement_noise(self, draws, xp=FLOATS) -> tuple:
-        """``(n_x, n_y, n_vx, n_vy)`` from four standard normal draws, limited to :data:`NOISE_CLIP`."""
-        nx, ndx = self.noise
+    def measure(self, q1, q2, dq1, dq2, x, y, vx, vy, draws, dc, xp=FLOATS) -> tuple:
+        """The measured ``(q1, q2, q1', q2', x, y, x', y')`` of the true ones, with the scenario's
+        ``sensors``: ``draws`` are :attr:`noise_width` standard normal draws (limited to
+        :data:`NOISE_CLIP`), joint channels first; ``task_space: from_joints`` measures ``X = FK(q_m)``,
+        ``X' = J(q_m) q_m'`` with the true arm's kinematics ``dc`` (a calibrated kinematic model;
+        the nominal arm's would put a constant 10 cm error in ``X``), ``camera`` adds its own noise."""
         c = NOISE_CLIP
-        return (nx * xp.clip(draws[0], -c, c), nx * xp.clip(draws[1], -c, c),
-                ndx * xp.clip(draws[2], -c, c), ndx * xp.clip(draws[3], -c, c))
+        k = 0
+        if self._joint_noise is not None:
+            sq, sdq = self._joint_noise
+            q1, q2 = q1 + sq * xp.clip(draws[0], -c, c), q2 + sq * xp.clip(draws[1], -c, c)
+            dq1, dq2 = dq1 + sdq * xp.clip(draws[2], -c, c), dq2 + sdq * xp.clip(draws[3], -c, c)
+            k = 4
+        if self.from_joints:
+            x, y, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2, xp)
+        elif self._camera_noise is not None:
+            sx, sdx = self._camera_noise
+            x, y = x + sx * xp.clip(draws[k], -c, c), y + sx * xp.clip(draws[k + 1], -c, c)
+            vx, vy = vx + sdx * xp.clip(draws[k + 2], -c, c), vy + sdx * xp.clip(draws[k + 3], -c, c)
+        return q1, q2, dq1, dq2, x, y, vx, vy
 
     @staticmethod
     def observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t) -> tuple:
@@ -199,7 +262,10 @@ class EpisodeRules:
     def reference_bounds(self) -> np.ndarray:
         """``max_k |X_d(t_k)|``, ``|X_d'(t_k)|``, ``|X_d''(t_k)|`` per axis over every control instant
         ``t_k = k dt`` of the horizon (the only times observed), shape ``(6,)``, with a relative margin
-        of 1e-9 for the rounding of the scalar and the batched evaluations."""
+        of 1e-9 for the rounding of the scalar and the batched evaluations (a random reference: the
+        bounds of every draw at any time, :meth:`~fsmc_gym.trajectories.RandomReference.bounds`)."""
+        if self.random_reference:
+            return self.reference.bounds() * (1.0 + 1e-9) + 1e-12
         out = np.zeros(6)
         n = self.max_episode_steps + 1
         for start in range(0, n, 100_000):
@@ -211,11 +277,13 @@ class EpisodeRules:
     def _observation_space(self) -> spaces.Box:
         r, w = self.max_reach, self.max_joint_speed
         nx, ndx = (NOISE_CLIP * s for s in self.noise)
+        nq, ndq = (NOISE_CLIP * s for s in (self.sensors.q, self.sensors.dq))
         ref = self.reference_bounds()
         x_ref, dx_ref, ddx_ref = ref[0:2], ref[2:4], ref[4:6]
-        v = 2.0 * r * w  # |X'| <= L1 |q1'| + L2 |q1' + q2'| <= 2 (L1 + L2) max |q_i'|
+        v = 2.0 * r * (w + ndq)  # |X'| <= L1 |q1'| + L2 |q1' + q2'| <= 2 (L1 + L2) max |q_i'| (measured ones too)
         high = np.empty(OBS_SIZE)
-        for name, bound in {"q": self.max_joint_angle, "dq": w, "x": r + nx, "dx": v + ndx, "e": r + nx + x_ref,
+        for name, bound in {"q": self.max_joint_angle + nq, "dq": w + ndq, "x": r + nx, "dx": v + ndx,
+                            "e": r + nx + x_ref,
                             "de": v + ndx + dx_ref, "x_ref": x_ref, "dx_ref": dx_ref, "ddx_ref": ddx_ref,
                             "torque": self.torque_limit}.items():
             high[OBS_SLICES[name]] = bound

@@ -20,11 +20,13 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from types import SimpleNamespace
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
 from fsmc_gym.config import At, check_fields, checked, flag, mapping, nonnegative, pair, positive, real
+from fsmc_gym.elementwise import ARRAYS, FLOATS
 from fsmc_gym.model import ArmParams
 
 _POINT = checked(pair(real(), scalar=False))
@@ -51,6 +53,7 @@ def _rho2(point) -> float:
 class Circle:
     """``X_d = c + r [cos(w t + p), sin(w t + p)]``: the paper scenario's reference (DESIGN section 2)."""
 
+    _xp: ClassVar = FLOATS  # at() on floats; a ReferenceBatch stack runs it on arrays
     center: tuple = field(default=(1.0, 0.8), metadata=_POINT)
     radius: float = field(default=0.2, metadata=_LENGTH)
     omega: float = field(default=1.0, metadata=_REAL)
@@ -64,7 +67,8 @@ class Circle:
         """``(x, y, x', y', x'', y'')`` at time ``t`` as plain floats."""
         cx, cy, r, rw, rww, w, p = self._k
         a = w * t + p
-        c, s = math.cos(a), math.sin(a)
+        xp = self._xp
+        c, s = xp.cos(a), xp.sin(a)
         return (cx + r * c, cy + r * s, -rw * s, rw * c, -rww * c, -rww * s)
 
     def evaluate(self, t):
@@ -97,6 +101,7 @@ class Circle:
 class FigureEight:
     """Lissajous figure eight ``X_d = c + [a sin(w t), b sin(2 w t) / 2]``."""
 
+    _xp: ClassVar = FLOATS
     center: tuple = field(default=(1.0, 0.8), metadata=_POINT)
     width: float = field(default=0.2, metadata=_LENGTH)
     height: float = field(default=0.2, metadata=_LENGTH)
@@ -104,8 +109,9 @@ class FigureEight:
 
     def at(self, t: float):
         a, b, w = self.width, self.height, self.omega
-        s1, c1 = math.sin(w * t), math.cos(w * t)
-        s2, c2 = math.sin(2 * w * t), math.cos(2 * w * t)
+        xp = self._xp
+        s1, c1 = xp.sin(w * t), xp.cos(w * t)
+        s2, c2 = xp.sin(2 * w * t), xp.cos(2 * w * t)
         return (self.center[0] + a * s1, self.center[1] + 0.5 * b * s2,
                 a * w * c1, b * w * c2, -a * w * w * s1, -2.0 * b * w * w * s2)
 
@@ -147,26 +153,23 @@ class QuinticPointToPoint:
     ``start`` along the same quintic law (``X_d = goal + (start - goal) p(tau)``, ``tau`` counted from
     ``duration + hold``) and holds ``start``."""
 
+    _xp: ClassVar = FLOATS
     start: tuple = field(default=(1.2, 0.8), metadata=_POINT)
     goal: tuple = field(default=(0.9, 1.0), metadata=_POINT)
     duration: float = field(default=2.0, metadata=_LENGTH)
     back: bool = field(default=False, metadata=checked(flag()))
     hold: float = field(default=1.0, metadata=checked(nonnegative()))
 
-    def _leg(self, t: float):
-        """``(origin, target, time into the leg)`` of the leg that holds ``t``."""
-        if self.back and t > self.duration + self.hold:
-            return self.goal, self.start, t - (self.duration + self.hold)
-        return self.start, self.goal, t
-
     def at(self, t: float):
-        origin, target, t = self._leg(t)
-        tau = min(max(t / self.duration, 0.0), 1.0)
-        p = tau**3 * (10 - 15 * tau + 6 * tau * tau)
-        dp = 30 * tau * tau * (1 - tau) ** 2 / self.duration
-        ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / self.duration**2
-        dx, dy = target[0] - origin[0], target[1] - origin[1]
-        return (origin[0] + dx * p, origin[1] + dy * p, dx * dp, dy * dp, dx * ddp, dy * ddp)
+        xp, (sx, sy), (gx, gy), d = self._xp, self.start, self.goal, self.duration
+        second = (t > d + self.hold) & self.back  # on the way back
+        ox, oy = xp.where(second, gx, sx), xp.where(second, gy, sy)
+        dx, dy = xp.where(second, sx - gx, gx - sx), xp.where(second, sy - gy, gy - sy)
+        tau = xp.clip(xp.where(second, t - (d + self.hold), t) / d, 0.0, 1.0)
+        p = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)  # products, not pow: at == evaluate bitwise
+        dp = 30 * tau * tau * ((1 - tau) * (1 - tau)) / d
+        ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / (d * d)
+        return (ox + dx * p, oy + dy * p, dx * dp, dy * dp, dx * ddp, dy * ddp)
 
     def evaluate(self, t):
         t = np.asarray(t, dtype=float)
@@ -178,9 +181,9 @@ class QuinticPointToPoint:
             origin = np.where(second[..., None], np.asarray(self.goal, dtype=float), origin)
             d = np.where(second[..., None], np.subtract(self.start, self.goal), d)
         tau = np.clip(t / self.duration, 0.0, 1.0)
-        p = tau**3 * (10 - 15 * tau + 6 * tau * tau)
-        dp = 30 * tau * tau * (1 - tau) ** 2 / self.duration
-        ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / self.duration**2
+        p = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)  # products, not pow: at == evaluate bitwise
+        dp = 30 * tau * tau * ((1 - tau) * (1 - tau)) / self.duration
+        ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / (self.duration * self.duration)
         return (origin + p[..., None] * d, dp[..., None] * d, ddp[..., None] * d)
 
     def radius_squared_range(self, horizon: float) -> RadiusRange:
@@ -356,6 +359,68 @@ def _box_distance(box) -> tuple:
     (x0, x1), (y0, y1) = box
     near = math.hypot(max(x0, 0.0, -x1), max(y0, 0.0, -y1))
     return near, max(math.hypot(a, b) for a in (x0, x1) for b in (y0, y1))
+
+
+class ReferenceBatch:
+    """One reference per sub-env (the vector env's, for a random reference), evaluated at once.
+
+    Per reference class a stack of ``(n,)`` parameter arrays (rows of the sub-envs of other classes
+    hold the class's defaults) runs the class's own :meth:`at` with ``xp = ARRAYS``, so row ``i``
+    equals ``refs[i].at(t_i)`` bitwise; the rows of each sub-env's class are then selected.
+    """
+
+    _FIELDS = {Circle: ("_k",), FigureEight: ("center", "width", "height", "omega"),
+               QuinticPointToPoint: ("start", "goal", "duration", "back", "hold")}
+
+    def __init__(self, n: int) -> None:
+        self.n = int(n)
+        self.kind = np.zeros(self.n, dtype=np.int64)
+        self._classes = tuple(REFERENCES.values())
+        self._stacks = {}
+        for cls in self._classes:
+            default = cls()
+            stack = SimpleNamespace(_xp=ARRAYS)
+            for name in self._FIELDS[cls]:
+                value = getattr(default, name)
+                if isinstance(value, tuple):
+                    setattr(stack, name, tuple(np.full(self.n, v) for v in value))
+                else:
+                    setattr(stack, name, np.full(self.n, value))
+            self._stacks[cls] = stack
+        self._used = np.zeros(len(self._classes), dtype=bool)
+
+    def set(self, i: int, ref: Reference) -> None:
+        """Sub-env ``i`` follows ``ref`` from now on."""
+        cls = type(ref)
+        k = self._classes.index(cls)
+        self.kind[i] = k
+        self._used[k] = True
+        stack = self._stacks[cls]
+        for name in self._FIELDS[cls]:
+            value = getattr(ref, name)
+            if isinstance(value, tuple):
+                for column, v in zip(getattr(stack, name), value):
+                    column[i] = v
+            else:
+                getattr(stack, name)[i] = value
+
+    def rows(self, t, index=None) -> tuple:
+        """``(x_d, y_d, x_d', y_d', x_d'', y_d'')`` of the sub-envs ``index`` (default all) at their times
+        ``t`` (a float or an array over ``index``), arrays of shape ``(len(index),)``."""
+        out = None
+        kind = self.kind if index is None else self.kind[index]
+        for k, cls in enumerate(self._classes):
+            if not self._used[k]:
+                continue
+            stack = self._stacks[cls]
+            if index is not None:
+                stack = SimpleNamespace(**{name: (tuple(c[index] for c in v) if isinstance(v, tuple) else
+                                                  (v if name == "_xp" else v[index]))
+                                           for name, v in vars(stack).items()})
+            values = cls.at(stack, t)
+            values = [np.broadcast_to(v, kind.shape) for v in values]
+            out = values if out is None else [np.where(kind == k, v, o) for v, o in zip(values, out)]
+        return tuple(out)
 
 
 def _as_range(default):

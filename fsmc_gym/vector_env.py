@@ -59,6 +59,7 @@ from fsmc_gym.env import TaskSpaceTwoLinkEnv
 from fsmc_gym.episode import NOT_TERMINATED, TERMINATION_REASONS, EpisodeRules, action_array
 from fsmc_gym.model import task_state
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
+from fsmc_gym.trajectories import ReferenceBatch
 
 __all__ = ["TaskSpaceTwoLinkVectorEnv", "TERMINATION_REASONS"]
 
@@ -66,7 +67,7 @@ _ALL = slice(None)
 
 
 class _NoiseStreams:
-    """Each sub-env's observation noise, ``rng_i.normal(size=4)`` per observation as in the single env.
+    """Each sub-env's observation noise, ``rng_i.normal(size=width)`` per observation as in the single env.
 
     The draws are fetched from each sub-env's generator in blocks of up to ``block`` observations
     (``rng.normal(size=(k, 4))`` gives the numbers of ``k`` calls of ``rng.normal(size=4)``), so a
@@ -76,9 +77,10 @@ class _NoiseStreams:
     reset draws from the generator exactly where the single env's would be.
     """
 
-    def __init__(self, n: int, block: int = 256) -> None:
+    def __init__(self, n: int, block: int = 256, width: int = 4) -> None:
         self.block = int(block)
-        self.buf = np.zeros((n, self.block, 4))
+        self.width = int(width)
+        self.buf = np.zeros((n, self.block, self.width))
         self.pos = np.zeros(n, dtype=np.int64)
         self.avail = np.zeros(n, dtype=np.int64)
         self.left = np.zeros(n, dtype=np.int64)
@@ -95,19 +97,19 @@ class _NoiseStreams:
         if self.avail[i] > self.pos[i]:
             rng.bit_generator.state = self.saved[i]
             if self.pos[i]:
-                rng.normal(size=(int(self.pos[i]), 4))
+                rng.normal(size=(int(self.pos[i]), self.width))
 
     def start_episode(self, i: int, n_observations: int) -> None:
         self.left[i] = n_observations
 
     def draw(self, index: np.ndarray, rngs: list) -> np.ndarray:
-        """The next ``(len(index), 4)`` standard normal draws of the sub-envs ``index``."""
+        """The next ``(len(index), width)`` standard normal draws of the sub-envs ``index``."""
         empty = index[self.pos[index] >= self.avail[index]]
         for j in empty.tolist():
             rng = rngs[j]
             self.saved[j] = rng.bit_generator.state
             k = int(min(self.block, self.left[j])) or self.block
-            self.buf[j, :k] = rng.normal(size=(k, 4))
+            self.buf[j, :k] = rng.normal(size=(k, self.width))
             self.avail[j], self.pos[j] = k, 0
             self.left[j] = max(self.left[j] - k, 0)
         out = self.buf[index, self.pos[index]]
@@ -168,11 +170,16 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self.rules = template.rules
         self._time_limit = None if max_episode_steps is None else int(max_episode_steps)
         self.max_episode_steps = min(sc.max_episode_steps, self._time_limit or sc.max_episode_steps)
-        self._noisy = template._noisy
-        self._streams = _NoiseStreams(n) if self._noisy else None
+        rules = self.rules
+        self._measuring = rules.measuring
+        self._noisy = bool(rules.noise_width)
+        self._streams = _NoiseStreams(n, width=rules.noise_width) if self._noisy else None
+        self._line = np.zeros((rules.delay + 1, 8, n)) if rules.delay else None  # the delay's measurements
+        self._refs = ReferenceBatch(n) if rules.random_reference else None
+        self._cmd = (np.zeros(n), np.zeros(n))  # the actuators' last command (after the rate limit)
 
         self.disturbance = DisturbanceBatch(sc.make_disturbance(), n)
-        self.backend = BatchedAnalyticBackend(n, sc.true_arm, template.backend.substeps)
+        self.backend = BatchedAnalyticBackend(n, sc.true_arm, template.backend.substeps, lag=sc.actuators.lag)
         self.true_arms: list = [sc.true_arm] * n
         self.np_randoms: list = [None] * n
         self.np_random_seeds: list = [None] * n
@@ -249,6 +256,8 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         all_active = bool(active.all())
         a = self._validate_actions(actions, active)
         u1, u2, clipped = rules.torques(a[:, 0], a[:, 1], ARRAYS)
+        if rules.actuated:  # the torque applied at the period's end (the single env's _actuate)
+            self._cmd, (u1, u2) = rules.actuate(self._cmd, self._u, u1, u2, ARRAYS)
         self._clip_count += clipped
         pu1, pu2 = self._u
         prev = self.backend.state
@@ -308,9 +317,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
     def _new_episodes(self, index: np.ndarray, seeds: list, pinned) -> tuple:
         """The single env's reset draws for each sub-env of ``index``: ``(generators, seeds, arms,
         initial states)``. Nothing of the env changes; a failure restores the generators it used."""
-        rngs, rng_seeds, arms, states = [], [], [], []
+        rngs, rng_seeds, arms, states, refs = [], [], [], [], []
         touched = []  # (generator, its state before) of the generators reused, to undo on failure
-        last_arm = state = None
+        last = state = None
         try:
             for i in index.tolist():
                 if seeds[i] is not None or self.np_randoms[i] is None:
@@ -321,21 +330,25 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
                     if self._noisy:
                         self._streams.rewind(i, rng)
                 arm = pinned or self.scenario.sample_true_arm(rng)
-                if arm != last_arm:  # the same arm starts from the same joint angles: solve once
-                    last_arm, state = arm, self.rules.initial_state(arm)
+                ref = self.rules.episode_reference(rng)
+                if (arm, ref) != last:  # the same arm on the same path starts from the same angles: solve once
+                    last, state = (arm, ref), self.rules.initial_state(arm, ref)
                 rngs.append(rng)
                 rng_seeds.append(rng_seed)
                 arms.append(arm)
                 states.append(state)
+                refs.append(ref)
         except BaseException:
             for rng, before in touched:
                 rng.bit_generator.state = before
             raise
-        return rngs, rng_seeds, arms, states
+        return rngs, rng_seeds, arms, states, refs
 
-    def _start(self, index: np.ndarray, rngs: list, rng_seeds: list, arms: list, states: list) -> None:
+    def _start(self, index: np.ndarray, rngs: list, rng_seeds: list, arms: list, states: list, refs: list) -> None:
         """Start the episodes drawn by :meth:`_new_episodes` in the sub-envs ``index``."""
-        for i, rng, rng_seed, arm in zip(index.tolist(), rngs, rng_seeds, arms):
+        for i, rng, rng_seed, arm, ref in zip(index.tolist(), rngs, rng_seeds, arms, refs):
+            if self._refs is not None:
+                self._refs.set(i, ref)
             if self._noisy:
                 self._streams.forget(i)
             self.np_randoms[i], self.np_random_seeds[i] = rng, rng_seed
@@ -348,6 +361,8 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         self._t[index] = 0.0
         self._u[0][index] = 0.0
         self._u[1][index] = 0.0
+        self._cmd[0][index] = 0.0
+        self._cmd[1][index] = 0.0
         self._clip_count[index] = 0
         self._autoreset[index] = False
         fx, fy = self.disturbance(0.0)  # the force at the episode's start, as the single env reports it
@@ -374,8 +389,11 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             q1, q2, w1, w2 = self.backend.state[:, sel]
             xp = ARRAYS
         t = self._t[sel]
-        x, y, vx, vy, sin_q2 = task_state(self.backend.dc_at(sel), q1, q2, w1, w2, xp)
-        if lockstep:  # the single env's own scalar reference, once for all
+        dc = self.backend.dc_at(sel)
+        x, y, vx, vy, sin_q2 = task_state(dc, q1, q2, w1, w2, xp)
+        if self._refs is not None:  # one reference per sub-env
+            ref = self._refs.rows(float(t[0]) if lockstep else t, None if sel is _ALL else sel)
+        elif lockstep:  # the single env's own scalar reference, once for all
             ref = self.reference.at(float(t[0]))
         else:
             (rx, ry), (rvx, rvy), (rax, ray) = (v.T for v in self.reference.evaluate(t))
@@ -385,20 +403,40 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
         if sel is _ALL:
             self._true_error = (x - ref[0], y - ref[1])
             self._sin_q2 = sin_q2
-        xm, ym, vxm, vym = x, y, vx, vy
-        if self._noisy:
-            index = self._index if noisy_index is None else noisy_index
-            draws = np.zeros((4, t.size))
-            where = index if sel is _ALL else np.arange(t.size)
-            draws[:, where] = self._streams.draw(index, self.np_randoms).T
-            nx, ny, nvx, nvy = self.rules.measurement_noise(draws, ARRAYS)
-            xm, ym, vxm, vym = x + nx, y + ny, vx + nvx, vy + nvy
-        values = EpisodeRules.observation(q1, q2, w1, w2, xm, ym, vxm, vym, ref, self._u[0][sel], self._u[1][sel], t)
+        measured = (q1, q2, w1, w2, x, y, vx, vy)
+        if self._measuring:
+            measured = self._measure(sel, noisy_index, measured, dc, t.size)
+        values = EpisodeRules.observation(*measured, ref, self._u[0][sel], self._u[1][sel], t)
         rows = self._obs_t if sel is _ALL else np.empty((OBS_SIZE, t.size))
         for j, column in enumerate(values):
             rows[j] = column
         if sel is not _ALL:
             self._obs_t[:, sel] = rows
+
+    def _measure(self, sel, noisy_index, true: tuple, dc, size: int) -> tuple:
+        """The sensors' measurement of the sub-envs ``sel`` (the single env's ``_observe_measured``):
+        noise from each sub-env's stream, then the delay line (rows ``steps % (delay + 1)``; a sub-env
+        at its step 0 fills its whole line)."""
+        rules = self.rules
+        draws = ()
+        if self._noisy:
+            index = self._index if noisy_index is None else noisy_index
+            draws = np.zeros((rules.noise_width, size))
+            where = index if sel is _ALL else np.arange(size)
+            draws[:, where] = self._streams.draw(index, self.np_randoms).T
+        measured = rules.measure(*true, draws, dc, ARRAYS)
+        if self._line is None:
+            return measured
+        line, cols = self._line, (self._index if sel is _ALL else sel)
+        steps = self._steps[cols]
+        value = np.empty((8, size))
+        for j, row in enumerate(measured):
+            value[j] = row
+        line[steps % line.shape[0], :, cols] = value.T
+        fresh = steps == 0
+        if fresh.any():
+            line[:, :, cols[fresh]] = value[None, :, fresh]
+        return tuple(line[(steps + 1) % line.shape[0], :, cols].T)
 
     def _infos(self, mask) -> dict:
         """The single env's info of every sub-env as SyncVectorEnv batches it (``mask``: only those).
@@ -414,6 +452,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             values[name] = rows[start:stop].T
             if name == "dq":
                 values["x"], values["dx"] = true[0:2].T, true[2:4].T
+        if self._measuring:  # the observation's q, q' are measured; info keeps the true joint state
+            joints = self.backend.state.copy()
+            values["q"], values["dq"] = joints[0:2].T, joints[2:4].T
         values.update({
             "disturbance": force.T,
             "reward_terms": {"tracking": self._tracking.copy(), "chattering": self._chattering.copy()},

@@ -9,12 +9,13 @@ from fsmc_gym.backends.pymunk_backend import PymunkBackend
 BACKENDS = ("analytic", "pymunk")
 
 
-def make_backend(name: str, substeps: int | None = None) -> Backend:
-    """Build the backend called ``name`` (``"analytic"`` or ``"pymunk"``)."""
+def make_backend(name: str, substeps: int | None = None, lag: float = 0.0) -> Backend:
+    """Build the backend called ``name`` (``"analytic"`` or ``"pymunk"``); ``lag`` [s] > 0 makes the
+    joint torque follow a first-order lag within each period (:mod:`fsmc_gym.backends.base`)."""
     if name == "analytic":
-        return AnalyticBackend(substeps=1 if substeps is None else substeps)
+        return AnalyticBackend(substeps=1 if substeps is None else substeps, lag=lag)
     if name == "pymunk":
-        return PymunkBackend() if substeps is None else PymunkBackend(substeps=substeps)
+        return PymunkBackend(lag=lag) if substeps is None else PymunkBackend(substeps=substeps, lag=lag)
     raise ValueError(f"unknown backend {name!r}; choose one of {', '.join(BACKENDS)}")
 
 

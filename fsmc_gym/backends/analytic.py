@@ -8,6 +8,8 @@ env's): it runs :func:`fsmc_gym.model.forward_dynamics` with the ``xp`` namespac
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from fsmc_gym.backends.base import DisturbanceFn, JointState
@@ -32,16 +34,36 @@ class AnalyticBackend:
 
     name = "analytic"
 
-    def __init__(self, substeps: int = 1) -> None:
+    def __init__(self, substeps: int = 1, lag: float = 0.0) -> None:
         self.substeps = _check_substeps(substeps)
         self._dc: tuple = ()
         self._state: JointState = (0.0, 0.0, 0.0, 0.0)
         self.force_at_end: tuple | None = None
+        self.lag = _check_lag(lag)
+        self._u0 = (0.0, 0.0)
+        self._weights = _LagWeights(self.lag, self.substeps)
+        if self.lag:  # chosen once: the held-torque advance stays the default's
+            self.advance = self._advance_lagged
 
-    def reset(self, params: ArmParams, state: JointState) -> None:
+    def reset(self, params: ArmParams, state: JointState, torque: tuple = (0.0, 0.0)) -> None:
+        """Put the arm ``params`` at ``state``; ``torque`` is the applied torque now (the lag's start)."""
         self._dc = dynamics_constants(params.floats())
         self.force_at_end = None
         self._state = tuple(float(v) for v in state)
+        self._u0 = (float(torque[0]), float(torque[1]))
+
+    def _advance_lagged(self, torque: tuple, t: float, dt: float, disturbance: DisturbanceFn,
+                        force_at_start: tuple | None = None, t_end: float | None = None) -> JointState:
+        """:meth:`advance` with a first-order torque lag: ``torque`` is the applied torque at the
+        period's end, reached from the last period's along the lag's exponential (:func:`lag_weights`),
+        which every Runge-Kutta stage evaluates at its own time."""
+        u1, u2 = float(torque[0]), float(torque[1])
+        p1, p2 = self._u0
+        self._state, self.force_at_end = rk4_advance(self._dc, self._state, u1, u2, t, dt, self.substeps, disturbance,
+                                                     FLOATS, force_at_start=force_at_start, t_end=t_end,
+                                                     lag=(p1, p2, self._weights(dt)))
+        self._u0 = (u1, u2)
+        return self._state
 
     @property
     def state(self) -> JointState:
@@ -58,6 +80,25 @@ class AnalyticBackend:
         self._state, self.force_at_end = rk4_advance(self._dc, self._state, u1, u2, t, dt, self.substeps, disturbance,
                                                      FLOATS, force_at_start=force_at_start, t_end=t_end)
         return self._state
+
+
+def _check_lag(lag) -> float:
+    if isinstance(lag, bool) or not (isinstance(lag, (int, float)) and math.isfinite(lag) and lag >= 0):
+        raise ValueError(f"analytic backend: the torque lag must be a finite time constant >= 0 s, got {lag!r}")
+    return float(lag)
+
+
+class _LagWeights:
+    """:func:`lag_weights` of one lag and substep count, kept per control period."""
+
+    def __init__(self, lag: float, substeps: int) -> None:
+        self.lag, self.substeps, self._cache = lag, substeps, {}
+
+    def __call__(self, dt: float) -> tuple:
+        weights = self._cache.get(dt)
+        if weights is None:
+            weights = self._cache[dt] = lag_weights(self.lag, dt, self.substeps)
+        return weights
 
 
 class TrigCache:
@@ -85,33 +126,35 @@ class TrigCache:
 
 
 @inline(forward_dynamics)
-def rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0x, f0y, fmx, fmy, f1x, f1y, xp, start_xp):
-    """One classic RK4 step of ``h`` from ``(q1, q2, w1, w2)`` with the torques held and the
-    disturbance force ``f0`` at its start, ``fm`` at its middle and ``f1`` at its end; ``start_xp``
-    serves the first stage's angles. Run as a flat copy (:mod:`fsmc_gym.inline`)."""
+def rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0x, f0y, fmx, fmy, f1x, f1y, xp, start_xp,
+             um1, um2, ue1, ue2):
+    """One classic RK4 step of ``h`` from ``(q1, q2, w1, w2)`` with the joint torque ``u`` at its start,
+    ``um`` at its middle and ``ue`` at its end (all three the same torque under a zero-order hold) and
+    the disturbance force ``f0`` at its start, ``fm`` at its middle and ``f1`` at its end;
+    ``start_xp`` serves the first stage's angles. Run as a flat copy (:mod:`fsmc_gym.inline`)."""
     a1, b1 = forward_dynamics(dc, q1, q2, w1, w2, u1, u2, f0x, f0y, start_xp)
     qa1 = q1 + 0.5 * h * w1
     qa2 = q2 + 0.5 * h * w2
     wa1 = w1 + 0.5 * h * a1
     wa2 = w2 + 0.5 * h * b1
-    a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, u1, u2, fmx, fmy, xp)
+    a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, um1, um2, fmx, fmy, xp)
     qb1 = q1 + 0.5 * h * wa1
     qb2 = q2 + 0.5 * h * wa2
     wb1 = w1 + 0.5 * h * a2
     wb2 = w2 + 0.5 * h * b2
-    a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, u1, u2, fmx, fmy, xp)
+    a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, um1, um2, fmx, fmy, xp)
     qc1 = q1 + h * wb1
     qc2 = q2 + h * wb2
     wc1 = w1 + h * a3
     wc2 = w2 + h * b3
-    a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, u1, u2, f1x, f1y, xp)
+    a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, ue1, ue2, f1x, f1y, xp)
     step = h / 6.0
     return (q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1), q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2),
             w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4), w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
 
 
 def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=ARRAYS,
-                start_xp=None, force_at_start: tuple | None = None, t_end=None) -> tuple:
+                start_xp=None, force_at_start: tuple | None = None, t_end=None, lag=None) -> tuple:
     """Classic RK4 over ``substeps`` steps of ``dt / substeps`` (:func:`rk4_step`) with the torques
     ``(u1, u2)`` held; returns ``((q1, q2, dq1, dq2), force_at_end)``.
 
@@ -123,18 +166,45 @@ def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=
     ``disturbance(t)`` when the caller has it; ``t_end`` (default ``t + dt``) is the end time as the
     caller counts it (``k dt``), where the last stage's force is evaluated and returned as
     ``force_at_end``; ``start_xp`` (a :class:`TrigCache` of ``state``) serves the first stage's angles.
+
+    ``lag = (u0_1, u0_2, weights)``: the torque is not held but follows a first-order lag from
+    ``u0`` (the torque at ``t``) to ``(u1, u2)`` (the torque at ``t + dt``): ``u(t + s) = u0 + (u_end
+    - u0) g(s)``, with ``weights`` the values of ``g`` at every stage time (:func:`lag_weights`).
     """
     q1, q2, w1, w2 = state
     h = dt / substeps
     f1 = None
+    s1, s2, m1, m2, e1, e2 = u1, u2, u1, u2, u1, u2  # held: the same torque at every stage
     for k in range(substeps):
         t0 = t + k * h
         f0 = force_at_start if k == 0 and force_at_start is not None else f1 if f1 is not None else disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
         f1 = disturbance(t_end if k == substeps - 1 and t_end is not None else t0 + h)
-        q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
-                                  start_xp if k == 0 and start_xp is not None else xp)
+        if lag is not None:
+            p1, p2, weights = lag
+            g0, gm, g1 = weights[k]
+            s1, s2 = p1 + (u1 - p1) * g0, p2 + (u2 - p2) * g0
+            m1, m2 = p1 + (u1 - p1) * gm, p2 + (u2 - p2) * gm
+            e1, e2 = p1 + (u1 - p1) * g1, p2 + (u2 - p2) * g1
+        q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, s1, s2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
+                                  start_xp if k == 0 and start_xp is not None else xp, m1, m2, e1, e2)
     return (q1, q2, w1, w2), f1
+
+
+def lag_weights(lag: float, dt: float, substeps: int) -> tuple:
+    """``g(s) = (1 - exp(-s / lag)) / (1 - exp(-dt / lag))`` at each RK4 substep's start, middle and
+    end (``s = k h, k h + h/2, (k + 1) h``): the fraction of the way from the period's first torque to
+    its last that a first-order lag ``lag u' = u_cmd - u`` under a held command ``u_cmd`` has made by
+    ``s`` (``u(s) = u_cmd + (u_0 - u_cmd) exp(-s / lag)``, rewritten in its end value). ``g(0) = 0``,
+    ``g(dt) = 1`` exactly."""
+    h = dt / substeps
+    full = -math.expm1(-dt / lag)
+
+    def g(s: float) -> float:
+        return -math.expm1(-s / lag) / full
+
+    return tuple((0.0 if k == 0 else g(k * h), g(k * h + 0.5 * h), 1.0 if k == substeps - 1 else g((k + 1) * h))
+                 for k in range(substeps))
 
 
 class BatchedAnalyticBackend:
@@ -147,9 +217,12 @@ class BatchedAnalyticBackend:
 
     name = "analytic"
 
-    def __init__(self, n: int, params: ArmParams, substeps: int = 1) -> None:
+    def __init__(self, n: int, params: ArmParams, substeps: int = 1, lag: float = 0.0) -> None:
         self.n = int(n)
         self.substeps = _check_substeps(substeps)
+        self.lag = _check_lag(lag)
+        self._weights = _LagWeights(self.lag, self.substeps)
+        self._u0 = (np.zeros(self.n), np.zeros(self.n))  # the applied torque at the period's start (lag)
         floats = params.floats()
         self.params = np.repeat(np.asarray(floats)[:, None], self.n, axis=1)
         self._uniform: tuple | None = floats
@@ -194,6 +267,8 @@ class BatchedAnalyticBackend:
         self._dc = dynamics_constants(self._uniform if self._uniform is not None else tuple(self.params))
         self.state[:, index] = np.asarray(states, dtype=float).reshape(-1, 4).T
         self._trig = None
+        self._u0[0][index] = 0.0
+        self._u0[1][index] = 0.0
 
     def restore(self, mask: np.ndarray, state: np.ndarray) -> None:
         """Put the sub-envs of ``mask`` back to their rows of ``state`` (after a blow-up)."""
@@ -203,8 +278,13 @@ class BatchedAnalyticBackend:
     def advance(self, u1, u2, t, dt: float, disturbance, t_end=None) -> np.ndarray:
         """Hold the torques ``(u1, u2)`` (arrays ``(n,)``) over ``[t, t + dt]``; returns the new state
         (and keeps ``force_at_end = disturbance(t_end)``, as :class:`AnalyticBackend`)."""
+        if self.lag:  # u1, u2: the applied torques at the period's end, reached along the lag (AnalyticBackend)
+            lag = (self._u0[0], self._u0[1], self._weights(dt))
+            self._u0 = (u1, u2)
+        else:
+            lag = None
         new, self.force_at_end = rk4_advance(self._dc, self.rows, u1, u2, t, dt, self.substeps, disturbance, ARRAYS,
-                                             start_xp=self._trig, t_end=t_end)
+                                             start_xp=self._trig, t_end=t_end, lag=lag)
         out = np.empty((4, self.n))
         out[0], out[1], out[2], out[3] = new
         self._set_state(out)

@@ -4,6 +4,13 @@ A backend owns the true arm's joint state and advances it over one control perio
 joint torque ``u`` held constant (zero-order hold). The task-space disturbance ``T_dx(t)``
 (DESIGN erratum E6) is given as a callable of time returning ``(fx, fy)`` in newtons; a backend
 maps it to joint torques with the true Jacobian, ``T_d = J(q)^T T_dx``, at each evaluation.
+
+A backend built with a torque ``lag`` [s] > 0 (a scenario's ``actuators.lag``) does not hold the
+torque: ``advance``'s ``torque`` is the applied torque at the period's *end*, and within the period
+the torque follows the first-order lag ``lag u' = u_cmd - u`` from the previous period's end torque
+(``reset``'s ``torque``, default 0) under a held command, ``u(t + s) = u_cmd + (u_0 - u_cmd)
+exp(-s / lag)``, i.e. ``u_0 + (u_end - u_0) (1 - exp(-s / lag)) / (1 - exp(-dt / lag))``; the analytic
+backend evaluates it at every Runge-Kutta stage's time (exact), pymunk at every substep's kick.
 """
 
 from __future__ import annotations

@@ -82,9 +82,15 @@ class PymunkBackend:
 
     name = "pymunk"
 
-    def __init__(self, substeps: int = DEFAULT_SUBSTEPS, iterations: int = DEFAULT_ITERATIONS) -> None:
+    def __init__(self, substeps: int = DEFAULT_SUBSTEPS, iterations: int = DEFAULT_ITERATIONS,
+                 lag: float = 0.0) -> None:
         self.substeps = _check_positive_int("substeps", substeps)
         self.iterations = _check_positive_int("iterations", iterations)
+        if isinstance(lag, bool) or not (isinstance(lag, (int, float)) and math.isfinite(lag) and lag >= 0):
+            raise ValueError(f"pymunk backend: the torque lag must be a finite time constant >= 0 s, got {lag!r}")
+        self.lag = float(lag)
+        self._u0 = (0.0, 0.0)
+        self._kick_weights: dict = {}  # per control period: the lag's g(s) at each kick (mid-substep)
         self._space: pymunk.Space | None = None
         self._b1: pymunk.Body | None = None
         self._b2: pymunk.Body | None = None
@@ -92,7 +98,10 @@ class PymunkBackend:
         self._lag = 0.0  # how far (in time) the bodies' positions lag behind self._state
         self._state: JointState = (0.0, 0.0, 0.0, 0.0)
 
-    def reset(self, params: ArmParams, state: JointState) -> None:
+    def reset(self, params: ArmParams, state: JointState, torque: tuple = (0.0, 0.0)) -> None:
+        """Build the space for the arm ``params`` at ``state``; ``torque`` is the applied torque now
+        (where a torque lag starts from)."""
+        self._u0 = (float(torque[0]), float(torque[1]))
         L1, L2, m1, m2, g, I1, I2, r1, r2 = params.floats()
         for link, moment in ((1, I1), (2, I2)):
             if not moment > 0.0:
@@ -151,6 +160,14 @@ class PymunkBackend:
         n = self.substeps
         h = dt / n
         half = 0.5 * h
+        kicks = None
+        if self.lag:  # torque: the applied torque at the end; each kick sees the lag's torque at its time
+            kicks = self._kick_weights.get(dt)
+            if kicks is None:
+                full = -math.expm1(-dt / self.lag)
+                kicks = self._kick_weights[dt] = [-math.expm1(-(k + 0.5) * h / self.lag) / full for k in range(n)]
+            p1, p2 = self._u0
+            self._u0 = (u1, u2)
         # Position Verlet on Chipmunk's drift-then-kick step: the bodies' positions are kept half
         # a substep behind the state (``_lag``), so that every kick lands mid-substep.
         if self._lag != half:
@@ -158,6 +175,10 @@ class PymunkBackend:
             self._lag = half
         step = space.step
         for k in range(n):
+            if kicks is not None:
+                g = kicks[k]
+                k1, k2 = p1 + (u1 - p1) * g, p2 + (u2 - p2) * g
+                tau1, tau2 = k1 - k2, k2
             b1.torque = tau1
             fx, fy = disturbance(t + (k + 0.5) * h)
             if fx or fy:
