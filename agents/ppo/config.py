@@ -45,6 +45,7 @@ from fsmc_gym.config import At, ConfigError, check_fields, checked, choice, flag
 from fsmc_gym.metrics import METRICS
 from fsmc_gym.scaling import DEFAULT_OBSERVATION_CLIP, ObservationScaler
 from fsmc_gym.scenario import load_scenario
+from fsmc_gym.splits import HeldOutError, load_splits, validation_only
 
 from agents.ppo.zoo import parse_python_value, schedule
 
@@ -117,7 +118,12 @@ class EvalConfig:
     list). The kept model has the lowest mean ``best_metric`` among evaluations where no episode
     terminated or chattered: HF power share above ``max_hf_share``, or TV rate / HF share above
     ``max_chattering_ratio`` times the fuzzy SMC's on the same episode. ``keep: final`` keeps the
-    last model instead."""
+    last model instead.
+
+    Held-out protocol (:mod:`fsmc_gym.splits`): ``split: validation`` takes the scenarios (unless
+    listed) and seeds (unless given: the first ``episodes`` of the range) of the leaderboard's
+    validation split, and then every scenario and seed must be a validation one; without ``split``,
+    a scenario of the test split only, or a seed in the test range, is refused all the same."""
 
     freq: int = field(default=50_000, metadata=checked(count(0)))
     scenarios: tuple = field(default=("paper",), metadata=checked(_scenario_names))
@@ -127,6 +133,8 @@ class EvalConfig:
     max_hf_share: float | None = field(default=None, metadata=checked(optional(real(0.0, 1.0, low_open=True))))
     max_chattering_ratio: float | None = field(default=None, metadata=checked(optional(positive())))
     keep: str = field(default="best", metadata=checked(choice(("best", "final"))))
+    split: str | None = field(default=None, metadata=checked(optional(choice(("validation",)))))
+    episodes: int = field(default=3, metadata=checked(count(1)))
 
     def scenario_overrides(self) -> dict:
         return {"horizon": self.horizon} if self.horizon else {}
@@ -141,7 +149,15 @@ def _seed_list(value: Any, at: At) -> list:
 
 
 def _eval_config(value: Any, at: At) -> EvalConfig:
-    ev = check_fields(EvalConfig, {} if value is None else value, at)
+    value = {} if value is None else value
+    ev = check_fields(EvalConfig, value, at)
+    splits = load_splits()
+    if ev.split is not None:
+        split = splits[ev.split]
+        if "scenarios" not in value:
+            ev = EvalConfig(**{**vars(ev), "scenarios": split.scenarios})
+        if "seeds" not in value:
+            ev = EvalConfig(**{**vars(ev), "seeds": list(split.seeds(ev.episodes))})
     given = ev.seeds if isinstance(ev.seeds, dict) else {name: ev.seeds for name in ev.scenarios}
     unknown = sorted(set(given) - set(ev.scenarios))
     if unknown:
@@ -150,7 +166,26 @@ def _eval_config(value: Any, at: At) -> EvalConfig:
     for scenario in ev.scenarios:
         value = given.get(scenario, [0])
         seeds[scenario] = _seed_list(list(value) if isinstance(value, tuple) else value, at / "seeds" / scenario)
+    _held_out(ev, seeds, splits, at)
     return EvalConfig(**{**vars(ev), "seeds": seeds})
+
+
+def _held_out(ev: EvalConfig, seeds: dict, splits: dict, at: At) -> None:
+    """The held-out guarantee on the selection side (:class:`EvalConfig`'s docstring)."""
+    if ev.split is not None:
+        try:
+            validation_only(ev.scenarios, seeds, "eval", splits)
+        except HeldOutError as exc:
+            at.fail(str(exc))
+        return
+    test, others = splits["test"], set(splits["training"].scenarios) | set(splits["validation"].scenarios)
+    for name in ev.scenarios:
+        if name in test.scenarios and name not in others:
+            (at / "scenarios").fail(f"{name!r} is a test scenario (held out: selection reads validation only)")
+        bad = [s for s in seeds[name] if test.holds_seed(s)]
+        if bad:
+            (at / "seeds" / name).fail(f"seeds {bad} are test seeds [{test.first_seed}, {test.last_seed}] "
+                                       "(held out: selection reads validation only)")
 
 
 @dataclass(frozen=True)

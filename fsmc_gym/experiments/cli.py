@@ -27,7 +27,8 @@ from fsmc_gym.experiments.reproduction import reproduce
 from fsmc_gym.metrics import METRICS, require_metric_window
 from fsmc_gym.tables import Column, rows_table
 
-EVAL_METRICS = ("max_abs_error_x", "max_abs_error_y", "rmse", "torque_tv_rate_1", "torque_tv_rate_2",
+EVAL_METRICS = ("max_abs_error_x", "max_abs_error_y", "rmse", "hf_torque_rms_1", "hf_torque_rms_2",
+                "torque_tv_rate_1", "torque_tv_rate_2",
                 "hf_power_share_1", "hf_power_share_2", "saturated_share", "episode_return", "episode_length",
                 "predict_us")
 """The registered metrics (:data:`fsmc_gym.metrics.METRICS`) that ``evaluate`` prints, in this order."""
@@ -103,7 +104,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 def cmd_leaderboard(args: argparse.Namespace) -> int:
     try:
         run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, _output_folder(args.out),
-                        quick=args.quick, workers=args.workers, progress=not args.no_progress)
+                        quick=args.quick, workers=args.workers, progress=not args.no_progress, split=args.split)
     except LeaderboardInterrupted as stop:
         print(f"fsmc-gym leaderboard: {stop}", file=sys.stderr)
         return stop.exit_code
@@ -150,6 +151,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", default=None, help="the suite (default: the shipped configs/leaderboard.yaml)")
     p.add_argument("--out", default="out/leaderboard")
     p.add_argument("--quick", action="store_true", help="short horizons and fewer seeds")
+    p.add_argument("--split", choices=("test", "validation"), default="test",
+                   help="the held-out split to evaluate: test (the reported board) or validation (selection, tuning)")
     p.add_argument("--workers", type=_positive_int, default=1, help="parallel worker processes")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_leaderboard)

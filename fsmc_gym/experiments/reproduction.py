@@ -84,7 +84,7 @@ def table(rows: list[dict]) -> str:
     scale = {k: m.scale(PAPER_ERROR_UNIT) for k, m in err.items()}
     headers = ["step", "controller", *(f"{err[k].header(PAPER_ERROR_UNIT)} (paper)" for k in err if k != "rmse"),
                err["rmse"].header(PAPER_ERROR_UNIT), "HF band u1 [N m] (paper)", "HF band u2 [N m] (paper)",
-               "HF share u1, u2", f"TV rate u1, u2 [{METRICS['torque_tv_rate_1'].display_unit}]"]
+               "HF torque u1, u2 [N m]", "HF share u1, u2", f"TV rate u1, u2 [{METRICS['torque_tv_rate_1'].display_unit}]"]
     body = []
     for r in rows:
         name = r["controller"]
@@ -99,6 +99,7 @@ def table(rows: list[dict]) -> str:
         body.append([STEP.get(name, ""), name, pair("max_abs_error_x", scale["max_abs_error_x"]),
                      pair("max_abs_error_y", scale["max_abs_error_y"]), format_value(r.get("rmse"), scale["rmse"], 3),
                      pair("band_1"), pair("band_2"),
+                     f"{format_value(r.get('hf_torque_rms_1'), 1.0, 3)}, {format_value(r.get('hf_torque_rms_2'), 1.0, 3)}",
                      f"{r['hf_power_share_1']:.3f}, {r['hf_power_share_2']:.3f}",
                      f"{format_value(r['torque_tv_rate_1'], 1.0, 3)}, {format_value(r['torque_tv_rate_2'], 1.0, 3)}"])
     return markdown_table(headers, body)

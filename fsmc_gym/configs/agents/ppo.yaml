@@ -24,7 +24,7 @@ TaskSpaceTwoLink-v0:
     reward: {torque_rate_scale: 100.0}   # chattering term is not saturated by exploration noise
   eval:
     freq: 100000
-    scenarios: [paper, randomized]
-    seeds: {paper: [0], randomized: [100, 101, 102]}   # not the 0-9 of models/README.md
+    split: validation           # held out: the leaderboard's validation split (configs/leaderboard.yaml)
+    seeds: {paper: [1000], randomized: [1000, 1001, 1002]}   # validation seeds; paper is deterministic
     best_metric: rmse
     max_hf_share: 0.01          # keep only models that do not chatter on any eval episode

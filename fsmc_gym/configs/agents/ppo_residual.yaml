@@ -23,7 +23,7 @@ TaskSpaceTwoLink-v0:
   residual: {fraction: 0.05, base: fsmc, zero_init: true}
   eval:
     freq: 100000
-    scenarios: [paper, randomized]
-    seeds: {paper: [0], randomized: [100, 101, 102]}   # not the 0-9 of models/README.md
+    split: validation           # held out: the leaderboard's validation split (configs/leaderboard.yaml)
+    seeds: {paper: [1000], randomized: [1000, 1001, 1002]}   # validation seeds; paper is deterministic
     best_metric: max_abs_error
     max_chattering_ratio: 1.01  # keep only models with TV rate and HF share within 1 % of fsmc's

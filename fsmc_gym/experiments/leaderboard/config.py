@@ -39,13 +39,11 @@ from fsmc_gym.config import At, ConfigError, check_fields, check_instance, check
 from fsmc_gym.metrics import require_metric_window
 from fsmc_gym.resources import LEADERBOARD_CONFIG
 from fsmc_gym.scenario import Scenario, load_scenario
+from fsmc_gym.splits import SPLITS, Split, parse_splits
 
 __all__ = ["DEFAULT_CONFIG", "SPLITS", "LeaderboardConfig", "LeaderboardError", "Split", "load_config", "load_splits"]
 
 DEFAULT_CONFIG = LEADERBOARD_CONFIG
-SPLITS = ("training", "validation", "test")
-"""The held-out protocol's splits: what learned agents may train on, what selection and tuning read,
-what the board reports."""
 QUICK_KEYS = ("horizon", "seeds", "episodes", "scenarios", "agents")
 YAML_KEYS = ("agents", "splits", "episodes", "scenarios", "seeds", "backend", "horizon", "cutoff_hz",
              "chatter_share", "quick")
@@ -71,54 +69,6 @@ def _seeds(value: Any, at: At) -> tuple[int, ...]:
         at.fail("must be a non-empty list of seeds (integers >= 0)", value)
     check = integer(0)
     return tuple(check(s, at / i) for i, s in enumerate(value))
-
-
-@dataclass(frozen=True)
-class Split:
-    """One split of the held-out protocol: its scenarios and its inclusive seed range ``[first, last]``."""
-
-    name: str
-    scenarios: tuple[str, ...]
-    first_seed: int
-    last_seed: int
-
-    def seeds(self, n: int) -> tuple[int, ...]:
-        """The first ``n`` seeds of the range (all of them when the range is shorter)."""
-        return tuple(range(self.first_seed, min(self.first_seed + n, self.last_seed + 1)))
-
-    def holds_seed(self, seed: int) -> bool:
-        return self.first_seed <= seed <= self.last_seed
-
-
-def _split(name: str, value: Any, at: At) -> Split:
-    mapping(("scenarios", "seeds"))(value, at)
-    for key in ("scenarios", "seeds"):
-        if key not in value:
-            (at / key).fail("is required")
-    scenarios = _strings(value["scenarios"], at / "scenarios")
-    seeds = value["seeds"]
-    if not isinstance(seeds, (list, tuple)) or len(seeds) != 2:
-        (at / "seeds").fail("must be an inclusive range [first, last] of seeds", seeds)
-    first, last = (integer(0)(s, at / "seeds" / i) for i, s in enumerate(seeds))
-    if last < first:
-        (at / "seeds").fail("must be a range [first, last] with first <= last", seeds)
-    return Split(name, scenarios, first, last)
-
-
-def _splits(value: Any, at: At) -> dict[str, Split]:
-    """The three splits, their seed ranges pairwise disjoint (the held-out guarantee's first half)."""
-    mapping(SPLITS)(value, at)
-    missing = [s for s in SPLITS if s not in value]
-    if missing:
-        at.fail(f"must declare every split {list(SPLITS)}; missing {missing}")
-    splits = {name: _split(name, value[name], at / name) for name in SPLITS}
-    for i, a in enumerate(SPLITS):
-        for b in SPLITS[i + 1:]:
-            sa, sb = splits[a], splits[b]
-            if sa.first_seed <= sb.last_seed and sb.first_seed <= sa.last_seed:
-                at.fail(f"the seeds of {a} [{sa.first_seed}, {sa.last_seed}] and {b} "
-                        f"[{sb.first_seed}, {sb.last_seed}] overlap; the splits' seed ranges must be disjoint")
-    return splits
 
 
 @dataclass(frozen=True)
@@ -159,12 +109,12 @@ def _read(path: str | Path) -> tuple[dict, At]:
 
 
 def load_splits(path: str | Path = DEFAULT_CONFIG) -> dict[str, Split]:
-    """The held-out protocol of the config at ``path``: ``{"training", "validation", "test"}`` ->
-    :class:`Split` (checked: the seed ranges are disjoint)."""
+    """The held-out protocol of the config at ``path`` (:func:`fsmc_gym.splits.load_splits`, with the
+    whole file checked as a leaderboard config)."""
     data, at = _read(path)
     if "splits" not in data:
         (at / "splits").fail("is required here (the training, validation and test splits)")
-    return _splits(data["splits"], at / "splits")
+    return parse_splits(data["splits"], at / "splits")
 
 
 def load_config(path: str | Path, quick: bool = False, split: str = "test") -> LeaderboardConfig:
@@ -179,7 +129,7 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test") -> L
         data.update(quick_part)
     split_name = "custom"
     if "splits" in data:
-        splits = _splits(data.pop("splits"), at / "splits")
+        splits = parse_splits(data.pop("splits"), at / "splits")
         if split not in ("validation", "test"):
             raise LeaderboardError(f"{path}: split {split!r}: the board evaluates the validation or the test split")
         for key in ("scenarios", "seeds"):

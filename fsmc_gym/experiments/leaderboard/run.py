@@ -83,10 +83,10 @@ def _lock(out: Path) -> FileLock:
 
 
 def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, workers: int = 1,
-                    progress: bool = True) -> dict:
+                    progress: bool = True, split: str = "test") -> dict:
     """Evaluate every cell not yet in ``out/cells`` and write the leaderboard; returns a summary
     ``{"computed": n, "reused": m, "rows": [...], "table": [...]}``."""
-    cfg = load_config(config, quick=quick)
+    cfg = load_config(config, quick=quick, split=split)
     out = _output_folder(Path(out))
     lock = _lock(out)
     try:
