@@ -1,10 +1,9 @@
-"""The leaderboard's ranking and aggregation rules on hand-built tables whose order is known (issue 12).
+"""The leaderboard's ranking and aggregation rules on hand-built tables whose order is known (issue 10).
 
-The rule (printed in ``leaderboard.md``): agents with terminated episodes rank last; then an agent
-that chatters (HF share above ``chatter_share`` on a joint) ranks after every agent that does not --
-over all scenarios by the number of scenarios in which it chatters; within a group by mean RMSE.
-The HF shares here lie between the threshold and twice the threshold (a share cannot exceed 1, so a
-doubled threshold of 0.5 would let nobody chatter), and on it exactly (not above: no chattering).
+The rule (printed in ``leaderboard.md``, :mod:`fsmc_gym.experiments.leaderboard.ranking`): agents rank
+by score, highest first -- the mean over scenarios of each scenario's mean (over seeds) cell score
+``w_t T - w_c C - P`` (the env's tracking and chattering terms, the termination penalty), scenarios
+weighted equally; ties by name. Beside it, per scenario, the Pareto front of (RMSE, HF torque).
 Confidence intervals are checked against Student-t quantiles in closed form (1 and 2 degrees of freedom).
 """
 
@@ -13,26 +12,29 @@ import math
 import numpy as np
 import pytest
 
-from fsmc_gym.experiments.leaderboard.ranking import aggregate, mean_ci, student_t_cdf, t_quantile, t_quantile_975
+from fsmc_gym.experiments.leaderboard.ranking import aggregate, mean_ci, sensitivity, student_t_cdf, t_quantile, \
+    t_quantile_975
 
 CFG = {"scenarios": ["s1", "s2"], "chatter_share": 0.5}
 
 
-def cell(agent, scenario, rmse, hf1=0.1, hf2=0.1, terminated=False, **extra):
-    return {"agent": agent, "scenario": scenario, "rmse": rmse, "hf_power_share_1": hf1,
-            "hf_power_share_2": hf2, "terminated": terminated, **extra}
+def cell(agent, scenario, tracking, chattering, penalty=0.0, rmse=1e-4, hf=1.0, share=0.1, terminated=False, **extra):
+    """A row with the score's terms (weights 1 and 0.1) and the Pareto axes."""
+    row = {"agent": agent, "scenario": scenario, "tracking_term": tracking, "chattering_term": chattering,
+           "penalty_term": penalty, "tracking_weight": 1.0, "chattering_weight": 0.1, "rmse": rmse,
+           "hf_torque_rms": hf, "hf_power_share_1": share, "hf_power_share_2": share, "terminated": terminated,
+           **extra}
+    row["score"] = tracking - 0.1 * chattering - penalty
+    return row
 
 
-# A ranks first everywhere it can; B tracks better but chatters in s1 (share 0.7 on joint 2); C is
-# clean and worse than A; D chatters in both scenarios; E tracks best but terminated once in s1;
-# F chatters in s2 only (0.6 on joint 1) and tracks worst.
+# scores by hand: s1 A 0.89, B 0.87, C 0.80, D 0.44 (terminated); s2 A 0.89, B 0.94, C 0.85, D 0.95;
+# over both (equal weights): A 0.89, B 0.905, C 0.825, D 0.695
 ROWS = [
-    cell("A", "s1", 1.0e-3), cell("A", "s2", 1.0e-3),
-    cell("B", "s1", 0.5e-3, hf2=0.7), cell("B", "s2", 0.5e-3),
-    cell("C", "s1", 2.0e-3), cell("C", "s2", 2.0e-3),
-    cell("D", "s1", 0.1e-3, hf1=0.9), cell("D", "s2", 0.1e-3, hf1=0.9),
-    cell("E", "s1", 0.01e-3, terminated=True), cell("E", "s2", 0.01e-3),
-    cell("F", "s1", 3.0e-3), cell("F", "s2", 3.0e-3, hf1=0.6),
+    cell("A", "s1", 0.90, 0.1, rmse=1e-4, hf=1.0), cell("A", "s2", 0.90, 0.1),
+    cell("B", "s1", 0.95, 0.8, rmse=5e-5, hf=50.0, share=0.9), cell("B", "s2", 0.99, 0.5),
+    cell("C", "s1", 0.80, 0.0, rmse=3e-4, hf=1e-9), cell("C", "s2", 0.85, 0.0),
+    cell("D", "s1", 0.50, 0.5, penalty=0.01, rmse=2e-4, hf=2.0, terminated=True), cell("D", "s2", 0.95, 0.0),
 ]
 
 
@@ -49,46 +51,53 @@ def by(table, scenario, agent):
 
 def test_ranking_over_all_scenarios():
     table = aggregate(ROWS, CFG)
-    # clean by RMSE; then one chattering scenario (B before F by RMSE); then two (D); terminated last
-    assert order(table, "all") == ["A", "C", "B", "F", "D", "E"]
-    assert [e["scenario"] for e in table] == ["all"] * 6 + ["s1"] * 6 + ["s2"] * 6
+    assert order(table, "all") == ["B", "A", "C", "D"]
+    assert [by(table, "all", a)["score"] for a in "ABCD"] == pytest.approx([0.89, 0.905, 0.825, 0.695])
+    assert [e["scenario"] for e in table] == ["all"] * 4 + ["s1"] * 4 + ["s2"] * 4
 
 
 def test_ranking_per_scenario():
     table = aggregate(ROWS, CFG)
-    assert order(table, "s1") == ["A", "C", "F", "D", "B", "E"]  # chatterers D, B by RMSE; E terminated
-    assert order(table, "s2") == ["E", "B", "A", "C", "D", "F"]  # E did not terminate in s2
+    assert order(table, "s1") == ["A", "B", "C", "D"]
+    assert order(table, "s2") == ["D", "B", "A", "C"]  # D did not terminate in s2
 
 
-def test_chattering_is_counted_per_scenario():
+def test_pareto_front_and_dominated_by():
     table = aggregate(ROWS, CFG)
-    assert by(table, "all", "D")["chatters_in"] == ["s1", "s2"]
-    assert by(table, "all", "B")["chatters_in"] == ["s1"] and by(table, "all", "B")["chatters"]
-    assert by(table, "all", "F")["chatters_in"] == ["s2"]
-    assert not by(table, "all", "A")["chatters"] and by(table, "all", "A")["chatters_in"] == []
-    assert by(table, "s1", "B")["chatters"] and not by(table, "s2", "B")["chatters"]
-    assert by(table, "all", "E")["terminated"] == 1 and by(table, "s2", "E")["terminated"] == 0
+    # s1 (RMSE, HF): A (1e-4, 1), B (5e-5, 50), C (3e-4, 1e-9), D (2e-4, 2): A dominates D only
+    assert {a: by(table, "s1", a)["dominated_by"] for a in "ABCD"} == {"A": [], "B": [], "C": [], "D": ["A"]}
+    # s2: every agent at (1e-4, 1): nobody strictly better, all on the front
+    assert all(by(table, "s2", a)["dominated_by"] == [] for a in "ABCD")
+    assert by(table, "all", "D")["pareto_in"] == ["s2"] and by(table, "all", "A")["pareto_in"] == ["s1", "s2"]
 
 
-def test_a_share_at_the_threshold_does_not_chatter_and_the_threshold_is_the_configs():
-    rows = [cell("P", "s1", 2e-3, hf1=0.5), cell("Q", "s1", 1e-3, hf2=0.55)]
-    table = aggregate(rows, {"scenarios": ["s1"], "chatter_share": 0.5})
-    assert order(table, "s1") == ["P", "Q"]
-    assert not by(table, "s1", "P")["chatters"] and by(table, "s1", "Q")["chatters"]
-    table = aggregate(rows, {"scenarios": ["s1"], "chatter_share": 0.6})
-    assert order(table, "s1") == ["Q", "P"]  # nobody chatters: by RMSE
+def test_the_chattering_flag_is_display_only():
+    table = aggregate(ROWS, CFG)
+    assert by(table, "s1", "B")["chatters"] and by(table, "all", "B")["chatters_in"] == ["s1"]
+    assert by(table, "all", "B")["rank"] == 1  # flagged and still first: the flag decides no rank
+    flagless = aggregate(ROWS, {**CFG, "chatter_share": 1.0})
+    assert order(flagless, "all") == order(table, "all")
 
 
-def test_an_agent_without_a_finite_rmse_ranks_after_the_finite_ones():
-    rows = [cell("N", "s1", float("nan")), cell("M", "s1", 5e-3)]
+def test_sensitivity_line_by_hand():
+    """x2: A 0.9 - 0.2 x 0.1 = 0.88 above B 0.97 - 0.2 x 0.65 = 0.84; x0.5: nothing moves."""
+    (half, double) = sensitivity(ROWS)
+    assert half == {"factor": 0.5, "changes": {}}
+    assert double == {"factor": 2.0, "changes": {"A": (2, 1), "B": (1, 2)}}
+
+
+def test_an_agent_without_a_finite_score_ranks_last():
+    rows = [cell("N", "s1", float("nan"), 0.0), cell("M", "s1", 0.1, 0.0)]
     assert order(aggregate(rows, {"scenarios": ["s1"], "chatter_share": 0.5}), "s1") == ["M", "N"]
 
 
-def test_all_scenario_means_are_over_cells():
-    """Three seeds in s1 weigh three times the one seed of s2: the mean over cells, not over scenarios."""
-    rows = [cell("A", "s1", r) for r in (1.0, 2.0, 3.0)] + [cell("A", "s2", 10.0)]
+def test_all_scenario_means_weigh_every_scenario_equally():
+    """Three seeds in s1 weigh as much as the one seed of s2: the mean of the scenario means."""
+    rows = [cell("A", "s1", t, 0.0, rmse=r) for t, r in ((0.1, 1.0), (0.2, 2.0), (0.3, 3.0))] + \
+        [cell("A", "s2", 0.8, 0.0, rmse=10.0)]
     table = aggregate(rows, CFG)
-    assert by(table, "all", "A")["rmse"] == pytest.approx(4.0)
+    assert by(table, "all", "A")["score"] == pytest.approx(0.5)
+    assert by(table, "all", "A")["rmse"] == pytest.approx(6.0)
     assert by(table, "all", "A")["episodes"] == 4 and by(table, "s1", "A")["episodes"] == 3
     assert by(table, "s1", "A")["rmse"] == pytest.approx(2.0)
     assert by(table, "s1", "A")["rmse_ci"] == pytest.approx(4.302652729911275 / math.sqrt(3), rel=1e-9)
@@ -160,11 +169,11 @@ def test_mean_ci_ignores_missing_values_and_reports_degenerate_cases():
 def test_aggregate_reads_a_typed_config_like_a_mapping():
     from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 
-    rows = [cell("ctc", "paper", 1e-3, hf1=0.55), cell("fsmc", "paper", 2e-3)]
+    rows = [cell("ctc", "paper", 0.5, 0.0, share=0.55), cell("fsmc", "paper", 0.9, 0.0)]
     typed = LeaderboardConfig(agents=("ctc", "fsmc"), scenarios=("paper",), chatter_share=0.5)
-    assert order(aggregate(rows, typed), "paper") == ["fsmc", "ctc"]
+    assert order(aggregate(rows, typed), "paper") == ["fsmc", "ctc"] and by(aggregate(rows, typed), "paper", "ctc")["chatters"]
     typed = LeaderboardConfig(agents=("ctc", "fsmc"), scenarios=("paper",), chatter_share=0.6)
-    assert order(aggregate(rows, typed), "paper") == ["ctc", "fsmc"]
+    assert order(aggregate(rows, typed), "paper") == ["fsmc", "ctc"]  # the flag moves nothing
 
 
 @pytest.mark.parametrize("dof", [1, 3, 30])
