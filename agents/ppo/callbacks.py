@@ -31,6 +31,7 @@ from agents.ppo.residual import make_base_controller
 from fsmc_gym import ENV_ID
 from fsmc_gym.evaluation import run_episode
 from fsmc_gym.metrics import METRICS
+from fsmc_gym.splits import validation_only
 
 __all__ = ["CHATTERING_KEYS", "METRIC_COLUMNS", "CheckpointFolders", "EvalMetricsCallback", "StopOnRequest",
            "StopRequest", "evaluation_score", "in_memory_agent"]
@@ -88,6 +89,8 @@ class EvalMetricsCallback(BaseCallback):
         self.cfg, self.out, self.meta_fn, self.t0 = cfg, out, meta_fn, t0
         self.reference = (reference or {}).get("episodes", {})
         self.stop = stop or StopRequest()
+        if cfg.eval.split is not None:  # the held-out guarantee: selection is handed validation episodes only
+            validation_only(cfg.eval.scenarios, cfg.eval.seeds, f"{cfg.source}: eval")
         self.envs = {name: gym.make(ENV_ID, scenario=name, backend=cfg.backend, **cfg.eval.scenario_overrides())
                      for name in cfg.eval.scenarios}
         self.controllers = {}

@@ -1,0 +1,146 @@
+"""The held-out protocol (issue 10 item 4): disjoint seed ranges per split, the board on the test
+split, and model selection handed validation scenarios and seeds only (a spy on the selection loop)."""
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+import yaml
+
+import agents.ppo.callbacks as callbacks
+from agents.ppo.config import load_config as load_train_config
+from fsmc_gym.config import ConfigError
+from fsmc_gym.experiments.leaderboard import cells_of
+from fsmc_gym.experiments.leaderboard.config import DEFAULT_CONFIG, LeaderboardError, load_config
+from fsmc_gym.resources import AGENT_CONFIG_DIR
+from fsmc_gym.splits import HeldOutError, load_splits, validation_only
+
+SHIPPED_PPO = {"ppo": AGENT_CONFIG_DIR / "ppo.yaml", "ppo-residual": AGENT_CONFIG_DIR / "ppo_residual.yaml"}
+
+
+def test_shipped_splits_have_the_decided_disjoint_ranges():
+    splits = load_splits()
+    assert [(s.first_seed, s.last_seed) for s in splits.values()] == [(0, 999), (1000, 1999), (2000, 2999)]
+    assert "paper" in splits["test"].scenarios and len(splits["test"].scenarios) >= 12
+
+
+@pytest.mark.parametrize("quick", [False, True])
+def test_the_board_reports_the_test_split_and_validation_on_request(quick):
+    splits = load_splits()
+    test = load_config(DEFAULT_CONFIG, quick=quick)
+    assert test.split == "test" and set(test.scenarios) <= set(splits["test"].scenarios)
+    assert all(splits["test"].holds_seed(c.seed) for c in cells_of(test, code="x"))
+    val = load_config(DEFAULT_CONFIG, quick=quick, split="validation")
+    assert val.split == "validation" and set(val.scenarios) <= set(splits["validation"].scenarios)
+    assert all(splits["validation"].holds_seed(c.seed) for c in cells_of(val, code="x"))
+
+
+def write_board(tmp_path, **ranges):
+    seeds = {"training": [0, 999], "validation": [1000, 1999], "test": [2000, 2999], **ranges}
+    data = {"agents": ["fsmc"], "splits": {name: {"scenarios": ["paper"], "seeds": seeds[name]} for name in seeds}}
+    path = tmp_path / "board.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("ranges, pair", [
+    ({"validation": [900, 1999]}, ("training", "validation")),
+    ({"test": [1999, 2999]}, ("validation", "test")),
+    ({"test": [0, 0]}, ("training", "test")),
+])
+def test_overlapping_seed_ranges_are_refused(tmp_path, ranges, pair):
+    path = write_board(tmp_path, **ranges)
+    with pytest.raises(LeaderboardError) as err:
+        load_config(path)
+    assert all(name in str(err.value) for name in pair) and "overlap" in str(err.value) and str(path) in str(err.value)
+
+
+def test_a_board_cannot_report_the_training_split(tmp_path):
+    with pytest.raises(LeaderboardError, match="training"):
+        load_config(write_board(tmp_path), split="training")
+
+
+class Spy:
+    """Stands in for the selection loop's episode runner and env factory, recording what they get."""
+
+    def __init__(self):
+        self.episodes, self.envs = [], []
+
+    def make(self, env_id, scenario, **kwargs):
+        self.envs.append(scenario)
+        return SimpleNamespace(scenario=scenario)
+
+    def run_episode(self, agent, env, seed=None, deterministic=True):
+        self.episodes.append((env.scenario, seed))
+        return SimpleNamespace(metrics={"rmse": 1e-4, "max_abs_error": 2e-4, "terminated": False,
+                                        "hf_power_share_1": 0.0, "hf_power_share_2": 0.0,
+                                        "torque_tv_rate_1": 1.0, "torque_tv_rate_2": 1.0})
+
+
+class Logger:
+    def record(self, *args):
+        pass
+
+
+@pytest.mark.parametrize("algo", sorted(SHIPPED_PPO))
+def test_model_selection_is_handed_validation_episodes_only(algo, tmp_path, monkeypatch):
+    cfg = load_train_config(algo, SHIPPED_PPO[algo])
+    spy = Spy()
+    monkeypatch.setattr(callbacks.gym, "make", spy.make)
+    monkeypatch.setattr(callbacks, "run_episode", spy.run_episode)
+    monkeypatch.setattr(callbacks, "in_memory_agent", lambda *a, **k: None)
+    monkeypatch.setattr(callbacks, "make_base_controller", lambda *a, **k: None)
+    monkeypatch.setattr(callbacks, "save_agent", lambda *a, **k: None)
+    cb = callbacks.EvalMetricsCallback(cfg, tmp_path, meta_fn=lambda steps: {}, t0=0.0,
+                                       reference={"episodes": {s: {seed: spy.run_episode(None, SimpleNamespace(
+                                           scenario=s), seed).metrics for seed in cfg.eval.seeds[s]}
+                                           for s in cfg.eval.scenarios}})
+    spy.episodes.clear()
+    cb.model = SimpleNamespace(logger=Logger(), get_vec_normalize_env=lambda: None)
+    cb.evaluate()
+    validation = load_splits()["validation"]
+    assert spy.episodes and spy.envs
+    assert all(s in validation.scenarios for s in spy.envs)
+    assert all(s in validation.scenarios and validation.holds_seed(seed) for s, seed in spy.episodes)
+
+
+def train_config(tmp_path, algo, **eval_changes):
+    data = yaml.safe_load(Path(SHIPPED_PPO[algo]).read_text())
+    section = data["TaskSpaceTwoLink-v0"]["eval"]
+    for key, value in eval_changes.items():
+        if value is None:
+            section.pop(key, None)
+        else:
+            section[key] = value
+    path = tmp_path / "ppo.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("changes, needle", [
+    ({"split": None, "scenarios": ["circle_reverse"], "seeds": [1000]}, "circle_reverse"),   # a test scenario
+    ({"split": None, "scenarios": ["paper"], "seeds": [2000]}, "2000"),                     # a test seed
+    ({"scenarios": ["paper"], "seeds": [2003]}, "2003"),
+    ({"scenarios": ["paper"], "seeds": [0]}, "0"),                # a training seed, with split: validation
+    ({"scenarios": ["figure_eight"], "seeds": [1000]}, "figure_eight"),
+])
+def test_an_eval_config_reading_held_out_episodes_is_refused(tmp_path, changes, needle):
+    path = train_config(tmp_path, "ppo", **changes)
+    with pytest.raises(ConfigError) as err:
+        load_train_config("ppo", path)
+    assert needle in str(err.value) and "eval" in str(err.value)
+
+
+def test_split_validation_alone_takes_the_validation_split(tmp_path):
+    cfg = load_train_config("ppo", train_config(tmp_path, "ppo", seeds=None, episodes=2))
+    validation = load_splits()["validation"]
+    assert cfg.eval.scenarios == validation.scenarios
+    assert cfg.eval.seeds == {s: [1000, 1001] for s in validation.scenarios}
+
+
+def test_the_guard_names_what_it_refuses():
+    with pytest.raises(HeldOutError, match="circle_fast"):
+        validation_only(["circle_fast"], {"circle_fast": [1000]}, "tuning")
+    with pytest.raises(HeldOutError, match=r"\[2500\]"):
+        validation_only(["paper"], {"paper": [1000, 2500]}, "tuning")
+    validation_only(["paper", "randomized"], {"paper": [1000], "randomized": [1999]}, "tuning")
