@@ -37,9 +37,14 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     ## Action Space
 
-    ``Box(-1, 1, (2,), float32)``: normalized joint torques; the applied torque is
+    ``Box(-1, 1, (2,), float32)``: normalized joint torques; the commanded torque is
     ``u_i = clip(a_i, -1, 1) * torque_limit_i`` [N m], held over the control period (zero-order
     hold). Actions outside ``[-1, 1]`` are clipped and counted in ``info["action_clipped"]``.
+    With the scenario's ``actuators`` the command then goes, in this order, through a torque-rate
+    limit (its change per period at most ``rate_limit * control_period`` per joint) and a first-order
+    lag (``lag u' = u_cmd - u``), which both backends integrate within the period (the analytic one
+    at every Runge-Kutta stage's time, exactly; pymunk at every substep); the observation's and
+    info's ``torque`` and the reward's torque change are then the applied torque at the period's end.
 
     ## Observation Space
 
@@ -65,12 +70,37 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     | 18-19 | torque    | N m    | torque applied over the previous period         |
     | 20    | t         | s      | time since reset                                |
 
-    ``x`` and ``dx`` (and so ``e``, ``de``) carry the scenario's ``observation_noise``; ``info``
-    holds the noise-free values.
+    ``q``, ``dq``, ``x``, ``dx`` are what the sensors measure (the scenario's ``sensors``): exact by
+    default; with noise, each channel gets Gaussian noise of its own standard deviation (limited to 8
+    of them), drawn from ``env.np_random`` at every observation (``q``, ``dq`` first, then a camera's
+    ``x``, ``dx``); ``task_space: from_joints`` measures ``x = FK(q_m)``, ``dx = J(q_m) dq_m`` from the
+    measured joints with the true arm's kinematics (a calibrated kinematic model); with ``delay: k``
+    the observation at step ``n`` shows the measurement of step ``n - k`` (the first one repeated
+    until then). ``e = x - x_ref`` and ``de = dx - dx_ref`` are computed from the measured ``x``,
+    ``dx`` and the current reference. ``observation_noise: {x, dx}`` is the older name of
+    ``sensors: {x, dx}`` (a camera). ``torque`` is the torque applied at the end of the previous
+    period: the command itself, or with ``actuators`` the actuator's state (see Action Space).
+    ``info`` holds the noise-free values.
+
+    ## Info
+
+    Every key, at reset and at every step (the vector env batches them with ``_key`` masks):
+
+    * ``t`` [s]: time since reset;
+    * ``q`` [rad], ``dq`` [rad/s]: the true joint state (not the measured one);
+    * ``x`` [m], ``dx`` [m/s]: the true end-effector position and velocity (``FK(q)``, ``J(q) q'``);
+    * ``x_ref``, ``dx_ref``, ``ddx_ref`` [m, m/s, m/s^2]: the reference now;
+    * ``torque`` [N m]: the torque applied at the end of the last period (as the observation);
+    * ``disturbance`` [N]: the task-space disturbance force ``T_dx`` now;
+    * ``reward_terms``: ``{"tracking", "chattering"}``, the reward's terms of the step (0 at reset);
+    * ``action_clipped`` (bool): the step's action was outside ``[-1, 1]``; ``clip_count``: how many
+      steps of the episode were;
+    * ``termination_reason`` (only when terminated): see Episode End.
 
     ## Rewards
 
-    With ``e`` the true tracking error and ``du = u_k - u_{k-1}`` the torque change of the step::
+    With ``e`` the true tracking error and ``du = u_k - u_{k-1}`` the change of the applied torque
+    (the observation's ``torque``) over the step::
 
         tracking   = exp(-|e| / error_scale)                    in (0, 1]
         chattering = tanh(|du| / torque_rate_scale)             in [0, 1)
@@ -83,8 +113,10 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     ## Starting State
 
     End effector at ``X_d(0) + initial_offset`` (paper: +1 cm, -1 cm) by inverse kinematics of the
-    true arm with ``q2`` in ``(0, pi)`` (``elbow_up``); zero joint velocity; previous torque zero.
-    With ``randomize`` set, the true arm is drawn from ``env.np_random`` at each reset.
+    true arm with ``q2`` in ``(0, pi)`` (``elbow_up``); zero joint velocity; previous torque (and
+    command) zero. Drawn from ``env.np_random`` at each reset, in this order: the true arm (with
+    ``randomize``), the reference (``reference: {type: random, ...}``; ``env.reference`` is the
+    episode's), the disturbance's random parts.
 
     ## Episode End
 

@@ -19,7 +19,16 @@ beyond each key's type:
   randomization and ``observation_noise: null`` no noise; ``reference: null`` is refused;
 - ``name`` is 1 to 64 letters, digits or ``_ . + -``;
 - the reference is reachable over the whole horizon by the true arm (and every corner of its
-  randomized lengths), exactly or with a bounded error (:func:`fsmc_gym.trajectories.check_reachable`).
+  randomized lengths), exactly or with a bounded error (:func:`fsmc_gym.trajectories.check_reachable`);
+  a ``random`` reference by every draw of its ranges (:class:`fsmc_gym.trajectories.RandomReference`);
+- ``sensors`` (:class:`SensorConfig`): noise stds >= 0, ``task_space`` ``camera`` or
+  ``from_joints`` (then ``x``, ``dx`` must be 0), ``delay`` an integer in ``[0, MAX_DELAY]``;
+  ``observation_noise: {x, dx}`` is a legacy alias merged into ``sensors`` (a different value for
+  the same channel in both is an error naming both); ``sensors: null`` means exact sensors;
+- ``actuators`` (:class:`ActuatorConfig`): ``lag`` >= 0 s (0: none), ``rate_limit`` null or one or
+  two positive N m/s; ``actuators: null`` means ideal drives;
+- ranges ``[low, high]`` (``low <= high``) are drawn uniformly per episode from ``env.np_random``:
+  in a random reference's choices and a sinusoid disturbance's ``omega`` and ``amplitude`` axes.
 """
 
 from __future__ import annotations
@@ -178,8 +187,11 @@ class Scenario:
 
     ``randomize`` maps arm parameter names to relative half-widths: each episode draws the true
     value uniformly in ``nominal_true * (1 +- width)`` from ``env.np_random``.
-    ``observation_noise`` adds Gaussian noise of the given standard deviation to the measured
-    ``x`` [m] and ``dx`` [m/s] (and so to ``e``, ``e'``) in the observation only.
+    ``sensors`` (:class:`SensorConfig`) says what the observation measures: Gaussian noise per
+    channel (``q``, ``dq``, and the task space from a ``camera`` or ``from_joints``) and a delay;
+    ``observation_noise`` (``x`` [m], ``dx`` [m/s]) is its older name for a camera's noise.
+    ``actuators`` (:class:`ActuatorConfig`): a torque-rate limit and a first-order torque lag.
+    ``reference: {type: random, choices: [...]}`` draws the reference per episode.
     The rules every key obeys are in the module docstring.
     """
 

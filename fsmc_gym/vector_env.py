@@ -25,7 +25,13 @@ How each part stays one definition with the single env:
   with ``rng_i``, in the single env's order; each sub-env has its own ``np.random.Generator`` made
   as the single env's ``np_random`` is (:func:`gymnasium.utils.seeding.np_random`); atomic;
 * observation noise drawn from each sub-env's generator in the single env's order (see
-  :class:`_NoiseStreams`).
+  :class:`_NoiseStreams`), measured by :meth:`~fsmc_gym.episode.EpisodeRules.measure` on arrays; the
+  sensors' delay as a ring of ``delay + 1`` measurements per sub-env (row ``steps % (delay + 1)``);
+  ``info``'s ``q``, ``dq`` from the true state;
+* actuators: :meth:`~fsmc_gym.episode.EpisodeRules.actuate` on arrays, the lag inside the batched RK4
+  (the single env's backend's);
+* a random reference: each sub-env's draw in the single env's order, evaluated by
+  :class:`fsmc_gym.trajectories.ReferenceBatch` (the reference classes' own ``at`` on arrays).
 
 Besides ``reset(seed=..., options=...)`` with the single env's ``{"true_arm": ArmParams}``,
 ``options={"reset_mask": mask}`` resets only the sub-envs where the boolean ``mask`` is True (as
