@@ -34,7 +34,17 @@ horizon: 10.0
 substeps: null       # backend default: 1 RK4 step per period (analytic)
 torque_limit: [1500.0, 1500.0]
 force_bound: [3000.0, 3000.0]
-observation_noise: {x: 0.0, dx: 0.0}
+observation_noise: {x: 0.0, dx: 0.0}   # legacy name of sensors' x, dx
+sensors:             # exact measurement of every channel (measurement_noise.yaml: a noisy one)
+  q: 0.0             # rad, std per joint angle (encoder)
+  dq: 0.0            # rad/s, std per joint velocity estimate
+  task_space: camera # X, X' measured on their own (camera), or from_joints: FK(q_m), J(q_m) dq_m
+  x: 0.0             # m, std per axis (camera)
+  dx: 0.0            # m/s, std per axis (camera)
+  delay: 0           # control periods between a measurement and its observation
+actuators:           # ideal drives (actuator_lag.yaml: a lagged, rate-limited one)
+  lag: 0.0           # s, first-order torque lag time constant (0: none)
+  rate_limit: null   # N m/s per joint (null: none)
 reward:
   tracking_weight: 1.0
   chattering_weight: 0.1
