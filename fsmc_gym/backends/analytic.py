@@ -174,20 +174,21 @@ def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=
     q1, q2, w1, w2 = state
     h = dt / substeps
     f1 = None
-    s1, s2, m1, m2, e1, e2 = u1, u2, u1, u2, u1, u2  # held: the same torque at every stage
     for k in range(substeps):
         t0 = t + k * h
         f0 = force_at_start if k == 0 and force_at_start is not None else f1 if f1 is not None else disturbance(t0)
         fm = disturbance(t0 + 0.5 * h)
         f1 = disturbance(t_end if k == substeps - 1 and t_end is not None else t0 + h)
-        if lag is not None:
+        sxp = start_xp if k == 0 and start_xp is not None else xp
+        if lag is None:  # held: the same torque at every stage
+            q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
+                                      sxp, u1, u2, u1, u2)
+        else:  # the lag's torque at the substep's start, middle and end
             p1, p2, weights = lag
             g0, gm, g1 = weights[k]
-            s1, s2 = p1 + (u1 - p1) * g0, p2 + (u2 - p2) * g0
-            m1, m2 = p1 + (u1 - p1) * gm, p2 + (u2 - p2) * gm
-            e1, e2 = p1 + (u1 - p1) * g1, p2 + (u2 - p2) * g1
-        q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, s1, s2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
-                                  start_xp if k == 0 and start_xp is not None else xp, m1, m2, e1, e2)
+            q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, p1 + (u1 - p1) * g0, p2 + (u2 - p2) * g0, h, f0[0], f0[1],
+                                      fm[0], fm[1], f1[0], f1[1], xp, sxp, p1 + (u1 - p1) * gm,
+                                      p2 + (u2 - p2) * gm, p1 + (u1 - p1) * g1, p2 + (u2 - p2) * g1)
     return (q1, q2, w1, w2), f1
 
 
