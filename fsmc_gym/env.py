@@ -250,6 +250,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self._t, self._steps, self._u, self._clip_count, self._cmd = 0.0, 0, (0.0, 0.0), 0, (0.0, 0.0)
         self._ready = True
         self._trace.clear()
+        if self._renderer is not None and rules.random_reference:  # another path: draw it anew
+            self._renderer.close()
+            self._renderer = None
         if self._renderer is not None:  # a randomized arm is drawn with its own lengths
             self._renderer.L1, self._renderer.L2 = float(arm.L1), float(arm.L2)
         obs = self._observe(self.backend.state)

@@ -301,9 +301,9 @@ class Scenario:
             if key in ("true_arm", "nominal_arm"):
                 value = _arm_from(value, getattr(defaults, key), at / key)
             elif key in ("reward", "termination", "sensors", "actuators"):
-                if value is None and key in ("sensors", "actuators"):
-                    value = {}
                 base_value = kwargs[key] if key == "sensors" and base is not None else getattr(defaults, key)
+                if value is None and key in ("sensors", "actuators"):  # null: exact sensors, ideal drives
+                    value, base_value = {}, type(base_value)()
                 value = check_fields(type(base_value), value, at / key, base=base_value)
             elif key == "reference" and value is None:
                 (at / key).fail("must be a mapping with a type (circle, figure_eight, quintic); null has no meaning")

@@ -118,3 +118,15 @@ def test_the_training_reference_and_disturbance_are_drawn_per_episode_and_repeat
     env.reset(seed=5)
     assert (env.reference, env.disturbance.omega, env.disturbance.amplitude, env.true_arm) == first
     assert 0.5 <= env.disturbance.omega <= 3.0 and all(0.0 <= a <= 8.0 for a in env.disturbance.amplitude)
+
+
+def test_random_reference_bounds_hold_every_draw():
+    sc = Scenario.from_yaml("training")
+    ref = sc.make_reference()
+    bounds = ref.bounds()
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, 10.0, 4001)
+    for _ in range(300):
+        x, dx, ddx = ref.draw(rng).evaluate(t)
+        got = np.abs(np.concatenate([x, dx, ddx], -1)).max(0)
+        assert np.all(got <= bounds * (1 + 1e-12)), (got, bounds)

@@ -347,3 +347,30 @@ def test_observation_space_holds_every_channel_under_noise_and_random_references
             for _ in range(50):
                 obs, *_ = env.step(np.zeros(2))
                 assert env.observation_space.contains(obs)
+
+
+def test_null_sensors_and_actuators_mean_exact_and_ideal():
+    sc = Scenario.from_dict({"sensors": None, "actuators": None})
+    assert not sc.sensors.active and not sc.actuators.active
+    assert Scenario.from_yaml("actuator_lag").replace(actuators=None).actuators == Scenario().actuators
+
+
+def test_sinusoid_ranges_are_drawn_after_the_phases_and_batched_equal_scalar():
+    from fsmc_gym.disturbances import DisturbanceBatch, make_disturbance
+    spec = {"type": "sinusoid", "amplitude": [[1.0, 8.0], 4.0], "omega": [0.5, 3.0], "random_phase": True}
+    process = make_disturbance(spec)
+    batch = DisturbanceBatch(make_disturbance(spec), 6)
+    rngs = [np.random.default_rng(i) for i in range(6)]
+    singles = []
+    for i, rng in enumerate(rngs):
+        batch.reset_one(i, np.random.default_rng(i))
+        process.reset(rng)
+        singles.append((process.phase, process.omega, process.amplitude))
+        check = np.random.default_rng(i)  # the draw order: 2 phases, omega, then amplitude x (y is fixed)
+        phase = tuple(check.uniform(0, 2 * np.pi, 2))
+        assert (phase, float(check.uniform(0.5, 3.0)), (float(check.uniform(1.0, 8.0)), 4.0)) == singles[-1]
+    t = np.linspace(0.0, 3.0, 6)
+    fx, fy = batch(t)
+    for i, (phase, omega, amplitude) in enumerate(singles):
+        process.phase, process.omega, process.amplitude = phase, omega, amplitude
+        assert (fx[i], fy[i]) == process(float(t[i]))
