@@ -1,7 +1,7 @@
 """Wall time of the leaderboard (issue 10 item 6): the quick board and the full board, each into a
 fresh cells folder with ``--workers 2``, the median of ``--runs`` runs. Prints a markdown table.
 
-    .venv/bin/python benchmarks/bench_leaderboard.py [--runs N] [--only quick|full]
+    .venv/bin/python benchmarks/bench_leaderboard.py [--runs N] [--only quick|full] [--keep DIR]
 
 Targets on the 2-core machine: full under 180 s, quick under 40 s (benchmarks/README.md). Not a test:
 the machine may be shared, so the figures are what this run measured.
@@ -21,11 +21,15 @@ BOARDS = {"quick": ["--quick"], "full": []}
 TARGET_S = {"quick": 40.0, "full": 180.0}
 
 
-def wall_time(flags: list[str]) -> float:
+def wall_time(flags: list[str], keep: Path | None = None) -> float:
+    """One board into a fresh folder (``keep``, which must not exist, or a temporary one)."""
     with tempfile.TemporaryDirectory() as tmp:
+        out = keep if keep is not None else Path(tmp) / "board"
+        if out.exists():
+            raise SystemExit(f"--keep: {out} exists; the board must start from a fresh cells folder")
         start = time.perf_counter()
         subprocess.run([sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", *flags, "--workers", "2",
-                        "--no-progress", "--out", str(Path(tmp) / "board")], check=True, stdout=subprocess.DEVNULL)
+                        "--no-progress", "--out", str(out)], check=True, stdout=subprocess.DEVNULL)
         return time.perf_counter() - start
 
 
@@ -33,12 +37,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1)
     parser.add_argument("--only", choices=sorted(BOARDS))
+    parser.add_argument("--keep", type=Path, help="keep the last run's boards in KEEP/<board> (fresh folders)")
     args = parser.parse_args()
     print("| board | runs | median wall time [s] | target [s] |\n|---|---|---|---|")
     for name, flags in BOARDS.items():
         if args.only and name != args.only:
             continue
-        times = [wall_time(flags) for _ in range(args.runs)]
+        times = [wall_time(flags, args.keep / name if args.keep and i == args.runs - 1 else None)
+                 for i in range(args.runs)]
         print(f"| {name} (--workers 2, fresh cells) | {args.runs} | {statistics.median(times):.1f} | {TARGET_S[name]:.0f} |",
               flush=True)
 

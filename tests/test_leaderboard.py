@@ -187,3 +187,28 @@ def test_config_is_a_frozen_dataclass(tmp_path):
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.seeds = (3,)
     assert cfg.as_dict()["seeds"] == [0, 1]
+
+
+def test_agents_sharing_one_vector_env_get_the_episodes_they_get_alone():
+    """The board steps one vector env per scenario, each agent on its slice (AgentSlices): every
+    agent's episodes are bitwise those of its own vector env."""
+    import gymnasium as gym
+    import numpy as np
+
+    import agents
+    from fsmc_gym.evaluation import run_episodes
+    from fsmc_gym.experiments.leaderboard.jobs import AgentSlices
+    from fsmc_gym.scenario import load_scenario
+
+    sc = load_scenario("randomized", horizon=1.2)
+    one = gym.make("TaskSpaceTwoLink-v0", scenario=sc)
+    names, seeds = ("ctc", "fsmc", "smc"), [2000, 2001]
+    alone = [run_episodes(agents.make(a, one), gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, scenario=sc), seeds)
+             for a in names]
+    shared = run_episodes(AgentSlices([agents.make(a, one) for a in names], [slice(0, 2), slice(2, 4), slice(4, 6)]),
+                          gym.make_vec("TaskSpaceTwoLink-v0", num_envs=6, scenario=sc), seeds * 3)
+    for i, records in enumerate(alone):
+        for j, rec in enumerate(records):
+            other = shared[2 * i + j]
+            assert np.array_equal(rec.torque, other.torque) and np.array_equal(rec.x, other.x)
+            assert rec.metrics["rmse"] == other.metrics["rmse"]

@@ -1,5 +1,11 @@
-"""The leaderboard's jobs: the cells of one (agent, scenario), run at once, in this process or in
-worker processes that never outlive it.
+"""The leaderboard's jobs: the cells of one scenario -- every agent, every seed -- run at once in one
+vector env, in this process or in worker processes that never outlive it.
+
+Why one vector env for all agents: a step's cost is mostly per call (the vector env's step and each
+agent's batched predict), hardly per sub-env, so the env steps once for the whole scenario and each
+agent predicts on its own slice of the batch (:class:`AgentSlices`). Each sub-env gives the episode
+a single env would with its seed (the vector env's contract), so the cells are those of one agent
+and one seed at a time.
 
 Workers are spawned processes of a :class:`~concurrent.futures.ProcessPoolExecutor`. Each one, at
 start (:func:`worker_init`):
@@ -38,7 +44,7 @@ from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
 from fsmc_gym.scenario import Scenario
 
-__all__ = ["LATENCY_STEPS", "Job", "Timed", "interrupts_as_keyboard", "jobs_of", "predict_latency_us", "run_job",
+__all__ = ["LATENCY_STEPS", "AgentSlices", "Job", "Timed", "interrupts_as_keyboard", "jobs_of", "predict_latency_us", "run_job",
            "run_jobs", "worker_init"]
 
 LATENCY_STEPS = 500
@@ -52,19 +58,42 @@ _PR_SET_PDEATHSIG = 1
 
 @dataclass(frozen=True)
 class Job:
-    """The cells of one (agent, scenario): their seeds run at once in one vector env."""
+    """The cells of one scenario: every (agent, seed) of them run at once in one vector env."""
 
-    agent: str
     scenario: str
     cells: tuple[Cell, ...]
 
+    @property
+    def agents(self) -> tuple[str, ...]:
+        """The job's agents, in the order of their first cell."""
+        return tuple(dict.fromkeys(c.agent for c in self.cells))
+
 
 def jobs_of(cells: Sequence[Cell]) -> list[Job]:
-    """Cells grouped by (agent, scenario), in the order of their first cell."""
-    groups: dict[tuple[str, str], list[Cell]] = {}
+    """Cells grouped by scenario, in the order of their first cell."""
+    groups: dict[str, list[Cell]] = {}
     for c in cells:
-        groups.setdefault((c.agent, c.scenario), []).append(c)
-    return [Job(agent, scenario, tuple(cs)) for (agent, scenario), cs in groups.items()]
+        groups.setdefault(c.scenario, []).append(c)
+    return [Job(scenario, tuple(cs)) for scenario, cs in groups.items()]
+
+
+class AgentSlices:
+    """One predictor over a batch whose consecutive slices belong to different agents: agent ``i``
+    predicts on ``observation[slices[i]]`` with its own state and episode starts."""
+
+    def __init__(self, policies: Sequence, slices: Sequence[slice]) -> None:
+        self.policies, self.slices = list(policies), list(slices)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        states = state if state is not None else [None] * len(self.policies)
+        actions, new_states = [], []
+        for policy, part, own in zip(self.policies, self.slices, states):
+            action, own = policy.predict(observation[part], state=own,
+                                         episode_start=None if episode_start is None else episode_start[part],
+                                         deterministic=deterministic)
+            actions.append(np.asarray(action, dtype=float).reshape(-1, 2))
+            new_states.append(own)
+        return np.concatenate(actions), new_states
 
 
 # ----------------------------------------------------------------------------- one job
@@ -92,9 +121,10 @@ def predict_latency_us(agent_name: str, sc: Scenario, seed: int) -> float:
 def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
     """Evaluate the cells of one job and store each one (:class:`~.cells.CellStore`); returns their rows.
 
-    With the analytic backend all seeds run at once in the native vector env with batched
-    predictions (:func:`fsmc_gym.evaluation.run_episodes`); with pymunk, one env per seed. The agent's
-    compute time per action is timed on one observation at a time, in a short single-env episode.
+    With the analytic backend every (agent, seed) runs at once in the native vector env, each agent
+    predicting on its slice (:class:`AgentSlices`, :func:`fsmc_gym.evaluation.run_episodes`); with
+    pymunk, one env per cell. An agent's compute time per action is timed on one observation at a
+    time, in a short single-env episode.
     """
     try:
         # Deferred on purpose: torch is heavy and only the learned agents need it.
@@ -104,23 +134,32 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
     except ImportError:
         pass
     sc = cfg.scenario(job.scenario)
-    seeds = [c.seed for c in job.cells]
     start = time.perf_counter()
     if cfg.backend == "analytic":
-        vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(seeds), scenario=sc)
-        policy = agents.make(job.agent, gym.make("TaskSpaceTwoLink-v0", scenario=sc))  # built from one env
-        records = run_episodes(policy, vec, seeds, cutoff_hz=cfg.cutoff_hz)
+        single = gym.make("TaskSpaceTwoLink-v0", scenario=sc)
+        policies, slices, first = [], [], 0
+        for agent in job.agents:  # cells of an agent are consecutive (cells_of's order)
+            n = sum(c.agent == agent for c in job.cells)
+            policies.append(agents.make(agent, single))  # built from one env
+            slices.append(slice(first, first + n))
+            first += n
+        order = [c for agent in job.agents for c in job.cells if c.agent == agent]
+        vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(order), scenario=sc)
+        records = run_episodes(AgentSlices(policies, slices), vec, [c.seed for c in order], cutoff_hz=cfg.cutoff_hz)
         vec.close()
     else:
         env = gym.make("TaskSpaceTwoLink-v0", scenario=sc, backend=cfg.backend)
-        policy = agents.make(job.agent, env)
-        records = [run_episode(policy, env, seed=seed, cutoff_hz=cfg.cutoff_hz) for seed in seeds]
-    wall = (time.perf_counter() - start) / len(seeds)
-    latency = predict_latency_us(job.agent, sc, seeds[0])
+        order, records, policies = list(job.cells), [], {}
+        for c in order:
+            policy = policies.setdefault(c.agent, agents.make(c.agent, env))
+            records.append(run_episode(policy, env, seed=c.seed, cutoff_hz=cfg.cutoff_hz))
+    wall = (time.perf_counter() - start) / len(order)
+    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed) for agent in job.agents}
     store = CellStore(cells_dir, cfg.seeds[0])
     rows = []
-    for cell, rec in zip(job.cells, records):
-        row = {**cell.as_dict(), **rec.metrics, **score_terms(rec, sc), "predict_us": latency, "wall_seconds": wall}
+    for cell, rec in zip(order, records):
+        row = {**cell.as_dict(), **rec.metrics, **score_terms(rec, sc), "predict_us": latency[cell.agent],
+               "wall_seconds": wall}
         store.write(cell, row, {"t": rec.t, "error": rec.error, "torque": rec.torque})
         rows.append(row)
     return rows
