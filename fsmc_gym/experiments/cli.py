@@ -87,12 +87,19 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_train(args: argparse.Namespace) -> int:
     # Deferred on purpose: training imports stable-baselines3 and torch (seconds).
-    from fsmc_gym.experiments.training import TrainingInterrupted, check_out_folder, train_from_config
+    from fsmc_gym.experiments.training import TrainingInterrupted, check_out_folder, local_executor, \
+        resolve_config, train_from_config, train_seeds
 
     if args.out:  # before _output_folder creates it: nothing is made inside the shipped models
         check_out_folder(Path(args.out), args.force)
+    if args.seeds is not None:  # independent runs into <out>/seed-<k>/, a local process pool
+        summary = train_seeds(args.algo, args.config, args.seeds, out=args.out, timesteps=args.timesteps,
+                              force=args.force, executor=local_executor(args.workers))
+        print(json.dumps({k: summary[k] for k in ("seeds", "best_seed", "wall_seconds")}))
+        stopped = next((r["interrupted"] for r in summary["runs"] if r["interrupted"]), None)
+        return 128 + signal.Signals[stopped] if stopped else int(any(r["error"] for r in summary["runs"]))
     try:
-        train_from_config(args.algo, Path(args.config), out=_output_folder(args.out) if args.out else None,
+        train_from_config(args.algo, resolve_config(args.config), out=_output_folder(args.out) if args.out else None,
                           timesteps=args.timesteps, seed=args.seed, progress_bar=not args.no_progress,
                           force=args.force)
     except TrainingInterrupted as stop:  # SIGINT / SIGTERM: a loadable model was saved; one line, no traceback
@@ -139,11 +146,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("train", help="train a learned agent from an rl-zoo3-style YAML config")
     p.add_argument("algo", choices=["ppo", "ppo-residual"])
-    p.add_argument("--config", required=True, help="hyper-parameter YAML, e.g. configs/agents/ppo.yaml")
+    p.add_argument("--config", required=True, help="hyper-parameter YAML, or a shipped name: ppo, ppo-residual")
     p.add_argument("--out", default=None, help="output folder (default: a new runs/<algo>-<YYYYmmdd-HHMMSS>/)")
     p.add_argument("--force", action="store_true", help="allow --out inside the shipped models (overwrites them)")
     p.add_argument("--timesteps", type=_positive_int, default=None, help="override n_timesteps")
     p.add_argument("--seed", type=_seed, default=None, help="override the config's seed (an integer >= 0)")
+    p.add_argument("--seeds", type=_seed, nargs="+", default=None,
+                   help="independent runs, one per training seed (0-999), into <out>/seed-<k>/ and <out>/summary.json")
+    p.add_argument("--workers", type=_positive_int, default=2, help="with --seeds: parallel runs (at most 2)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train)
 

@@ -4,26 +4,29 @@
 # (fsmc_gym.scaling.DEFAULT_OBSERVATION_SCALING: errors in mm, error rates in cm/s, torques / 500 N m,
 # the time t dropped), so VecNormalize normalizes rewards only.
 TaskSpaceTwoLink-v0:
-  n_envs: 8
-  n_timesteps: 3.0e6            # ~8-10 min on this 2-core CPU (models/README.md)
+  n_envs: 64                    # the native vector env adapter (fsmc_gym.sb3): one batched step for all
+  n_timesteps: 2.0e6           # ~8.5 min per run at ~4000 steps/s, two runs at a time on this 2-core CPU (models/README.md)
   policy: MlpPolicy
   normalize: "dict(norm_obs=False, norm_reward=True)"
-  policy_kwargs: "dict(log_std_init=-2, net_arch=[64, 64])"
+  policy_kwargs: "dict(log_std_init=-2, net_arch=[128, 128])"
   learning_rate: lin_3.0e-4
-  n_steps: 512
-  batch_size: 512
+  n_steps: 128                  # x 64 envs = 8192 steps per rollout
+  batch_size: 1024
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
   seed: 0
-  scenario: randomized          # the paper arm with masses +-20 %, lengths +-10 %, drawn per episode
-  env_kwargs:                   # the full 10 s (1.6 laps of the circle; 3 s covered half of it and the
-                                # policy failed on the other half); a wider torque-rate scale so the
-    reward: {torque_rate_scale: 100.0}   # chattering term is not saturated by exploration noise
+  scenario: training            # the training distribution (configs/scenarios/training.yaml, seeds 0-999):
+                              # random arms, references (circles, figure-eights, quintic paths), disturbance,
+                              # sensor noise on every channel
+  env_kwargs:                   # shaping for training from scratch: with the board's 1 mm error scale the
+    reward: {error_scale: 0.005, torque_rate_scale: 100.0}   # tracking term is ~0 at cm errors and a falling
+                              # arm learns only from the termination penalty (measured: every episode ends
+                              # within 0.2 s after 0.5 M steps); the previous ppo's 5 mm learned
   eval:
-    freq: 100000
+    freq: 200000
     split: validation           # held out: the leaderboard's validation split (configs/leaderboard.yaml)
     seeds: {paper: [1000], randomized: [1000, 1001, 1002]}   # validation seeds; paper is deterministic
     best_metric: rmse

@@ -6,6 +6,7 @@ module         concept
 ``run``        :func:`train_from_config`: run folders, the shipped-model guard, signals, outputs
 ``plots``      :func:`plot_learning_curve` (``learning_curve.png``)
 ``report``     :func:`evaluation_table` (the table of ``models/README.md``)
+``seeds``      :func:`train_seeds`: independent runs over training seeds through an executor
 =============  ===================================================================================
 
 The config, the VecEnv wrappers and the callbacks are the agents' (:mod:`agents.ppo`).
@@ -14,7 +15,10 @@ The config, the VecEnv wrappers and the callbacks are the agents' (:mod:`agents.
 from fsmc_gym.experiments.training.plots import plot_learning_curve
 from fsmc_gym.experiments.training.report import evaluation_table
 from fsmc_gym.experiments.training.run import RUNS_DIR, TrainingInterrupted, check_out_folder, \
-    default_run_folder, reference_metrics, train_from_config
+    default_run_folder, env_seeds, reference_metrics, train_from_config
+from fsmc_gym.experiments.training.seeds import Executor, TrainJob, TrainResult, local_executor, resolve_config, \
+    run_job, train_seeds
 
-__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "default_run_folder", "evaluation_table", "plot_learning_curve",
-           "reference_metrics", "train_from_config"]
+__all__ = ["RUNS_DIR", "Executor", "TrainJob", "TrainResult", "TrainingInterrupted", "check_out_folder",
+           "default_run_folder", "env_seeds", "evaluation_table", "local_executor", "plot_learning_curve",
+           "reference_metrics", "resolve_config", "run_job", "train_from_config", "train_seeds"]

@@ -49,9 +49,10 @@ from fsmc_gym.config import At
 from fsmc_gym.evaluation import run_episode
 from fsmc_gym.files import json_default
 from fsmc_gym.resources import MODELS_DIR
+from fsmc_gym.splits import load_splits
 from fsmc_gym.experiments.training.plots import plot_learning_curve
 
-__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "default_run_folder", "reference_metrics", "train_from_config"]
+__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "default_run_folder", "env_seeds", "reference_metrics", "train_from_config"]
 
 RUNS_DIR = Path("runs")
 """Where runs go by default (relative to the current folder): ``runs/<algo>-<YYYYmmdd-HHMMSS>/``."""
@@ -155,6 +156,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
         cfg.n_timesteps = count(1)(timesteps, At("--timesteps"))
     if seed is not None:
         cfg.seed = count(0)(seed, At("--seed"))
+    env_seeds(cfg)  # before anything is written
     out = Path(out) if out is not None else default_run_folder(algo)
     check_out_folder(out, force)
     _prepare(out)
@@ -166,11 +168,26 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
     return info
 
 
+def env_seeds(cfg: TrainConfig) -> range:
+    """The first-reset seeds of the training envs of training seed ``cfg.seed``: the block
+    ``[seed * n_envs, (seed + 1) * n_envs)``, so runs of different training seeds draw disjoint
+    episode streams; ``ValueError`` unless the block lies in the training split's seed range
+    (``configs/leaderboard.yaml``: no training episode is a validation or test episode)."""
+    split = load_splits()["training"]
+    block = range(cfg.seed * cfg.n_envs, (cfg.seed + 1) * cfg.n_envs)
+    if not (split.holds_seed(cfg.seed) and split.holds_seed(block[0]) and split.holds_seed(block[-1])):
+        raise ValueError(f"{cfg.source}: training seed {cfg.seed} with n_envs {cfg.n_envs} seeds its envs with "
+                         f"{block[0]}..{block[-1]}, outside the training range [{split.first_seed}, "
+                         f"{split.last_seed}] (configs/leaderboard.yaml splits.training; validation and test seeds "
+                         f"are held out); use a training seed <= {(split.last_seed + 1) // cfg.n_envs - 1}")
+    return block
+
+
 def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool) -> dict:
     torch.set_num_threads(1)
     set_random_seed(cfg.seed)
     t0 = time.perf_counter()
-    venv = make_training_env(cfg)
+    venv = make_training_env(cfg, seed=env_seeds(cfg)[0])
     torque_limit = gym.make(ENV_ID, scenario=cfg.scenario, backend=cfg.backend, **cfg.env_kwargs).unwrapped.torque_limit
     model = _build_model(cfg, venv, out)
     meta_fn = lambda n: _meta(cfg, torque_limit, n)  # noqa: E731
@@ -190,6 +207,7 @@ def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool) -
     kept = cfg.eval.keep if eval_cb.best_step is not None else "final"
     _keep(out, kept)
     info = {"algo": cfg.algo, "config": cfg.source, "seed": cfg.seed, "n_envs": cfg.n_envs,
+            "env_seeds": [env_seeds(cfg)[0], env_seeds(cfg)[-1]],
             "vec_env": getattr(venv, "kind", "?"), "timesteps": int(model.num_timesteps),
             "interrupted": signal.Signals(stop.signum).name if stop else None,
             "wall_seconds": round(time.perf_counter() - t0, 1), "learn_seconds": round(learn_seconds, 1),

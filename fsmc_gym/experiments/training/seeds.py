@@ -1,0 +1,198 @@
+"""Multi-seed training (issue 11 item 2): ``fsmc-gym train ppo --config ppo --seeds 0 1 2``.
+
+Independent runs of one config that differ only in the training seed (the seed of PPO, of its
+networks and of the training envs' episodes), each with the config's validation-only selection
+(``eval: split: validation``), each into ``<out>/seed-<k>/`` (a full run folder of
+:func:`~fsmc_gym.experiments.training.run.train_from_config`, loadable with
+``agents.make(algo, env, path=<out>/seed-<k>)``). ``<out>/summary.json`` and ``<out>/summary.md``
+give per seed the kept model's validation score, its timesteps, the run's timesteps and wall time.
+
+Training seeds must lie in the held-out protocol's training range (``configs/leaderboard.yaml``,
+``splits.training.seeds``: 0-999), and so must the seeds of each run's envs (seed ``k`` seeds its
+``n_envs`` envs with ``k * n_envs ...``, :func:`~fsmc_gym.experiments.training.run.env_seeds`: the
+runs draw disjoint episode streams), so no training episode is a validation or test episode.
+
+The runs go through an :data:`Executor`: a function mapping a list of :class:`TrainJob` to the list
+of their :class:`TrainResult`, in order. :func:`local_executor` (the default) is a local process
+pool of at most two workers (each run uses one torch thread); another engine (e.g. Ray tasks) only
+has to map :func:`run_job` over the jobs.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import signal
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Callable, Sequence
+
+from agents.ppo.config import load_config
+from fsmc_gym.files import json_default
+from fsmc_gym.resources import AGENT_CONFIG_DIR
+from fsmc_gym.splits import load_splits
+from fsmc_gym.tables import markdown_table
+
+from fsmc_gym.experiments.training.run import TrainingInterrupted, check_out_folder, default_run_folder, \
+    env_seeds, train_from_config
+
+__all__ = ["MAX_LOCAL_WORKERS", "Executor", "TrainJob", "TrainResult", "check_training_seeds", "local_executor",
+           "resolve_config", "run_job", "seed_folder", "train_seeds"]
+
+MAX_LOCAL_WORKERS = 2
+"""The local pool's cap: this project's reference machine has two cores (one torch thread per run)."""
+
+
+def resolve_config(config: str | Path) -> Path:
+    """A training config given as a path, or as a shipped config's name (``ppo``, ``ppo-residual``,
+    ``ppo_residual``: ``fsmc_gym/configs/agents/<name>.yaml``), so a command works from any folder."""
+    path = Path(config)
+    if path.is_file():
+        return path
+    shipped = AGENT_CONFIG_DIR / f"{str(config).replace('-', '_')}.yaml"
+    if path.suffix == "" and path.name == str(config) and shipped.is_file():
+        return shipped
+    names = sorted(p.stem for p in AGENT_CONFIG_DIR.glob("ppo*.yaml"))
+    raise FileNotFoundError(f"training config {str(config)!r} is neither a file nor a shipped config name "
+                            f"(shipped: {names}, in {AGENT_CONFIG_DIR})")
+
+
+def check_training_seeds(seeds: Sequence[int]) -> list[int]:
+    """``seeds`` as a list: non-empty, distinct, each in the training split's seed range, else ``ValueError``."""
+    split = load_splits()["training"]
+    seeds = list(seeds)
+    if not seeds:
+        raise ValueError("--seeds: give at least one training seed")
+    duplicates = sorted({s for s in seeds if seeds.count(s) > 1})
+    if duplicates:
+        raise ValueError(f"--seeds: seeds {duplicates} are given more than once")
+    bad = [s for s in seeds if not split.holds_seed(s)]
+    if bad:
+        raise ValueError(f"--seeds: seeds {bad} are outside the training range [{split.first_seed}, "
+                         f"{split.last_seed}] (configs/leaderboard.yaml splits.training; validation and test "
+                         "seeds are held out)")
+    return seeds
+
+
+@dataclass(frozen=True)
+class TrainJob:
+    """One run: ``algo`` from ``config`` with training ``seed`` into ``out``."""
+
+    algo: str
+    config: str
+    seed: int
+    out: str
+    timesteps: int | None = None
+    force: bool = False
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """What a run reports: the kept model's validation score (``best_metric``'s mean over the eval
+    episodes, ``inf`` when no evaluation qualified), its timesteps, the run's timesteps and wall time;
+    ``error`` when the run failed or was interrupted (its folder may still hold a loadable model)."""
+
+    seed: int
+    out: str
+    best_metric: str | None = None
+    validation_score: float | None = None
+    kept: str | None = None
+    kept_timesteps: int | None = None
+    timesteps: int | None = None
+    wall_seconds: float | None = None
+    steps_per_second: float | None = None
+    error: str | None = None
+    interrupted: str | None = None  # the signal's name (SIGINT, SIGTERM) when a signal stopped the run
+
+
+Executor = Callable[[Sequence[TrainJob]], list[TrainResult]]
+"""Maps jobs to their results, in order (:func:`local_executor`; a Ray executor maps :func:`run_job`)."""
+
+
+def run_job(job: TrainJob) -> TrainResult:
+    """Run one job in this process (no progress bar); a failure or a signal becomes ``error``."""
+    t0 = time.perf_counter()
+    try:
+        info = train_from_config(job.algo, job.config, out=job.out, timesteps=job.timesteps, seed=job.seed,
+                                 progress_bar=False, force=job.force)
+    except TrainingInterrupted as stop:
+        return TrainResult(job.seed, job.out, timesteps=stop.timesteps, error=str(stop),
+                           wall_seconds=round(time.perf_counter() - t0, 1),
+                           interrupted=signal.Signals(stop.signum).name)
+    except Exception as exc:  # noqa: BLE001 -- one failed seed must not lose the others' results
+        return TrainResult(job.seed, job.out, error=f"{type(exc).__name__}: {exc}",
+                           wall_seconds=round(time.perf_counter() - t0, 1))
+    metric = next(k[len("best_mean_"):] for k in info if k.startswith("best_mean_"))
+    return TrainResult(job.seed, job.out, best_metric=metric, validation_score=info[f"best_mean_{metric}"],
+                       kept=info["kept"], kept_timesteps=info["kept_timesteps"], timesteps=info["timesteps"],
+                       wall_seconds=info["wall_seconds"], steps_per_second=info["steps_per_second"])
+
+
+def local_executor(workers: int = MAX_LOCAL_WORKERS) -> Executor:
+    """A process pool of ``min(workers, MAX_LOCAL_WORKERS, len(jobs))`` fresh (spawned) processes."""
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+
+    def execute(jobs: Sequence[TrainJob]) -> list[TrainResult]:
+        n = min(workers, MAX_LOCAL_WORKERS, len(jobs))
+        if n <= 1:  # in this process, one after the other; a signal stops the remaining jobs too
+            results: list[TrainResult] = []
+            for job in jobs:
+                stopped = next((r.interrupted for r in results if r.interrupted), None)
+                results.append(TrainResult(job.seed, job.out, error=f"not started: {stopped}", interrupted=stopped)
+                               if stopped else run_job(job))
+            return results
+        with ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn")) as pool:
+            futures = [pool.submit(run_job, job) for job in jobs]
+            try:
+                return [f.result() for f in futures]
+            except KeyboardInterrupt:  # Ctrl-C reaches the workers too: they save; queued jobs never start
+                pool.shutdown(wait=True, cancel_futures=True)
+                raise
+
+    return execute
+
+
+def seed_folder(out: Path, seed: int) -> Path:
+    """``<out>/seed-<k>``: one training seed's run folder."""
+    return Path(out) / f"seed-{seed}"
+
+
+def train_seeds(algo: str, config: str | Path, seeds: Sequence[int], out: str | Path | None = None,
+                timesteps: int | None = None, force: bool = False, executor: Executor | None = None) -> dict:
+    """Train ``algo`` from ``config`` (a path or a shipped name) once per training seed into
+    ``<out>/seed-<k>/`` (default ``out``: :func:`default_run_folder`) and write ``<out>/summary.json``
+    and ``summary.md``. Returns the summary (``runs``: one :class:`TrainResult` dict per seed, in
+    the order given; ``best_seed``: the seed with the lowest validation score)."""
+    path = resolve_config(config)
+    seeds = check_training_seeds(seeds)
+    cfg = load_config(algo, path)
+    for s in seeds:  # every run's env seeds in the training range, before any run starts
+        env_seeds(replace(cfg, seed=s))
+    out = Path(out) if out is not None else default_run_folder(algo)
+    check_out_folder(out, force)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = [TrainJob(algo, str(path), s, str(seed_folder(out, s)), timesteps, force) for s in seeds]
+    t0 = time.perf_counter()
+    results = (executor or local_executor())(jobs)
+    scored = [r for r in results if r.error is None and r.validation_score is not None]
+    best = min(scored, key=lambda r: r.validation_score).seed if scored else None
+    summary = {"algo": algo, "config": str(path), "seeds": seeds, "timesteps": timesteps,
+               "wall_seconds": round(time.perf_counter() - t0, 1), "best_seed": best,
+               "selection": "lowest validation score (eval.best_metric over the validation episodes)",
+               "runs": [asdict(r) for r in results]}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=json_default) + "\n")
+    (out / "summary.md").write_text(summary_table(summary) + "\n")
+    return summary
+
+
+def summary_table(summary: dict) -> str:
+    """The markdown table of ``summary.md``: one row per seed."""
+    rows = [[r["seed"], r["best_metric"] or "", "" if r["validation_score"] is None else f"{r['validation_score']:.6g}",
+             r["kept_timesteps"] if r["kept_timesteps"] is not None else "", r["timesteps"] or "",
+             r["wall_seconds"] or "", "default" if r["seed"] == summary["best_seed"] else (r["error"] or "")]
+            for r in summary["runs"]]
+    return markdown_table(["seed", "best_metric", "validation score", "kept timesteps", "timesteps", "wall [s]", "note"],
+                          rows)
