@@ -29,7 +29,8 @@ def test_paper_reproduction_notebook_executes(tmp_path, monkeypatch):
     nb = execute("paper_reproduction.ipynb", monkeypatch, FSMC_NOTEBOOK_HORIZON=1.5, FSMC_NOTEBOOK_OUT=tmp_path)
     text = outputs(nb)
     assert "bl-smc-narrow" in text and "holds" in text
-    for png in ("path.png", "errors.png", "torques.png", "spectra.png"):
+    assert "hf_torque_rms_1" in text and "moving-average HF RMS u1" in text  # the chattering-in-N-m evidence
+    for png in ("path.png", "errors.png", "torques.png", "spectra.png", "chattering_noise.png"):
         assert (tmp_path / png).stat().st_size > 10_000
 
 
@@ -39,4 +40,6 @@ def test_leaderboard_notebook_executes(tmp_path, monkeypatch):
                                       "horizon": 1.2}))
     run_leaderboard(config, tmp_path / "lb", progress=False)
     nb = execute("leaderboard.ipynb", monkeypatch, FSMC_LEADERBOARD=tmp_path / "lb")
-    assert "fsmc" in outputs(nb)
+    text = outputs(nb)
+    assert "fsmc" in text and "Ranking: by score" in text and "Sensitivity" in text
+    assert (tmp_path / "lb" / "pareto_paper.png").is_file()

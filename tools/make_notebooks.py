@@ -52,6 +52,73 @@ display(Markdown(table(rows)))"""),
 ("code", "display(Image(str(OUT / 'torques.png')))"),
 ("md", "## Torque spectra"),
 ("code", "display(Image(str(OUT / 'spectra.png')))"),
+("md", """## Chattering in N m
+
+`hf_torque_rms_j` (`fsmc_gym.chattering.high_frequency_rms`) is the RMS of joint `j`'s torque content
+above the cut-off (10 Hz), from a detrended, `Hann^3`-windowed periodogram over the metric window.
+Unlike the HF power share (a ratio to the task's own slow torque) and the TV rate (which, without
+noise, measures the reference torque's own change), it is the chatter itself in N m. On the paper
+scenario the smooth controllers now read apart (the old measures agree to four digits):"""),
+("code", """import gymnasium as gym
+import agents
+from fsmc_gym.evaluation import run_episode
+from fsmc_gym.scenario import load_scenario
+from fsmc_gym.tables import Column, rows_table
+
+paper = load_scenario("paper", horizon=HORIZON)
+env = gym.make("TaskSpaceTwoLink-v0", scenario=paper)
+smooth = [{"agent": r["controller"], **r} for r in rows if r["controller"] in ("ctc", "bl-smc-wide", "bl-smc-mid", "fsmc")]
+for name in ("ppo", "ppo-residual"):
+    smooth.append({"agent": name, **run_episode(agents.make(name, env), env, seed=0).metrics})
+cols = [Column("agent"), *(Column(k, k, digits=4) for k in ("hf_torque_rms_1", "hf_torque_rms_2", "torque_tv_rate_1",
+                                                             "hf_power_share_1"))]
+display(Markdown(rows_table(smooth, cols)))"""),
+("md", """Under measurement noise the measure follows the HF torque's actual amplitude. Below, the
+`measurement_noise` scenario's sensor noise is scaled by 1/4, 1 and 4 for `fsmc` and `bl-smc-mid`;
+the independent estimate is the RMS of `u - low(u)` with `low` a zero-phase double moving average
+over `1/f_c` (edges dropped), a different filter with no window or periodogram. The HF share
+saturates towards 1 and stops telling the amplitudes apart; the N m measure grows with the noise."""),
+("code", """import dataclasses
+import numpy as np
+import matplotlib.pyplot as plt
+from fsmc_gym.metrics import settle_window
+
+def moving_average_hf_rms(u, dt, fc=10.0):
+    w = int(round(1 / (fc * dt)))
+    box = np.ones(w) / w
+    low = np.convolve(np.convolve(u, box, "same"), box, "same")
+    return float(np.sqrt(np.mean((u - low)[2 * w:-2 * w] ** 2)))
+
+noisy = load_scenario("measurement_noise", horizon=HORIZON)
+sweep, traces = [], {}
+for scale in (0.25, 1.0, 4.0):
+    sensors = {k: v * scale if isinstance(v, float) else v for k, v in dataclasses.asdict(noisy.sensors).items()}
+    sc = load_scenario("measurement_noise", horizon=HORIZON, sensors=sensors)
+    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc)
+    for name in ("fsmc", "bl-smc-mid"):
+        rec = run_episode(agents.make(name, env), env, seed=2000)
+        w = settle_window(rec.t, sc.settle_time)
+        sweep.append({"agent": name, "noise x": scale, "hf_torque_rms_1": rec.metrics["hf_torque_rms_1"],
+                      "moving-average HF RMS u1": moving_average_hf_rms(rec.torque[w, 0], sc.control_period),
+                      "hf_power_share_1": rec.metrics["hf_power_share_1"]})
+        if name == "fsmc":
+            traces[scale] = (rec.t[w], rec.torque[w, 0], sc.control_period)
+display(Markdown(rows_table(sweep, [Column("agent"), Column("noise x"), *(Column(k, k, digits=4) for k in (
+    "hf_torque_rms_1", "moving-average HF RMS u1", "hf_power_share_1"))])))
+
+fig, (ax_t, ax_f) = plt.subplots(1, 2, figsize=(13, 4))
+for scale, (t, u, dt) in traces.items():
+    part = (t >= t[0] + 1.0) & (t < t[0] + 1.2)
+    ax_t.plot(t[part], u[part], lw=0.7, label=f"noise x{scale:g}")
+    x = (u - u.mean()) * np.hanning(u.size) ** 3
+    f = np.fft.rfftfreq(u.size, dt)
+    ax_f.loglog(f[1:], np.abs(np.fft.rfft(x))[1:] / u.size, lw=0.5, label=f"noise x{scale:g}")
+ax_f.axvline(10.0, color="k", ls="--", lw=0.8, label="cut-off 10 Hz")
+ax_t.set(xlabel="t [s]", ylabel="u1 [N m]", title="fsmc under measurement noise: torque (200 ms)")
+ax_f.set(xlabel="frequency [Hz]", ylabel="|U1| (Hann^3, normalized)", title="its spectrum")
+for ax in (ax_t, ax_f):
+    ax.legend(fontsize=8); ax.grid(True, which="both", alpha=0.3)
+fig.tight_layout(); fig.savefig(OUT / "chattering_noise.png", dpi=100); plt.show()"""),
 ("md", """## The paper's claims, checked on this run
 
 Each line is computed from the table above, not written by hand."""),
@@ -118,12 +185,22 @@ OUT = Path(os.environ.get("FSMC_LEADERBOARD", "../out/leaderboard"))
 data = json.loads((OUT / "leaderboard.json").read_text())
 print(f"fsmc-gym {data['version']}, configs hash {data['config_hash']}, {len(data['cells'])} cells")
 display(Markdown((OUT / "leaderboard.md").read_text()))"""),
-("code", """rmse = METRICS["rmse"]  # the metric registry: unit, display scale, label
+("code", """rmse, hf = METRICS["rmse"], METRICS["hf_torque_rms"]  # the metric registry: unit, display scale, label
+print(f"split: {data['config'].get('split')}")
 best = [e for e in data["table"] if e["scenario"] == "all"]
 for e in best:
-    print(f"{e['rank']:>2} {e['agent']:<15} {rmse.label} {e['rmse'] * rmse.scale():8.4f} {rmse.display_unit}"
-          f"   HF share {max(e['hf_power_share_1'], e['hf_power_share_2']):.3f}   {'chatters' if e['chatters'] else ''}")"""),
-("md", "## Tracking error against chattering"),
+    print(f"{e['rank']:>2} {e['agent']:<15} score {e['score']:.4f}   {rmse.label} {e['rmse'] * rmse.scale():8.4f} "
+          f"{rmse.display_unit}   {hf.label} {e['hf_torque_rms']:.3g} {hf.unit}   Pareto front in "
+          f"{len(e['pareto_in'])}/{e['scenarios']} scenarios")"""),
+("md", """## Ranking rule
+
+The ranking sentence and the sensitivity line, as printed on the board:"""),
+("code", """md = (OUT / "leaderboard.md").read_text().splitlines()
+display(Markdown("\\n\\n".join(l for l in md if l.startswith(("Ranking:", "Sensitivity", "**Split")))))"""),
+("md", "## Pareto fronts: tracking error against the chattering measure, per scenario"),
+("code", """for png in sorted(OUT.glob("pareto_*.png")):
+    display(Image(str(png)))"""),
+("md", "## Tracking error against chattering (means over scenarios)"),
 ("code", "display(Image(str(OUT / 'error_vs_chattering.png')))"),
 ("md", "## Error and torque traces per agent"),
 ("code", """for png in sorted(OUT.glob("traces_*.png")):
