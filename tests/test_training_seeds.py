@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 import signal
 import subprocess
 import sys
@@ -182,3 +183,47 @@ def test_sigint_stops_the_remaining_seeds_and_keeps_the_saved_one(tmp_path):
     env = gym.make("TaskSpaceTwoLink-v0", horizon=0.2)
     action, _ = agents.make("ppo", env, path=out / "seed-0").predict(env.reset(seed=0)[0], deterministic=True)
     assert np.all(np.isfinite(action))
+
+
+def test_ship_copies_every_seed_and_the_best_validation_seed_as_default(tmp_path):
+    from fsmc_gym.experiments.training.ship import ship_seeds
+    from fsmc_gym.resources import model_dir
+
+    run = tmp_path / "run"
+    for k in (0, 1):
+        shutil.copytree(model_dir("ppo"), run / f"seed-{k}")
+        (run / f"seed-{k}" / "checkpoints").mkdir()  # not shipped
+    runs = [{"seed": 0, "out": "elsewhere/seed-0", "validation_score": 3e-5, "error": None},
+            {"seed": 1, "out": "elsewhere/seed-1", "validation_score": 1e-5, "error": None}]
+    (run / "summary.json").write_text(json.dumps({"best_seed": 1, "runs": runs}))
+    shipped = ship_seeds("ppo", run, models=tmp_path / "models" / "ppo")
+    assert shipped == {"default_seed": 1, "seeds": [0, 1]}
+    top = tmp_path / "models" / "ppo"
+    meta = json.loads((top / "agent.json").read_text())
+    assert meta["default_seed"] == 1 and meta["seeds"] == [0, 1]
+    assert (top / "model.zip").read_bytes() == (run / "seed-1" / "model.zip").read_bytes()
+    assert not (top / "seeds" / "seed-0" / "checkpoints").exists()
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.2)
+    obs = env.reset(seed=0)[0]
+    for folder in (top, top / "seeds" / "seed-0", top / "seeds" / "seed-1"):
+        action, _ = agents.make("ppo", env, path=folder).predict(obs, deterministic=True)
+        assert np.all(np.isfinite(action))
+
+
+def test_target_verdicts_on_a_hand_built_table():
+    from fsmc_gym.experiments.training.targets import check_targets
+
+    def cell(rmse, hf, term=0):
+        return {"rmse": rmse, "hf_torque_rms": hf, "terminated": term, "episodes": 1}
+
+    means = {s: {"fsmc": cell(100e-6, 1.0), "bl-smc-mid": cell(200e-6, 0.5)} for s in "abcd"}
+    for s, (r, h) in zip("abcd", [(50e-6, 0.4), (90e-6, 0.5), (99e-6, 0.2), (150e-6, 0.1)]):
+        means[s]["ppo"] = cell(r, h)
+    for s, (r, h) in zip("abcd", [(100e-6, 1.25), (80e-6, 1.0), (10e-6, 1.3), (99e-6, 0.0)]):
+        means[s]["ppo-residual"] = cell(r, h)
+    ppo = check_targets(means, "ppo")
+    assert ppo["beats_fsmc_rmse"] == "3/4" and ppo["met"] and ppo["missed_rmse"] == ["d"]
+    means["b"]["ppo"]["terminated"] = 1
+    assert not check_targets(means, "ppo")["met"]
+    res = check_targets(means, "ppo-residual")
+    assert res["rmse_no_worse_than_fsmc"] == "4/4" and res["missed_hf"] == ["c"] and not res["met"]
