@@ -62,3 +62,29 @@ def test_bad_input_is_named():
         high_frequency_rms(np.ones((4, 4)), DT, 10.0)
     with pytest.raises(ValueError, match="dt"):
         high_frequency_rms(np.ones(100), 0.0, 10.0)
+
+
+def test_a_cubic_drift_over_a_short_window_is_removed_before_the_window():
+    """Over 0.3 s the window's main lobe (about 4 bins of 3.3 Hz each side) reaches past 10 Hz, so a
+    trend left in the signal would leak; the cubic fit removes a drift up to degree 3 exactly."""
+    t = np.arange(300) * DT
+    k = np.linspace(-1.0, 1.0, t.size)
+    drift = 80.0 + 50.0 * k + 30.0 * k ** 2 + 40.0 * k ** 3
+    tone = np.sin(2 * np.pi * 150.0 * t)
+    assert high_frequency_rms(drift + tone, DT, 10.0) == pytest.approx(1 / math.sqrt(2), rel=1e-2)
+
+
+def test_a_nyquist_tone_is_counted_once():
+    """``(-1)^n`` (the Nyquist frequency, 500 Hz at 1 ms) has RMS 1; its bin has no negative twin."""
+    u = np.cos(np.pi * np.arange(4000))
+    assert high_frequency_rms(u, DT, 10.0) == pytest.approx(1.0, rel=1e-3)
+
+
+def test_content_exactly_at_the_cutoff_is_not_counted():
+    """A tone centred on the cut-off's bin spreads symmetrically over the window's main lobe: the
+    bins strictly above hold less than half of its power (the centre bin is left out)."""
+    n = 4000
+    fc = 25 / (n * DT)                  # exactly bin 25
+    u = np.sin(2 * np.pi * fc * np.arange(n) * DT)
+    share = high_frequency_rms(u, DT, fc) ** 2 / 0.5
+    assert 0.2 < share < 0.5
