@@ -128,3 +128,4 @@ def test_evaluate_table_headers_come_from_the_metric_registry(capsys):
     assert main(["evaluate", "ctc", "--horizon", "1.1"]) == 0
     header = capsys.readouterr().out.splitlines()[0]
     assert "RMSE [mm]" in header and "TV 1 [N m/s]" in header and "max abs e_x [mm]" in header
+    assert "HF u1 [N m]" in header and "HF u2 [N m]" in header  # the chattering measure in N m
