@@ -164,7 +164,7 @@ def _eval_config(value: Any, at: At) -> EvalConfig:
         (at / "seeds").fail(f"scenario(s) {unknown} are not in eval.scenarios {list(ev.scenarios)}")
     seeds = {}
     for scenario in ev.scenarios:
-        value = given.get(scenario, [0])
+        value = given.get(scenario, list(splits[ev.split].seeds(ev.episodes)) if ev.split is not None else [0])
         seeds[scenario] = _seed_list(list(value) if isinstance(value, tuple) else value, at / "seeds" / scenario)
     _held_out(ev, seeds, splits, at)
     return EvalConfig(**{**vars(ev), "seeds": seeds})

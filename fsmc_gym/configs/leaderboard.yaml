@@ -6,15 +6,15 @@ agents: [ctc, smc, bl-smc-wide, bl-smc-mid, bl-smc-narrow, fsmc, ppo, ppo-residu
 # only (agents/ppo's eval section names this split); the board reports `test` (nothing selects on it).
 splits:
   training:
-    scenarios: [randomized]
+    scenarios: [training]
     seeds: [0, 999]
   validation:
-    scenarios: [paper, randomized]
+    scenarios: [validation, paper, randomized]
     seeds: [1000, 1999]
   test:
     scenarios: [paper, circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point,
                 disturbance_shift, no_disturbance, heavy_disturbance, arm_beyond, control_period_2ms,
-                measurement_noise]
+                measurement_noise, actuator_lag]
     seeds: [2000, 2999]
 episodes: 5            # seeds per stochastic scenario: the first 5 of the split's range
 backend: analytic
