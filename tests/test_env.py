@@ -155,12 +155,14 @@ def test_reward_terms_follow_the_documented_formulas():
     env.reset(seed=0)
     env.step(np.array([0.1, 0.1], np.float32))
     _, reward, _, _, info = env.step(np.array([0.1, 0.2], np.float32))
+    cfg = env.unwrapped.scenario.reward  # the scales of the scenario (defaults: 1 mm, 300 N m per step)
     e = np.linalg.norm(info["x"] - info["x_ref"])
-    tracking = math.exp(-e / 0.005)
-    chattering = math.tanh(150.0 / 10.0)
+    tracking = math.exp(-e / cfg.error_scale)
+    chattering = math.tanh(150.0 / cfg.torque_rate_scale)  # |du| = 0.1 * 1500 N m on joint 1
     assert info["reward_terms"]["tracking"] == pytest.approx(tracking)
     assert info["reward_terms"]["chattering"] == pytest.approx(chattering)
-    assert reward == pytest.approx(tracking - 0.1 * chattering)
+    assert reward == pytest.approx(cfg.tracking_weight * tracking - cfg.chattering_weight * chattering)
+    assert (cfg.error_scale, cfg.torque_rate_scale, cfg.tracking_weight, cfg.chattering_weight) == (1e-3, 300.0, 1.0, 0.1)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
