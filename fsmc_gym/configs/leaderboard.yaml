@@ -22,5 +22,5 @@ horizon: null          # each scenario's own (10 s)
 cutoff_hz: 10.0        # the chattering measure (HF torque RMS) and the HF power share above this frequency
 chatter_share: 0.5     # display only: the HF-share flag column; it decides no rank
 quick:                 # `fsmc-gym leaderboard --quick`
-  horizon: 3.0
+  horizon: 2.0          # 1 s metric window after the settle window: a smoke test of the pipeline
   episodes: 2

@@ -131,7 +131,8 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
             agent = e["agent"] + (f" ({e['terminated']} terminated)" if e["terminated"] else "")
             body.append([e["rank"], agent, e["episodes"], _score_cell(e), *(_mean_cell(e, m) for m in TABLE_METRICS),
                          _pareto_cell(e), _chatter_cell(e)])
-        lines += ["", f"## {'All scenarios' if scenario == 'all' else scenario}", "", markdown_table(headers, body)]
+        title = f"All {cfg.split} scenarios (the mean of the scenario means)" if scenario == "all" else scenario
+        lines += ["", f"## {title}", "", markdown_table(headers, body)]
     return "\n".join(lines) + "\n"
 
 
