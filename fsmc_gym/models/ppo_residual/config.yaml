@@ -1,37 +1,35 @@
-# resolved from configs/agents/ppo_residual.yaml for algo ppo-residual
-n_envs: 8
-n_timesteps: 4000000
+# resolved from /work/main/fsmc_gym/configs/agents/ppo_residual.yaml for algo ppo-residual
+n_envs: 64
+n_timesteps: 1100000
 policy: MlpPolicy
 normalize: dict(norm_obs=False, norm_reward=True)
-policy_kwargs: dict(log_std_init=-3, net_arch=[64, 64])
+policy_kwargs: dict(log_std_init=-3, net_arch=[128, 128])
 learning_rate: lin_3.0e-4
-n_steps: 512
-batch_size: 512
+n_steps: 128
+batch_size: 1024
 n_epochs: 10
 gamma: 0.99
 gae_lambda: 0.95
 clip_range: 0.2
 ent_coef: 0.0
-seed: 0
-scenario: randomized
-env_kwargs:
-  reward:
-    torque_rate_scale: 100.0
+seed: 2
+scenario: training
 residual:
   fraction: 0.05
   base: fsmc
   zero_init: true
 eval:
   freq: 100000
+  split: validation
   scenarios:
   - paper
   - randomized
   seeds:
     paper:
-    - 0
+    - 1000
     randomized:
-    - 100
-    - 101
-    - 102
+    - 1000
+    - 1001
+    - 1002
   best_metric: max_abs_error
   max_chattering_ratio: 1.01
