@@ -212,3 +212,14 @@ def test_agents_sharing_one_vector_env_get_the_episodes_they_get_alone():
             other = shared[2 * i + j]
             assert np.array_equal(rec.torque, other.torque) and np.array_equal(rec.x, other.x)
             assert rec.metrics["rmse"] == other.metrics["rmse"]
+
+
+def test_noise_on_any_sensor_or_a_random_reference_makes_a_scenario_stochastic():
+    """Such scenarios run every seed (a deterministic one runs the first only)."""
+    from fsmc_gym.experiments.leaderboard import is_stochastic
+    from fsmc_gym.scenario import load_scenario
+
+    assert not is_stochastic(load_scenario("paper"))
+    assert is_stochastic(load_scenario("measurement_noise"))  # sensors on q, dq, x, dx
+    assert is_stochastic(load_scenario("paper", sensors={"q": 1e-4}))
+    assert is_stochastic(load_scenario("validation"))  # random references
