@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import struct
 from collections import deque
 from math import hypot, isfinite
+from operator import itemgetter
 from typing import Any
 
 import gymnasium as gym
@@ -20,7 +22,13 @@ from fsmc_gym.observation import OBS_SIZE
 from fsmc_gym.rendering import ArmRenderer, frame_rate, steps_per_frame
 from fsmc_gym.scenario import Scenario, load_scenario
 
-__all__ = ["RESET_OPTIONS", "TaskSpaceTwoLinkEnv"]
+__all__ = ["INFO_PAIRS", "RESET_OPTIONS", "TaskSpaceTwoLinkEnv"]
+
+INFO_PAIRS = ("q", "dq", "x", "dx", "x_ref", "dx_ref", "ddx_ref", "torque", "disturbance")
+"""The info's arrays of two entries, in their order in the step's new array (after the observation)."""
+_ROWS = (OBS_SIZE + 1) // 2 + len(INFO_PAIRS)  # the step's new array as rows of two: observation, pad, pairs
+_pack = struct.Struct(f"{2 * _ROWS}d").pack_into  # a step's floats into its new array, exactly (native float64)
+_info_rows = itemgetter(*range((OBS_SIZE + 1) // 2, _ROWS))  # the pairs' rows (views) of that array as (_ROWS, 2)
 
 
 class TaskSpaceTwoLinkEnv(gym.Env):
@@ -199,6 +207,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self._u = (0.0, 0.0)
         self._clip_count = 0
         self._ready = False  # a reset has succeeded
+        self._state = (0.0, 0.0, 0.0, 0.0)  # the backend's state (kept here: no property call per step)
         self._obs = np.zeros(OBS_SIZE)
         self._renderer = None
         self._trace: deque = deque(maxlen=4000)
@@ -255,7 +264,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             self._renderer = None
         if self._renderer is not None:  # a randomized arm is drawn with its own lengths
             self._renderer.L1, self._renderer.L2 = float(arm.L1), float(arm.L2)
-        obs = self._observe(self.backend.state)
+        self._state = state = self.backend.state
+        obs = self._observe(state)
         info = self._info(0.0, 0.0, False)
         self._frames = []
         if self.render_mode is not None:
@@ -271,31 +281,33 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             a0, a1 = action_array(action, (2,)).tolist()
         if not (isfinite(a0) and isfinite(a1)):
             raise ValueError(f"action {[a0, a1]} is not finite; the env's state is unchanged")
-        rules = self.rules
         u1, u2, clipped = self._command(a0, a1)
         if clipped:
             self._clip_count += 1
-        prev_state, (pu1, pu2) = self.backend.state, self._u
+        backend, dt = self.backend, self.dt
         steps = self._steps + 1
-        t = steps * self.dt
-        backend = self.backend
+        t = steps * dt
         try:
-            state = backend.advance((u1, u2), self._t, self.dt, self.disturbance, self._last_force, t)
+            state = backend.advance((u1, u2), self._t, dt, self.disturbance, self._last_force, t)
             force = backend.force_at_end
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
             state, force = (math.nan,) * 4, None
-        self._steps, self._t = steps, t
-        self._u = (u1, u2)
-        bounded, finite = rules.in_bounds(*state), True
-        if not bounded:  # the episode ends with the last state inside the bound
+        pu1, pu2 = self._u
+        self._steps, self._t, self._u = steps, t, (u1, u2)
+        rules = self.rules
+        bounded = rules.in_bounds(*state)
+        if bounded:
+            finite = True
+            self._state = state
+        else:  # the episode ends with the last state inside the bound
             finite = isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])
-            state = prev_state
-            self.backend.reset(self.true_arm, prev_state, (u1, u2))
+            state = self._state
+            backend.reset(self.true_arm, state, (u1, u2))
+            self._state = backend.state
         obs = self._observe(state, force)
         ex, ey = self._true_error
-        err = hypot(ex, ey)
-        code, tracking, chattering, reward, truncated = rules.outcome(bounded, finite, self._sin_q2, err,
-                                                                      hypot(u1 - pu1, u2 - pu2), self._steps)
+        code, tracking, chattering, reward, truncated = rules.outcome(bounded, finite, self._sin_q2, hypot(ex, ey),
+                                                                      hypot(u1 - pu1, u2 - pu2), steps)
         info = self._info(tracking, chattering, clipped)
         if code:
             info["termination_reason"] = TERMINATION_REASONS[code]
@@ -325,11 +337,12 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             self._trace.append((x, y))
         u1, u2 = self._u
         # one new array a step: the observation, a pad, then the info's pairs as rows (no overlap)
-        flat = np.array((*EpisodeRules.observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t), 0.0,
-                         q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy), dtype=np.float64)
-        self._info_rows = flat[OBS_SIZE + 1:].reshape(9, 2)
-        self._obs = flat[:OBS_SIZE]
-        return self._obs
+        flat = np.empty(2 * _ROWS)
+        _pack(flat, 0, *EpisodeRules.observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t), 0.0,
+              q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy)
+        self._info_rows = _info_rows(flat.reshape(_ROWS, 2))
+        self._obs = obs = flat[:OBS_SIZE]
+        return obs
 
     def _observe_measured(self, state, force=None) -> np.ndarray:
         """:meth:`_observe` through the scenario's sensors (:meth:`EpisodeRules.measure`): the noise
@@ -355,31 +368,21 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if self.render_mode is not None:
             self._trace.append((x, y))
         u1, u2 = self._u
-        flat = np.array((*EpisodeRules.observation(*measured, ref, u1, u2, t), 0.0,
-                         q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy), dtype=np.float64)
-        self._info_rows = flat[OBS_SIZE + 1:].reshape(9, 2)
-        self._obs = flat[:OBS_SIZE]
-        return self._obs
+        flat = np.empty(2 * _ROWS)
+        _pack(flat, 0, *EpisodeRules.observation(*measured, ref, u1, u2, t), 0.0,
+              q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy)
+        self._info_rows = _info_rows(flat.reshape(_ROWS, 2))
+        self._obs = obs = flat[:OBS_SIZE]
+        return obs
 
     def _info(self, tracking: float, chattering: float, clipped: bool) -> dict:
-        """The step's info; its arrays are views of the step's new array that do not overlap the
-        observation's, shared with nothing returned before."""
-        v = self._info_rows
-        return {
-            "t": self._t,
-            "q": v[0],
-            "dq": v[1],
-            "x": v[2],
-            "dx": v[3],
-            "x_ref": v[4],
-            "dx_ref": v[5],
-            "ddx_ref": v[6],
-            "torque": v[7],
-            "disturbance": v[8],
-            "reward_terms": {"tracking": tracking, "chattering": chattering},
-            "action_clipped": clipped,
-            "clip_count": self._clip_count,
-        }
+        """The step's info; its arrays (:data:`INFO_PAIRS`) are views of the step's new array that do not
+        overlap the observation's, shared with nothing returned before."""
+        q, dq, x, dx, x_ref, dx_ref, ddx_ref, torque, disturbance = self._info_rows
+        return {"t": self._t, "q": q, "dq": dq, "x": x, "dx": dx, "x_ref": x_ref, "dx_ref": dx_ref,
+                "ddx_ref": ddx_ref, "torque": torque, "disturbance": disturbance,
+                "reward_terms": {"tracking": tracking, "chattering": chattering},
+                "action_clipped": clipped, "clip_count": self._clip_count}
 
     # -------------------------------------------------------------- rendering
     def render(self):

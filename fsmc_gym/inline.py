@@ -181,6 +181,15 @@ def _free_dead(body: list, params: set) -> list:
     return out
 
 
+def _one_line_each(module: ast.Module) -> ast.Module:
+    """Every node on its own first line (``end_lineno = lineno``): statements spliced from terms of
+    several sources (a term that is itself a composite) carry line numbers that need not nest."""
+    for n in ast.walk(module):
+        if hasattr(n, "lineno") and n.lineno is not None:
+            n.end_lineno, n.col_offset, n.end_col_offset = n.lineno, 0, 0
+    return module
+
+
 def inline(*functions: Callable) -> Callable:
     """Decorator: the flat copy of a function whose statements ``targets = term(...)`` call one of the
     term ``functions`` (by name).
@@ -198,7 +207,7 @@ def inline(*functions: Callable) -> Callable:
             return func
         params = {a.arg for a in node.args.args}
         node.body = _free_dead(_propagate_copies(_split_tuple_assignments(node.body)), params)
-        module = ast.fix_missing_locations(ast.Module([node], type_ignores=[]))
+        module = _one_line_each(ast.fix_missing_locations(ast.Module([node], type_ignores=[])))
         namespace: dict = {}
         exec(compile(module, f"<inlined {func.__module__}.{func.__qualname__}>", "exec"), func.__globals__, namespace)
         flat = functools.wraps(func)(namespace[func.__name__])

@@ -78,7 +78,7 @@ class AnalyticBackend:
         if type(u1) is not float or type(u2) is not float:
             u1, u2 = float(u1), float(u2)
         self._state, self.force_at_end = rk4_advance(self._dc, self._state, u1, u2, t, dt, self.substeps, disturbance,
-                                                     FLOATS, force_at_start=force_at_start, t_end=t_end)
+                                                     FLOATS, None, force_at_start, t_end)
         return self._state
 
 
@@ -153,9 +153,21 @@ def rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0x, f0y, fmx, fmy, f1x, f1y, xp, st
             w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4), w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
 
 
+@inline(rk4_step)
+def rk4_substep(dc, q1, q2, w1, w2, u1, u2, um1, um2, ue1, ue2, t0, h, t1, f0, disturbance, xp, start_xp):
+    """``(q1, q2, w1, w2, f1)``: one RK4 substep (:func:`rk4_step`) from ``t0`` to ``t1 = t0 + h`` (as the
+    caller counts it), the disturbance force ``f0`` at its start given, at its middle and its end
+    evaluated (``f1`` is returned: the next substep's ``f0``). Run as a flat copy (:mod:`fsmc_gym.inline`)."""
+    fm = disturbance(t0 + 0.5 * h)
+    f1 = disturbance(t1)
+    n1, n2, n3, n4 = rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp, start_xp,
+                              um1, um2, ue1, ue2)
+    return n1, n2, n3, n4, f1
+
+
 def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=ARRAYS,
                 start_xp=None, force_at_start: tuple | None = None, t_end=None, lag=None) -> tuple:
-    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` (:func:`rk4_step`) with the torques
+    """Classic RK4 over ``substeps`` steps of ``dt / substeps`` (:func:`rk4_substep`) with the torques
     ``(u1, u2)`` held; returns ``((q1, q2, dq1, dq2), force_at_end)``.
 
     ``dc`` is :func:`~fsmc_gym.model.dynamics_constants` of the arm(s); ``state`` is
@@ -172,24 +184,28 @@ def rk4_advance(dc, state, u1, u2, t, dt: float, substeps: int, disturbance, xp=
     - u0) g(s)``, with ``weights`` the values of ``g`` at every stage time (:func:`lag_weights`).
     """
     q1, q2, w1, w2 = state
+    f = disturbance(t) if force_at_start is None else force_at_start
+    sxp = xp if start_xp is None else start_xp
+    if substeps == 1 and lag is None:  # the default: one held substep (the loop's k = 0, without the loop)
+        q1, q2, w1, w2, f = rk4_substep(dc, q1, q2, w1, w2, u1, u2, u1, u2, u1, u2, t, dt,
+                                        t + dt if t_end is None else t_end, f, disturbance, xp, sxp)
+        return (q1, q2, w1, w2), f
     h = dt / substeps
-    f1 = None
+    last = substeps - 1
     for k in range(substeps):
         t0 = t + k * h
-        f0 = force_at_start if k == 0 and force_at_start is not None else f1 if f1 is not None else disturbance(t0)
-        fm = disturbance(t0 + 0.5 * h)
-        f1 = disturbance(t_end if k == substeps - 1 and t_end is not None else t0 + h)
-        sxp = start_xp if k == 0 and start_xp is not None else xp
+        t1 = t_end if k == last and t_end is not None else t0 + h
         if lag is None:  # held: the same torque at every stage
-            q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, u1, u2, h, f0[0], f0[1], fm[0], fm[1], f1[0], f1[1], xp,
-                                      sxp, u1, u2, u1, u2)
+            q1, q2, w1, w2, f = rk4_substep(dc, q1, q2, w1, w2, u1, u2, u1, u2, u1, u2, t0, h, t1, f, disturbance, xp,
+                                            sxp)
         else:  # the lag's torque at the substep's start, middle and end
             p1, p2, weights = lag
             g0, gm, g1 = weights[k]
-            q1, q2, w1, w2 = rk4_step(dc, q1, q2, w1, w2, p1 + (u1 - p1) * g0, p2 + (u2 - p2) * g0, h, f0[0], f0[1],
-                                      fm[0], fm[1], f1[0], f1[1], xp, sxp, p1 + (u1 - p1) * gm,
-                                      p2 + (u2 - p2) * gm, p1 + (u1 - p1) * g1, p2 + (u2 - p2) * g1)
-    return (q1, q2, w1, w2), f1
+            q1, q2, w1, w2, f = rk4_substep(dc, q1, q2, w1, w2, p1 + (u1 - p1) * g0, p2 + (u2 - p2) * g0,
+                                            p1 + (u1 - p1) * gm, p2 + (u2 - p2) * gm, p1 + (u1 - p1) * g1,
+                                            p2 + (u2 - p2) * g1, t0, h, t1, f, disturbance, xp, sxp)
+        sxp = xp
+    return (q1, q2, w1, w2), f
 
 
 def lag_weights(lag: float, dt: float, substeps: int) -> tuple:
