@@ -6,6 +6,9 @@
 * ``validation`` (seeds 1000-1999): model selection, early stopping, tuning of gains and hyper-parameters;
 * ``test`` (seeds 2000-2999): what the leaderboard reports; nothing selects on it.
 
+The test split's scenarios appear in no other split: disjoint seeds alone would let a deterministic
+scenario (the paper's) be selected on, since every seed gives it the same episode.
+
 This module is in the core so that both the leaderboard (experiments) and the training's model
 selection (agents/ppo) read the one definition; :func:`validation_only` is the guard selection code
 calls on what it is handed.
@@ -85,6 +88,14 @@ def parse_splits(value: Any, at: At) -> dict[str, Split]:
             if sa.first_seed <= sb.last_seed and sb.first_seed <= sa.last_seed:
                 at.fail(f"the seeds of {a} [{sa.first_seed}, {sa.last_seed}] and {b} "
                         f"[{sb.first_seed}, {sb.last_seed}] overlap; the splits' seed ranges must be disjoint")
+    test = set(splits["test"].scenarios)
+    for name in ("training", "validation"):
+        shared = sorted(test.intersection(splits[name].scenarios))
+        if shared:
+            # Disjoint seeds are not enough: a deterministic scenario (the paper's) gives the same
+            # episode under every seed, so selecting on it would select on the reported episode.
+            at.fail(f"the {name} and test splits share scenario(s) {shared}; a test scenario must not be "
+                    f"trained or selected on under any seed (a deterministic one is the same episode for every seed)")
     return splits
 
 def load_splits(path: str | Path = LEADERBOARD_CONFIG) -> dict[str, Split]:

@@ -9,11 +9,11 @@ import yaml
 
 import agents.ppo.callbacks as callbacks
 from agents.ppo.config import load_config as load_train_config
-from fsmc_gym.config import ConfigError
+from fsmc_gym.config import At, ConfigError
 from fsmc_gym.experiments.leaderboard import cells_of
 from fsmc_gym.experiments.leaderboard.config import DEFAULT_CONFIG, LeaderboardError, load_config
 from fsmc_gym.resources import AGENT_CONFIG_DIR
-from fsmc_gym.splits import HeldOutError, load_splits, validation_only
+from fsmc_gym.splits import HeldOutError, load_splits, parse_splits, validation_only
 
 SHIPPED_PPO = {"ppo": AGENT_CONFIG_DIR / "ppo.yaml", "ppo-residual": AGENT_CONFIG_DIR / "ppo_residual.yaml"}
 
@@ -119,10 +119,11 @@ def train_config(tmp_path, algo, **eval_changes):
 
 @pytest.mark.parametrize("changes, needle", [
     ({"split": None, "scenarios": ["circle_reverse"], "seeds": [1000]}, "circle_reverse"),   # a test scenario
-    ({"split": None, "scenarios": ["paper"], "seeds": [2000]}, "2000"),                     # a test seed
-    ({"scenarios": ["paper"], "seeds": [2003]}, "2003"),
-    ({"scenarios": ["paper"], "seeds": [0]}, "0"),                # a training seed, with split: validation
+    ({"split": None, "scenarios": ["randomized"], "seeds": [2000]}, "2000"),                     # a test seed
+    ({"scenarios": ["randomized"], "seeds": [2003]}, "2003"),
+    ({"scenarios": ["randomized"], "seeds": [0]}, "0"),                # a training seed, with split: validation
     ({"scenarios": ["figure_eight"], "seeds": [1000]}, "figure_eight"),
+    ({"scenarios": ["paper"], "seeds": [1000]}, "paper"),         # a test scenario under a validation seed
 ])
 def test_an_eval_config_reading_held_out_episodes_is_refused(tmp_path, changes, needle):
     path = train_config(tmp_path, "ppo", **changes)
@@ -132,7 +133,7 @@ def test_an_eval_config_reading_held_out_episodes_is_refused(tmp_path, changes, 
 
 
 def test_split_validation_alone_takes_the_validation_split(tmp_path):
-    cfg = load_train_config("ppo", train_config(tmp_path, "ppo", seeds=None, episodes=2))
+    cfg = load_train_config("ppo", train_config(tmp_path, "ppo", scenarios=None, seeds=None, episodes=2))
     validation = load_splits()["validation"]
     assert cfg.eval.scenarios == validation.scenarios
     assert cfg.eval.seeds == {s: [1000, 1001] for s in validation.scenarios}
@@ -142,5 +143,21 @@ def test_the_guard_names_what_it_refuses():
     with pytest.raises(HeldOutError, match="circle_fast"):
         validation_only(["circle_fast"], {"circle_fast": [1000]}, "tuning")
     with pytest.raises(HeldOutError, match=r"\[2500\]"):
-        validation_only(["paper"], {"paper": [1000, 2500]}, "tuning")
-    validation_only(["paper", "randomized"], {"paper": [1000], "randomized": [1999]}, "tuning")
+        validation_only(["randomized"], {"randomized": [1000, 2500]}, "tuning")
+    with pytest.raises(HeldOutError, match="paper"):
+        validation_only(["paper"], {"paper": [1000]}, "tuning")     # deterministic: the test episode itself
+    validation_only(["validation", "randomized"], {"validation": [1000], "randomized": [1999]}, "tuning")
+
+
+def test_a_test_scenario_in_another_split_is_refused_whatever_its_seeds(tmp_path):
+    """Disjoint seeds are not enough: the paper scenario is deterministic, so its validation episode
+    (seed 1000) is its test episode (seed 2000); a test scenario may sit in no other split."""
+    for other in ("training", "validation"):
+        splits = {"training": {"scenarios": ["training"], "seeds": [0, 999]},
+                  "validation": {"scenarios": ["validation"], "seeds": [1000, 1999]},
+                  "test": {"scenarios": ["paper", "figure_eight"], "seeds": [2000, 2999]}}
+        splits[other]["scenarios"].append("paper")
+        with pytest.raises(ConfigError, match=rf"{other} and test splits share scenario\(s\) \['paper'\]"):
+            parse_splits(splits, At("lb.yaml", error=ConfigError) / "splits")
+    shipped = load_splits()
+    assert not set(shipped["test"].scenarios) & (set(shipped["validation"].scenarios) | set(shipped["training"].scenarios))

@@ -9,7 +9,7 @@ splits:
     scenarios: [training]
     seeds: [0, 999]
   validation:
-    scenarios: [validation, paper, randomized]
+    scenarios: [validation, randomized]   # never a test scenario (fsmc_gym/splits.py): not `paper`
     seeds: [1000, 1999]
   test:
     scenarios: [paper, circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point,

@@ -28,8 +28,8 @@ TaskSpaceTwoLink-v0:
   eval:
     freq: 200000
     split: validation           # held out: the leaderboard's validation split (configs/leaderboard.yaml)
-    scenarios: [paper, randomized]   # noise-free validation episodes: the chattering gates below are set for
+    scenarios: [randomized]     # noise-free validation episodes: the chattering gates below are set for
                               # them (the noisy `validation` scenario would fail every evaluation's gate)
-    seeds: {paper: [1000], randomized: [1000, 1001, 1002]}   # validation seeds; paper is deterministic
+    seeds: {randomized: [1000, 1001, 1002, 1003]}   # validation seeds (never the paper scenario: a test one)
     best_metric: rmse
     max_hf_share: 0.01          # keep only models that do not chatter on any eval episode

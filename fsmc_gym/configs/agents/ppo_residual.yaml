@@ -25,8 +25,8 @@ TaskSpaceTwoLink-v0:
   eval:
     freq: 100000
     split: validation           # held out: the leaderboard's validation split (configs/leaderboard.yaml)
-    scenarios: [paper, randomized]   # noise-free validation episodes: the chattering gates below are set for
+    scenarios: [randomized]     # noise-free validation episodes: the chattering gates below are set for
                               # them (the noisy `validation` scenario would fail every evaluation's gate)
-    seeds: {paper: [1000], randomized: [1000, 1001, 1002]}   # validation seeds; paper is deterministic
+    seeds: {randomized: [1000, 1001, 1002, 1003]}   # validation seeds (never the paper scenario: a test one)
     best_metric: max_abs_error
     max_chattering_ratio: 1.01  # keep only models with TV rate and HF share within 1 % of fsmc's
