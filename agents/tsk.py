@@ -12,9 +12,12 @@ its closed form, DESIGN erratum E5).
 
 Every membership function and the engine take either plain Python floats (the single-observation
 fast path, no numpy) or numpy arrays of any shape (a batch; evaluated without Python loops over
-the batch). A membership function is written once, :meth:`MembershipFunction.degree` with the
-``xp`` namespace of :mod:`fsmc_gym.elementwise` (the project's one convention for floats vs
-arrays); both paths are tested equal.
+the batch). A membership function is written once, as a term function of ``x``, its constants and
+the ``xp`` namespace of :mod:`fsmc_gym.elementwise` (the project's one convention for floats vs
+arrays): :func:`spline_degree`, :func:`interval_degree`; :meth:`MembershipFunction.degree` calls it.
+On floats the engine runs :attr:`TSKSystem.evaluate_floats`, the rules written out over those terms
+by :meth:`TSKSystem._float_engine` and made flat by :func:`fsmc_gym.inline.inline_source` (no call
+per rule or membership); both paths are tested equal.
 
 Membership functions (DESIGN erratum E3: the paper's eq. 38-39 are the standard Z/S shapes only
 for ``gamma = 1/2``; these are the normalized standard forms on ``[a, b]``):
@@ -34,10 +37,24 @@ from typing import Sequence, Union
 import numpy as np
 
 from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.inline import inline_source
 
 Value = Union[float, np.ndarray]
 
-__all__ = ["Interval", "LinearConsequent", "MembershipFunction", "Rule", "SShaped", "TSKSystem", "ZShaped"]
+__all__ = ["Interval", "LinearConsequent", "MembershipFunction", "Rule", "SShaped", "TSKSystem", "ZShaped",
+           "interval_degree", "spline_degree"]
+
+
+def spline_degree(x, mid2, width, half, xp):
+    """The Z/S spline memberships (E3): ``1/2 + half * u (2 - |u|)`` with ``u = clip((2x - mid2) / width,
+    -1, 1)``, ``mid2 = a + b``, ``width = b - a``; ``half = -1/2`` gives ``zmf``, ``+1/2`` ``smf``."""
+    u = xp.clip((2.0 * x - mid2) / width, -1.0, 1.0)
+    return 0.5 + half * (u * (2.0 - abs(u)))
+
+
+def interval_degree(x, lo, hi, xp):
+    """The crisp interval (eq. 40-41): 1 on ``[lo, hi]``, bounds included, 0 outside (``xp`` unused)."""
+    return 1.0 * ((x >= lo) & (x <= hi))
 
 
 def _is_scalar(x) -> bool:
@@ -62,6 +79,11 @@ class MembershipFunction:
         """``mu(x)`` elementwise, with ``xp`` = :data:`~fsmc_gym.elementwise.FLOATS` or ``ARRAYS``."""
         raise NotImplementedError
 
+    def term(self) -> tuple:
+        """``(function, constants)`` with ``degree(x, xp) == function(x, *constants, xp)``; a term
+        function (:mod:`fsmc_gym.inline`) is inlined by the engine's float path, any other called."""
+        return self.degree, ()
+
 
 @dataclass(frozen=True)
 class ZShaped(MembershipFunction):
@@ -84,8 +106,10 @@ class ZShaped(MembershipFunction):
         object.__setattr__(self, "_width", self.b - self.a)
 
     def degree(self, x, xp):
-        u = xp.clip((2.0 * x - self._mid2) / self._width, -1.0, 1.0)
-        return 0.5 + self._half * (u * (2.0 - abs(u)))
+        return spline_degree(x, self._mid2, self._width, self._half, xp)
+
+    def term(self) -> tuple:
+        return spline_degree, (self._mid2, self._width, self._half)
 
 
 @dataclass(frozen=True)
@@ -107,7 +131,10 @@ class Interval(MembershipFunction):
             raise ValueError(f"Interval needs lo <= hi, got lo={self.lo!r}, hi={self.hi!r}")
 
     def degree(self, x, xp):
-        return 1.0 * ((x >= self.lo) & (x <= self.hi))
+        return interval_degree(x, self.lo, self.hi, xp)
+
+    def term(self) -> tuple:
+        return interval_degree, (self.lo, self.hi)
 
 
 @dataclass(frozen=True)
@@ -140,23 +167,12 @@ class Rule:
         object.__setattr__(self, "antecedents", tuple(self.antecedents))
         active = tuple((j, mf) for j, mf in enumerate(self.antecedents) if mf is not None)
         object.__setattr__(self, "_active", active)
-        object.__setattr__(self, "_scalar_mfs", tuple((j, mf.degree) for j, mf in active))
 
     def strength(self, x: Sequence[Value]) -> Value:
         """Firing strength, the product t-norm of the membership degrees (paper eq. 43)."""
-        if _all_floats(x):
-            return self._strength_scalar(x)
         f = 1.0
         for j, mf in self._active:
             f = f * mf(x[j])
-        return f
-
-    def _strength_scalar(self, x: Sequence[float], xp=FLOATS) -> float:
-        f = 1.0
-        for j, mu in self._scalar_mfs:
-            f *= mu(x[j], xp)
-            if f == 0.0:  # the product stays 0: skip the rest
-                return 0.0
         return f
 
 
@@ -166,6 +182,10 @@ class TSKSystem:
     :meth:`evaluate` takes the inputs as a sequence of ``n_inputs`` values, each a float (one
     sample) or an array (a batch, broadcast together), or one array whose last axis holds the
     inputs, and returns ``(y, total_strength)``; ``y`` is NaN where no rule fires.
+
+    ``evaluate_floats(x)``: :meth:`evaluate` of one sample given as a tuple of ``n_inputs`` Python
+    floats (unchecked), the plain-float fast path: a flat function made at construction
+    (:meth:`_float_engine`) that runs the operations of the array path, on floats.
     """
 
     def __init__(self, rules: Sequence[Rule], n_inputs: int) -> None:
@@ -179,8 +199,49 @@ class TSKSystem:
             if len(rule.consequent.a) > self.n_inputs:
                 raise ValueError(f"rule {i}'s consequent has {len(rule.consequent.a)} coefficients, "
                                  f"more than the {self.n_inputs} inputs")
-        self._compiled = tuple((rule._strength_scalar, float(rule.consequent.a0), rule.consequent._terms)
-                               for rule in self.rules)
+        self.evaluate_floats = self._float_engine()
+
+    def _float_engine(self):
+        """The rules written out as one function of a float sample over the membership terms
+        (:meth:`MembershipFunction.term`), in the array path's order of operations (eq. 42-43):
+        ``f^i = 1.0 * mu_1 * ... * mu_n`` over the rule's antecedents, ``y^i = a0 + a_j x_j ...`` over
+        its nonzero coefficients, ``num = 0.0 + f^1 y^1 + ...``, ``den = 0.0 + f^1 + ...``; then
+        flattened by :func:`fsmc_gym.inline.inline_source`."""
+        names = {"xp": FLOATS, "nan": math.nan}
+        terms, lines = {}, []
+        inputs = [f"x{j}" for j in range(self.n_inputs)]
+        lines.append(f"    {', '.join(inputs)}{',' if self.n_inputs == 1 else ''} = x")
+        num, den = ["0.0"], ["0.0"]
+        for i, rule in enumerate(self.rules):
+            degrees = []
+            for j, mf in rule._active:
+                function, constants = mf.term()
+                if getattr(function, "__self__", None) is not None:  # a bound degree(): called by name
+                    name = f"mu_{i}_{j}"
+                    names[name] = function
+                else:
+                    name = function.__name__
+                    terms[name] = function
+                args = []
+                for k, value in enumerate(constants):
+                    names[f"k_{i}_{j}_{k}"] = float(value)
+                    args.append(f"k_{i}_{j}_{k}")
+                lines.append(f"    d_{i}_{j} = {name}(x{j}, {', '.join([*args, 'xp'])})")
+                degrees.append(f"d_{i}_{j}")
+            lines.append(f"    f_{i} = {' * '.join(['1.0', *degrees])}")
+            names[f"a0_{i}"] = float(rule.consequent.a0)
+            y = [f"a0_{i}"]
+            for j, c in rule.consequent._terms:
+                names[f"a_{i}_{j}"] = c
+                y.append(f"a_{i}_{j} * x{j}")
+            lines.append(f"    y_{i} = {' + '.join(y)}")
+            num.append(f"f_{i} * y_{i}")
+            den.append(f"f_{i}")
+        lines.append(f"    num = {' + '.join(num)}")
+        lines.append(f"    den = {' + '.join(den)}")
+        lines.append("    return (num / den if den > 0.0 else nan), den")
+        source = "def evaluate_floats(x):\n" + "\n".join(lines) + "\n"
+        return inline_source(source, tuple(terms.values()), names, f"<TSK float engine of {len(self.rules)} rules>")
 
     def _inputs(self, x) -> tuple:
         if isinstance(x, np.ndarray):
@@ -213,17 +274,3 @@ class TSKSystem:
         fired = den > 0.0
         y = np.divide(num, den, out=np.full(num.shape, np.nan), where=fired)
         return y, den
-
-    def evaluate_floats(self, x: tuple):
-        """:meth:`evaluate` of one sample given as a tuple of ``n_inputs`` Python floats (unchecked):
-        the plain-float fast path (strengths by :meth:`Rule._strength_scalar`)."""
-        num = den = 0.0
-        for strength, a0, terms in self._compiled:
-            f = strength(x)
-            if f != 0.0:  # a rule that does not fire adds nothing
-                y = a0
-                for j, c in terms:
-                    y += c * x[j]
-                num += f * y
-                den += f
-        return (num / den if den > 0.0 else math.nan), den

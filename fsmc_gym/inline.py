@@ -26,7 +26,7 @@ import os
 import textwrap
 from typing import Callable
 
-__all__ = ["NotInlinable", "inline"]
+__all__ = ["NotInlinable", "inline", "inline_source"]
 
 _counter = itertools.count()
 
@@ -190,6 +190,19 @@ def _one_line_each(module: ast.Module) -> ast.Module:
     return module
 
 
+def _compile(node: ast.FunctionDef, terms: dict, namespace: dict, filename: str) -> Callable:
+    """The flat copy of ``node`` (its calls of ``terms`` inlined) compiled with globals ``namespace``."""
+    node = _flatten(node, terms)
+    params = {a.arg for a in node.args.args}
+    node.body = _free_dead(_propagate_copies(_split_tuple_assignments(node.body)), params)
+    module = _one_line_each(ast.fix_missing_locations(ast.Module([node], type_ignores=[])))
+    local: dict = {}
+    exec(compile(module, filename, "exec"), namespace, local)
+    flat = local[node.name]
+    flat.__inline_terms__ = terms
+    return flat
+
+
 def inline(*functions: Callable) -> Callable:
     """Decorator: the flat copy of a function whose statements ``targets = term(...)`` call one of the
     term ``functions`` (by name).
@@ -202,16 +215,27 @@ def inline(*functions: Callable) -> Callable:
         if os.environ.get("MUTANT_UNDER_TEST") is not None:  # under mutmut (tools/mutation.py) every function
             return func  # is a trampoline to its mutants: run the composition, the readable source
         try:
-            node = _flatten(_tree(func), terms)
+            flat = _compile(_tree(func), terms, func.__globals__, f"<inlined {func.__module__}.{func.__qualname__}>")
         except NotInlinable:
             return func
-        params = {a.arg for a in node.args.args}
-        node.body = _free_dead(_propagate_copies(_split_tuple_assignments(node.body)), params)
-        module = _one_line_each(ast.fix_missing_locations(ast.Module([node], type_ignores=[])))
-        namespace: dict = {}
-        exec(compile(module, f"<inlined {func.__module__}.{func.__qualname__}>", "exec"), func.__globals__, namespace)
-        flat = functools.wraps(func)(namespace[func.__name__])
-        flat.__inline_terms__ = terms
-        return flat
+        return functools.wraps(func)(flat)
 
     return decorate
+
+
+def inline_source(source: str, terms: tuple, namespace: dict, filename: str) -> Callable:
+    """The flat copy of the one function defined by ``source`` (a composite written by a program, e.g.
+    a fuzzy system's rules over their membership terms), its calls of ``terms`` inlined, with globals
+    ``namespace``. Under mutmut, or if a term is not of the inlinable shape, the composition itself."""
+    node = ast.parse(source).body[0]
+    if not isinstance(node, ast.FunctionDef):
+        raise NotInlinable(f"inline_source: {filename} does not define a function")
+    namespace = {**namespace, **{f.__name__: f for f in terms}}
+    if os.environ.get("MUTANT_UNDER_TEST") is None:
+        try:
+            return _compile(copy.deepcopy(node), {f.__name__: f for f in terms}, namespace, filename)
+        except NotInlinable:
+            pass
+    local: dict = {}
+    exec(compile(ast.Module([node], type_ignores=[]), filename, "exec"), namespace, local)
+    return local[node.name]
