@@ -40,7 +40,7 @@ TaskSpaceTwoLink-v0:
   scenario: paper
   vec_env: dummy
   env_kwargs: {horizon: 0.5}
-  eval: {freq: 1024, scenarios: [paper], seeds: [0], horizon: 0.3}
+  eval: {freq: 1024, scenarios: [randomized], seeds: [1000], horizon: 0.3}
   checkpoint_freq: 1024
 """
 
@@ -277,13 +277,13 @@ def test_residual_run_starts_from_the_fuzzy_smc(tmp_path):
     cfg = tmp_path / "res.yaml"
     cfg.write_text(TINY.replace("checkpoint_freq: 1024", "residual: {fraction: 0.05}")
                    .replace("log_std_init=-2", "log_std_init=-3")
-                   .replace("seeds: [0], horizon: 0.3", "seeds: {paper: [0]}, horizon: 1.2"))
+                   .replace("seeds: [1000], horizon: 0.3", "seeds: {randomized: [1000]}, horizon: 1.2"))
     out = tmp_path / "out"
     train_from_config("ppo-residual", cfg, out=out, timesteps=512, progress_bar=False)
     with open(out / "eval.csv", newline="") as fh:
         first = next(csv.DictReader(fh))
-    env = gym.make("TaskSpaceTwoLink-v0", horizon=1.2)
-    fsmc = run_episode(agents.make("fsmc", env), env, seed=0).metrics
+    env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized", horizon=1.2)
+    fsmc = run_episode(agents.make("fsmc", env), env, seed=1000).metrics
     assert int(first["timesteps"]) == 0
     assert float(first["rmse"]) == pytest.approx(fsmc["rmse"], rel=1e-12)  # zero-initialized: exactly the fsmc
     agent = ResidualPPOAgent(env, path=out / "best")
@@ -301,7 +301,7 @@ def test_config_numbers_as_rl_zoo3_writes_them(tmp_path):
     path.write_text("n_timesteps: 1e6\nn_envs: 4\neval: {freq: 2.0e4, seeds: 3}\nlearning_rate: 3e-4\n")
     cfg = load_config("ppo", path)  # PyYAML reads 1e6 as a string and 2.0e4 as a float
     assert (cfg.n_timesteps, cfg.eval.freq, cfg.eval.seeds, cfg.ppo_kwargs["learning_rate"]) == \
-        (1_000_000, 20_000, {"paper": [3]}, 3e-4)
+        (1_000_000, 20_000, {"randomized": [3]}, 3e-4)
     assert cfg.checkpoint_every() == 100_000  # a tenth of the run by default
     path.write_text("checkpoint_freq: 0\n")
     assert load_config("ppo", path).checkpoint_every() == 0

@@ -38,7 +38,7 @@ batch_size: 64
 n_epochs: 1
 vec_env: dummy
 env_kwargs: {{horizon: 0.5}}
-eval: {{freq: 0, scenarios: [paper], seeds: [0], horizon: 1.5}}
+eval: {{freq: 0, scenarios: [randomized], seeds: [1000], horizon: 1.5}}
 {checkpoint}
 """)
     return path

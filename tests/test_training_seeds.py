@@ -34,7 +34,7 @@ n_epochs: 2
 vec_env: native
 scenario: training
 env_kwargs: {horizon: 0.5}
-eval: {freq: 1024, split: validation, scenarios: [paper], seeds: {paper: [1000]}, horizon: 0.3}
+eval: {freq: 1024, split: validation, scenarios: [randomized], seeds: {randomized: [1000]}, horizon: 0.3}
 checkpoint_freq: 0
 """
 

@@ -126,8 +126,8 @@ class EvalConfig:
     a scenario of the test split only, or a seed in the test range, is refused all the same."""
 
     freq: int = field(default=50_000, metadata=checked(count(0)))
-    scenarios: tuple = field(default=("paper",), metadata=checked(_scenario_names))
-    seeds: Any = field(default=(0,))
+    scenarios: tuple = field(default=("randomized",), metadata=checked(_scenario_names))
+    seeds: Any = field(default=(1000,))     # a validation seed of a validation scenario (never the paper one: a test scenario)
     horizon: float | None = field(default=None, metadata=checked(optional(positive())))
     best_metric: str = field(default="rmse", metadata=checked(choice(BEST_METRICS)))
     max_hf_share: float | None = field(default=None, metadata=checked(optional(real(0.0, 1.0, low_open=True))))
