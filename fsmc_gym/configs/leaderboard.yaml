@@ -24,3 +24,5 @@ chatter_share: 0.5     # display only: the HF-share flag column; it decides no r
 quick:                 # `fsmc-gym leaderboard --quick`
   horizon: 2.0          # 1 s metric window after the settle window: a smoke test of the pipeline
   episodes: 2
+  scenarios: [paper, circle_reverse, point_to_point, heavy_disturbance, arm_beyond, measurement_noise,
+              actuator_lag]   # one per kind of shift (reference, disturbance, arm, sensors, actuators): 13 measured 63 s CPU

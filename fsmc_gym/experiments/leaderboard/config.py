@@ -19,7 +19,9 @@ key                     meaning
 ``chatter_share``       display only: the ``HF share`` flag column marks a joint share above this, in
                         (0, 1] (default 0.5); it decides no rank
 ``quick``               a mapping of ``horizon``, ``episodes``, ``seeds``, ``scenarios``, ``agents`` that
-                        ``fsmc-gym leaderboard --quick`` lays over the keys above
+                        ``fsmc-gym leaderboard --quick`` lays over the keys above (with splits, its
+                        ``scenarios`` are a subset of the test split; ``--quick --split validation``
+                        runs the validation split's own)
 ======================  ==========================================================================
 
 Every bad value raises :class:`LeaderboardError` naming the file and the key, through the shared
@@ -136,6 +138,8 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test") -> L
             if key in data and not (quick and key in quick_part):
                 (at / key).fail(f"comes from splits.{split} in a config with splits; remove it")
         chosen = splits[split]
+        if quick and "scenarios" in quick_part and split != "test":
+            del data["scenarios"]  # quick.scenarios pick from the test split; another split runs its own
         episodes = integer(1)(data.pop("episodes", 5), at / "episodes")
         data.setdefault("scenarios", list(chosen.scenarios))
         data["seeds"] = list(chosen.seeds(episodes))
