@@ -28,6 +28,8 @@ INFO_PAIRS = ("q", "dq", "x", "dx", "x_ref", "dx_ref", "ddx_ref", "torque", "dis
 """The info's arrays of two entries, in their order in the step's new array (after the observation)."""
 _ROWS = (OBS_SIZE + 1) // 2 + len(INFO_PAIRS)  # the step's new array as rows of two: observation, pad, pairs
 _pack = struct.Struct(f"{2 * _ROWS}d").pack_into  # a step's floats into its new array, exactly (native float64)
+_SIZE, _empty = 2 * _ROWS, np.empty
+_observation = EpisodeRules.observation
 _info_rows = itemgetter(*range((OBS_SIZE + 1) // 2, _ROWS))  # the pairs' rows (views) of that array as (_ROWS, 2)
 
 
@@ -337,8 +339,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             self._trace.append((x, y))
         u1, u2 = self._u
         # one new array a step: the observation, a pad, then the info's pairs as rows (no overlap)
-        flat = np.empty(2 * _ROWS)
-        _pack(flat, 0, *EpisodeRules.observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t), 0.0,
+        flat = _empty(_SIZE)
+        _pack(flat, 0, *_observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t), 0.0,
               q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy)
         self._info_rows = _info_rows(flat.reshape(_ROWS, 2))
         self._obs = obs = flat[:OBS_SIZE]
@@ -368,8 +370,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         if self.render_mode is not None:
             self._trace.append((x, y))
         u1, u2 = self._u
-        flat = np.empty(2 * _ROWS)
-        _pack(flat, 0, *EpisodeRules.observation(*measured, ref, u1, u2, t), 0.0,
+        flat = _empty(_SIZE)
+        _pack(flat, 0, *_observation(*measured, ref, u1, u2, t), 0.0,
               q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy)
         self._info_rows = _info_rows(flat.reshape(_ROWS, 2))
         self._obs = obs = flat[:OBS_SIZE]

@@ -199,8 +199,7 @@ class EpisodeRules:
         singular = abs(sin_q2) < self.min_abs_sin_q2
         inside = NEAR_SINGULARITY * singular + LEFT_WORKSPACE * (error_norm > self.max_error) * (1 - singular)
         code = inside * bounded + (STATE_NOT_FINITE + (STATE_BOUND - STATE_NOT_FINITE) * finite) * (1 - bounded)
-        tracking, chattering, reward = reward_terms(error_norm, torque_change_norm, self.reward_config,
-                                                    exp=xp.exp, tanh=xp.tanh)
+        tracking, chattering, reward = reward_terms(error_norm, torque_change_norm, self.reward_config, xp.exp, xp.tanh)
         return (code, tracking, chattering, reward - self.penalty * (code != NOT_TERMINATED),
                 (steps >= self.max_episode_steps) & (code == NOT_TERMINATED))
 
