@@ -40,6 +40,7 @@ import numpy as np
 from gymnasium import spaces
 
 from fsmc_gym.elementwise import FLOATS
+from fsmc_gym.inline import inline
 from fsmc_gym.metrics import reward_terms
 from fsmc_gym.model import ArmParams, inverse_kinematics, task_state
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
@@ -184,6 +185,7 @@ class EpisodeRules:
         w, a = self.max_joint_speed, self.max_joint_angle
         return (abs(dq1) <= w) & (abs(dq2) <= w) & (abs(q1) <= a) & (abs(q2) <= a)
 
+    @inline(reward_terms)
     def outcome(self, bounded, finite, sin_q2, error_norm, torque_change_norm, steps, xp=FLOATS) -> tuple:
         """``(code, tracking, chattering, reward, truncated)`` of a step.
 
@@ -193,6 +195,8 @@ class EpisodeRules:
         * the reward terms of the env's docstring (:func:`fsmc_gym.metrics.reward_terms`) and the
           reward, the termination penalty included if ``code``;
         * ``truncated``: at the horizon (``steps >= max_episode_steps``) and not terminated.
+
+        Run as a flat copy (:mod:`fsmc_gym.inline`: the reward terms without a call).
         """
         # the first check that fails gives the code; selections by 0/1 products of the checks (booleans
         # or boolean arrays), which cost no call on floats
