@@ -1,4 +1,4 @@
-"""The ``fsmc-gym`` command line: ``evaluate``, ``reproduce``, ``train``, ``leaderboard``, ``render``.
+"""The ``fsmc-gym`` command line: ``evaluate``, ``reproduce``, ``train``, ``leaderboard``, ``tune``, ``render``.
 
 The command line sits in the experiments layer, above the agents and the environment core. Only
 ``train`` defers its import (stable-baselines3 and torch take seconds), so ``--help`` stays quick.
@@ -22,6 +22,7 @@ import gymnasium as gym
 import agents
 from fsmc_gym.evaluation import run_episode
 from fsmc_gym.experiments.animation import render_episode
+from fsmc_gym.experiments.executors import EXECUTORS, make_executor
 from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, LeaderboardInterrupted, run_leaderboard
 from fsmc_gym.experiments.reproduction import reproduce
 from fsmc_gym.metrics import METRICS, require_metric_window
@@ -93,8 +94,16 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.out:  # before _output_folder creates it: nothing is made inside the shipped models
         check_out_folder(Path(args.out), args.force)
     if args.seeds is not None:  # independent runs into <out>/seed-<k>/, a local process pool
+        if args.executor == "ray":  # the same run_job, each seed a Ray task
+            # Deferred on purpose: the training module imports stable-baselines3 and torch.
+            from fsmc_gym.experiments.training.seeds import run_job
+
+            ray_ex = make_executor("ray", address=args.ray_address)
+            executor = lambda jobs: ray_ex.map(run_job, [(job,) for job in jobs])  # noqa: E731
+        else:
+            executor = local_executor(args.workers)
         summary = train_seeds(args.algo, args.config, args.seeds, out=args.out, timesteps=args.timesteps,
-                              force=args.force, executor=local_executor(args.workers))
+                              force=args.force, executor=executor)
         print(json.dumps({k: summary[k] for k in ("seeds", "best_seed", "wall_seconds")}))
         stopped = next((r["interrupted"] for r in summary["runs"] if r["interrupted"]), None)
         return 128 + signal.Signals[stopped] if stopped else int(any(r["error"] for r in summary["runs"]))
@@ -109,13 +118,40 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_leaderboard(args: argparse.Namespace) -> int:
+    executor = make_executor("ray", address=args.ray_address) if args.executor == "ray" else None
     try:
         run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, _output_folder(args.out),
-                        quick=args.quick, workers=args.workers, progress=not args.no_progress, split=args.split)
+                        quick=args.quick, workers=args.workers, progress=not args.no_progress, split=args.split,
+                        executor=executor)
     except LeaderboardInterrupted as stop:
         print(f"fsmc-gym leaderboard: {stop}", file=sys.stderr)
         return stop.exit_code
+    finally:
+        if executor is not None:
+            executor.close()
     return 0
+
+
+def cmd_tune(args: argparse.Namespace) -> int:
+    # Deferred on purpose: tuning imports optuna (and SQLAlchemy), a second; only `tune` needs it.
+    from fsmc_gym.experiments import tuning
+
+    suite = tuning.validation_suite(args.episodes, args.horizon)
+    with make_executor(args.executor, workers=args.workers, address=args.ray_address) as executor:
+        summary = tuning.tune(args.agent, args.trials, storage=args.storage, study_name=args.study, suite=suite,
+                              executor=executor, parallel=args.workers if args.executor == "local" else args.parallel,
+                              seed=args.seed)
+    path = tuning.write_tuned_config(summary, command=tuning.command_line()) if args.write else None
+    print(json.dumps({k: summary[k] for k in ("agent", "trials", "best_score", "best_gains", "suite_hash")}
+                     | {"written": str(path) if path else None}))
+    return 0
+
+
+def _executor_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--executor", choices=EXECUTORS, default="local",
+                   help="local: a process pool on this machine (default); ray: Ray tasks (docs/cluster.md)")
+    p.add_argument("--ray-address", default=None,
+                   help="with --executor ray: the cluster to join (default $RAY_ADDRESS, else a local Ray of 2 CPUs)")
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -155,6 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="independent runs, one per training seed (0-999), into <out>/seed-<k>/ and <out>/summary.json")
     p.add_argument("--workers", type=_positive_int, default=2, help="with --seeds: parallel runs (at most 2)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _executor_options(p)
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("leaderboard", help="evaluate every agent over the scenario suite")
@@ -165,7 +202,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the held-out split to evaluate: test (the reported board) or validation (selection, tuning)")
     p.add_argument("--workers", type=_positive_int, default=1, help="parallel worker processes")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _executor_options(p)
     p.set_defaults(func=cmd_leaderboard)
+
+    p = sub.add_parser("tune", help="tune a classical agent's gains on the validation split (Optuna TPE)")
+    p.add_argument("agent", help="ctc, smc, bl-smc, fsmc or sta-smc")
+    p.add_argument("--trials", type=_positive_int, required=True, help="trials to add to the study")
+    p.add_argument("--storage", default=None, help="Optuna RDB storage URL (default sqlite:///runs/tuning/<agent>.db)")
+    p.add_argument("--study", default=None, help="the study's name (default: the agent)")
+    p.add_argument("--episodes", type=_positive_int, default=3, help="validation seeds per stochastic scenario")
+    p.add_argument("--horizon", type=_positive_float, default=4.0, help="validation episode length [s] (default 4)")
+    p.add_argument("--seed", type=_seed, default=0, help="the TPE sampler's seed")
+    p.add_argument("--workers", type=_positive_int, default=1, help="local: trials evaluated at once (processes)")
+    p.add_argument("--parallel", type=_positive_int, default=2, help="ray: trials evaluated at once (tasks)")
+    p.add_argument("--no-write", dest="write", action="store_false",
+                   help="do not write configs/agents/<agent>-tuned.yaml")
+    _executor_options(p)
+    p.set_defaults(func=cmd_tune)
 
     p = sub.add_parser("render", help="an animation (GIF) of one episode of an agent")
     p.add_argument("agent")

@@ -186,8 +186,13 @@ def _exit_when_orphaned(parent_pid: int) -> None:
     os._exit(1)
 
 
-def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, workers: int) -> Iterator[list[dict]]:
-    """The rows of each job as it finishes, in ``workers`` spawned processes or in this one."""
+def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, workers: int,
+             executor=None) -> Iterator[list[dict]]:
+    """The rows of each job as it finishes, in ``workers`` spawned processes or in this one; or on
+    ``executor`` (:mod:`fsmc_gym.experiments.executors`, e.g. Ray tasks) when one is given."""
+    if executor is not None:
+        yield from executor.imap_unordered(run_job, [(job, cfg, cells_dir) for job in jobs])
+        return
     if workers <= 1 or len(jobs) <= 1:
         for job in jobs:
             yield run_job(job, cfg, cells_dir)

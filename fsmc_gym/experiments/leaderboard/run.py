@@ -83,8 +83,9 @@ def _lock(out: Path) -> FileLock:
 
 
 def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, workers: int = 1,
-                    progress: bool = True, split: str = "test") -> dict:
-    """Evaluate every cell not yet in ``out/cells`` and write the leaderboard; returns a summary
+                    progress: bool = True, split: str = "test", executor=None) -> dict:
+    """Evaluate every cell not yet in ``out/cells`` and write the leaderboard (on ``executor``, an
+    :class:`~fsmc_gym.experiments.executors.Executor`, when given; else ``workers`` local processes); returns a summary
     ``{"computed": n, "reused": m, "rows": [...], "table": [...]}``."""
     cfg = load_config(config, quick=quick, split=split)
     out = _output_folder(Path(out))
@@ -101,7 +102,7 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
             # closing(): the workers are stopped here, wherever the interrupt lands, not when the
             # generator is collected
             try:
-                with closing(run_jobs(jobs_of(todo), cfg, str(store.directory), workers)) as finished_jobs:
+                with closing(run_jobs(jobs_of(todo), cfg, str(store.directory), workers, executor)) as finished_jobs:
                     for job_rows in finished_jobs:
                         for row in job_rows:
                             done[row["key"]] = row
