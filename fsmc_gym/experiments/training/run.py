@@ -14,6 +14,11 @@
   and ``learning_curve.png``, ``train_info.json`` (wall time, timesteps, versions), ``tb/``
   (TensorBoard).
 
+The training seed ``seed`` seeds PPO and its networks, and the ``n_envs`` training envs with the block
+``seed * n_envs ... (seed + 1) * n_envs - 1`` (:func:`env_seeds`), which must lie in the training
+split's seed range (``configs/leaderboard.yaml``): runs of different seeds draw disjoint episodes,
+and none is a validation or test episode. Several seeds: :mod:`.seeds`.
+
 SIGINT (Ctrl-C) and SIGTERM stop the run at the next step: the model as it is is saved like a
 finished one (``final/`` and the kept agent at the top of the folder) and :class:`TrainingInterrupted`
 says where; the CLI prints that one line and exits with ``128 + signal`` (130 for Ctrl-C). A second
