@@ -1,0 +1,217 @@
+"""Tuning the classical agents' gains on the validation split (issue 11 item 1): ``fsmc-gym tune AGENT``.
+
+**Search space.** Each gain of the agent's kind is its base gain file's value (the paper's, Table 2,
+and Table 3 setting 2 for ``phi``) times a factor drawn log-uniformly from
+:data:`FACTOR_BOUNDS` = [0.1, 10] (both task axes scaled together, so the paper's axis ratio is kept
+and a trial has one dimension per gain):
+
+=========  ======================  ==============================================================
+agent      gains tuned             base values (x axis, y axis)
+=========  ======================  ==============================================================
+ctc        lam, A                  lam (50, 100) 1/s, A (90, 100) N s/m
+smc        lam, K, A               K (100, 200) N
+bl-smc     lam, K, A, phi          phi (0.15, 0.05) m/s (bl-smc.yaml, Table 3 setting 2)
+fsmc       lam, K, A, gamma        gamma (0.5, 0.5) m/s (its boundary layer is gamma/2 wide, DESIGN E4)
+sta-smc    lam, A, k1, k2          k1 (18, 27) N/(m/s)^(1/2), k2 (40, 40) N/s (sta-smc.yaml)
+=========  ======================  ==============================================================
+
+(``smc`` has no boundary layer: its ``phi`` does not exist, so it tunes lam, K, A.)
+
+**Objective** (maximized): the board's score (:func:`~fsmc_gym.experiments.leaderboard.score.score_terms`,
+the function the board ranks by) averaged like the board -- the mean over the validation split's
+scenarios of each scenario's mean over its seeds -- on the **validation split only** (scenarios and
+seeds of ``configs/leaderboard.yaml``'s ``splits.validation``; :func:`fsmc_gym.splits.validation_only`
+checks what the objective is handed). A trial's episodes of one scenario run at once in the native
+vector env (:func:`fsmc_gym.evaluation.run_episodes`).
+
+**Study.** Optuna's TPE sampler (seeded) over an RDB storage (SQLite by default,
+``runs/tuning/<agent>.db``, study ``<agent>``): a second run with the same storage and study adds
+trials to it (resumes). Trials are asked in batches of ``parallel`` and evaluated on an executor
+(:mod:`fsmc_gym.experiments.executors`: local processes or Ray tasks), then told to the study by
+this process, so only the driver touches the storage.
+
+**Output.** The best trial's gains as ``configs/agents/<agent>-tuned.yaml`` (``agent:`` the kind,
+``extends:`` the base gain file, the tuned gains), with a comment header: trials, best validation
+score, the validation suite's hash, the date and the command.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import gymnasium as gym
+import numpy as np
+
+import agents
+from fsmc_gym.evaluation import run_episodes
+from fsmc_gym.experiments.executors import Executor, LocalExecutor
+from fsmc_gym.experiments.leaderboard.cells import is_stochastic
+from fsmc_gym.experiments.leaderboard.score import score_terms
+from fsmc_gym.resources import AGENT_CONFIG_DIR
+from fsmc_gym.scenario import load_scenario, resolve_scenario_path
+from fsmc_gym.splits import load_splits, validation_only
+
+__all__ = ["FACTOR_BOUNDS", "SEARCH_SPACE", "ValidationSuite", "evaluate_gains", "suite_hash", "tune",
+           "validation_suite", "write_tuned_config"]
+
+FACTOR_BOUNDS = (0.1, 10.0)
+"""The log-uniform range of each gain's factor on its base value (module docstring)."""
+SEARCH_SPACE: dict[str, tuple[str, tuple[str, ...]]] = {
+    "ctc": ("ctc", ("lam", "A")),
+    "smc": ("smc", ("lam", "K", "A")),
+    "bl-smc": ("bl-smc", ("lam", "K", "A", "phi")),
+    "fsmc": ("fsmc", ("lam", "K", "A", "gamma")),
+    "sta-smc": ("sta-smc", ("lam", "A", "k1", "k2")),
+}
+"""Agent -> (its base gain file, the gains tuned)."""
+DEFAULT_EPISODES = 3
+DEFAULT_HORIZON = 4.0
+
+
+@dataclass(frozen=True)
+class ValidationSuite:
+    """What a trial runs: scenarios of the validation split, their seeds, an episode length [s]."""
+
+    scenarios: tuple[str, ...]
+    seeds: tuple[int, ...]
+    horizon: float | None
+    cutoff_hz: float = 10.0
+
+    def as_dict(self) -> dict:
+        return {"scenarios": list(self.scenarios), "seeds": list(self.seeds), "horizon": self.horizon,
+                "cutoff_hz": self.cutoff_hz}
+
+
+def validation_suite(episodes: int = DEFAULT_EPISODES, horizon: float | None = DEFAULT_HORIZON) -> ValidationSuite:
+    """The validation split's scenarios with its first ``episodes`` seeds, episodes of ``horizon`` s
+    (``None``: each scenario's own)."""
+    split = load_splits()["validation"]
+    return ValidationSuite(tuple(split.scenarios), split.seeds(episodes), horizon)
+
+
+def suite_hash(suite: ValidationSuite) -> str:
+    """A short hash of the suite and of every scenario file it reads."""
+    parts = {"suite": suite.as_dict(), **{s: resolve_scenario_path(s).read_text() for s in suite.scenarios}}
+    return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def base_gains(agent: str) -> dict[str, np.ndarray]:
+    """The base values of the tuned gains of ``agent`` (its base gain file, merged over what it extends)."""
+    base, names = _space(agent)
+    config = agents.load_config(base)
+    return {name: np.asarray(config[name], dtype=float) for name in names}
+
+
+def _space(agent: str) -> tuple[str, tuple[str, ...]]:
+    if agent not in SEARCH_SPACE:
+        raise ValueError(f"tune: agent {agent!r} has no search space; tunable: {sorted(SEARCH_SPACE)}")
+    return SEARCH_SPACE[agent]
+
+
+def gains_of(agent: str, factors: dict[str, float]) -> dict[str, list[float]]:
+    """The gains ``base * factor`` per tuned gain (both axes), as plain lists."""
+    return {name: [float(v) for v in np.ravel(value * factors[name])] for name, value in base_gains(agent).items()}
+
+
+def evaluate_gains(agent: str, gains: dict, suite: ValidationSuite) -> float:
+    """The objective (module docstring): the board's score of ``agent`` with ``gains`` over ``suite``,
+    the mean over scenarios of the mean over seeds; ``suite`` must be validation only."""
+    seeds = {name: suite.seeds for name in suite.scenarios}
+    validation_only(suite.scenarios, seeds, f"tune {agent}")
+    base, _ = _space(agent)
+    means = []
+    for name in suite.scenarios:
+        sc = load_scenario(name, **({"horizon": suite.horizon} if suite.horizon else {}))
+        episode_seeds = list(suite.seeds) if is_stochastic(sc) else list(suite.seeds[:1])
+        policy = agents.make(base, gym.make("TaskSpaceTwoLink-v0", scenario=sc), **gains)
+        vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(episode_seeds), scenario=sc)
+        records = run_episodes(policy, vec, episode_seeds, cutoff_hz=suite.cutoff_hz)
+        vec.close()
+        means.append(math.fsum(score_terms(r, sc)["score"] for r in records) / len(records))
+    return math.fsum(means) / len(means)
+
+
+def _trial(agent: str, factors: dict[str, float], suite: ValidationSuite) -> float:
+    """One trial's objective, a module-level function so that a process pool or Ray can run it."""
+    try:
+        return evaluate_gains(agent, gains_of(agent, factors), suite)
+    except (ValueError, FloatingPointError):  # gains the controller refuses: the worst score
+        return -math.inf
+
+
+def tune(agent: str, trials: int, storage: str | None = None, study_name: str | None = None,
+         suite: ValidationSuite | None = None, executor: Executor | None = None, parallel: int = 1,
+         seed: int = 0, objective: Callable[[str, dict, ValidationSuite], float] | None = None) -> dict:
+    """Add ``trials`` trials to the study (module docstring) and return its summary: ``trials`` (in
+    the study, all runs), ``best_score``, ``best_factors``, ``best_gains``, ``suite``, ``suite_hash``."""
+    # Deferred on purpose: optuna (and its SQLAlchemy) takes a second to import; only `tune` needs it.
+    import optuna
+
+    _space(agent)
+    if trials < 1:
+        raise ValueError(f"--trials must be >= 1, got {trials}")
+    suite = suite or validation_suite()
+    validation_only(suite.scenarios, {s: suite.seeds for s in suite.scenarios}, f"tune {agent}")
+    storage = storage or f"sqlite:///{Path('runs/tuning') / (agent + '.db')}"
+    if storage.startswith("sqlite:///"):
+        Path(storage[len("sqlite:///"):]).parent.mkdir(parents=True, exist_ok=True)
+    study_name = study_name or agent
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(study_name=study_name, storage=storage, direction="maximize", load_if_exists=True)
+    # a resumed study gets a sampler seeded past its trials: the same seed would redraw the startup points
+    study.sampler = optuna.samplers.TPESampler(seed=seed + len(study.trials), n_startup_trials=10)
+    executor = executor or LocalExecutor(1)
+    run = objective or _trial
+    lo, hi = FACTOR_BOUNDS
+    names = _space(agent)[1]
+    done = 0
+    while done < trials:
+        batch = [study.ask() for _ in range(min(parallel, trials - done))]
+        factors = [{n: t.suggest_float(n, lo, hi, log=True) for n in names} for t in batch]
+        values = executor.map(run, [(agent, f, suite) for f in factors])
+        for t, v in zip(batch, values):
+            if math.isfinite(v):
+                study.tell(t, v)
+            else:
+                study.tell(t, state=optuna.trial.TrialState.FAIL)
+        done += len(batch)
+    best = study.best_trial
+    return {"agent": agent, "study": study_name, "storage": storage, "trials": len(study.trials),
+            "added": trials, "best_score": best.value, "best_trial": best.number, "best_factors": best.params,
+            "best_gains": gains_of(agent, best.params), "suite": suite.as_dict(), "suite_hash": suite_hash(suite)}
+
+
+def write_tuned_config(summary: dict, directory: Path = AGENT_CONFIG_DIR, command: str | None = None) -> Path:
+    """``<directory>/<agent>-tuned.yaml`` from a :func:`tune` summary (module docstring)."""
+    agent = summary["agent"]
+    base, names = _space(agent)
+    kind = agents.load_config(base)["agent"]
+    suite = summary["suite"]
+    paper = base_gains(agent)
+    lines = [
+        f"# {agent} with gains tuned on the validation split (fsmc_gym/experiments/tuning.py): Optuna TPE,",
+        f"# {summary['trials']} trials in study {summary['study']!r}; best validation score {summary['best_score']:.6f}"
+        f" (trial {summary['best_trial']}).",
+        f"# Validation suite {suite['scenarios']}, seeds {suite['seeds']}, horizon {suite['horizon']} s; hash "
+        f"{summary['suite_hash']}.",
+        f"# {_dt.date.today().isoformat()}: {command or 'fsmc-gym tune ' + agent}",
+        "# Each gain = the base file's (paper) value times a factor in [0.1, 10]: "
+        + ", ".join(f"{n} x{summary['best_factors'][n]:.3g} (paper {list(map(float, paper[n]))})" for n in names) + ".",
+        f"agent: {kind}",
+        f"extends: {base}",
+        *(f"{n}: [{', '.join(f'{v:.6g}' for v in summary['best_gains'][n])}]" for n in names),
+    ]
+    path = Path(directory) / f"{agent}-tuned.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def command_line(argv: Sequence[str] | None = None) -> str:
+    return "fsmc-gym " + " ".join(sys.argv[1:] if argv is None else argv)
