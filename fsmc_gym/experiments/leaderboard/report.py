@@ -13,6 +13,7 @@ import fsmc_gym
 from fsmc_gym.experiments.leaderboard.cells import agent_fingerprint, atomic_write_bytes, stable_hash
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, SCORED, sensitivity
+from fsmc_gym.experiments.leaderboard.seeds import seeds_markdown
 from fsmc_gym.files import json_default
 from fsmc_gym.metrics import METRICS
 from fsmc_gym.scenario import resolve_scenario_path
@@ -136,12 +137,16 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict]) -> None:
-    """Write ``leaderboard.md``, ``.json`` and ``.csv`` into ``out`` (plots: :mod:`.plots`)."""
+def write_outputs(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict],
+                  seeds: list[dict] | None = None) -> None:
+    """Write ``leaderboard.md``, ``.json`` and ``.csv`` into ``out`` (plots: :mod:`.plots`); ``seeds``:
+    the learned agents over their training seeds (:mod:`.seeds`), a section of the md and json."""
     stamp = {"version": fsmc_gym.__version__, "config_hash": config_hash(cfg)}
-    atomic_write_bytes(out / "leaderboard.md", markdown(cfg, table, stamp, rows).encode())
+    text_md = markdown(cfg, table, stamp, rows) + "\n".join(seeds_markdown(seeds or [], cfg.split)) + ("\n" if seeds else "")
+    atomic_write_bytes(out / "leaderboard.md", text_md.encode())
     atomic_write_bytes(out / "leaderboard.json", json.dumps(
-        {**stamp, "config": cfg.as_dict(), "table": table, "cells": rows}, indent=1, default=json_default).encode())
+        {**stamp, "config": cfg.as_dict(), "table": table, "cells": rows, "learned_seeds": seeds or []}, indent=1,
+        default=json_default).encode())
     text = io.StringIO(newline="")
     writer = csv.DictWriter(text, fieldnames=[*CSV_KEYS, *(f for m in (*SCORED, *RANKED_METRICS) for f in (m, m + "_ci"))],
                             extrasaction="ignore")

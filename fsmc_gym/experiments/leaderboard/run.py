@@ -29,6 +29,8 @@ from fsmc_gym.experiments.leaderboard.config import LeaderboardError, load_confi
 from fsmc_gym.experiments.leaderboard.jobs import interrupts_as_keyboard, jobs_of, run_jobs
 from fsmc_gym.experiments.leaderboard.ranking import aggregate
 from fsmc_gym.experiments.leaderboard.report import write_outputs
+from fsmc_gym.experiments.leaderboard.seeds import seeds_summary
+from fsmc_gym.experiments.executors import LocalExecutor
 
 __all__ = ["LeaderboardBusy", "LeaderboardInterrupted", "run_leaderboard"]
 
@@ -117,12 +119,13 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         bar.close()
         rows = [done[c.key] for c in cells]
         table = aggregate(rows, cfg)
-        write_outputs(out, cfg, rows, table)
+        seeds = seeds_summary(cfg, out, executor or (LocalExecutor(workers) if workers > 1 else None))
+        write_outputs(out, cfg, rows, table, seeds)
         _plots(out, cfg, rows, table)
     finally:
         (out / ".lock.pid").unlink(missing_ok=True)
         lock.release()
-    return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table}
+    return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table, "seeds": seeds}
 
 
 def _plots(out: Path, cfg, rows: list[dict], table: list[dict]) -> None:

@@ -1,0 +1,151 @@
+"""The learned agents over their training seeds (issue 11 item 2, the board's side).
+
+For each learned agent of the board with training-seed folders (``models/<agent>/seeds/seed-<k>/``,
+:mod:`fsmc_gym.experiments.training.ship`), each seed's model runs on the board's own episodes (the
+split's scenarios and seeds, one vector env per scenario, :func:`fsmc_gym.evaluation.run_episodes`),
+scored by the board's score (:func:`.score.score_terms`). Per scenario, a seed's score is the mean over
+that scenario's episodes; the table gives, over the seeds, the interquartile mean and the stratified
+bootstrap 95 % interval (:mod:`fsmc_gym.experiments.rl_statistics`, rliable's definitions) of the
+score per scenario (a ``(seeds, 1)`` matrix) and over all scenarios (a ``(seeds, scenarios)`` matrix,
+stratified by scenario), and names the default seed (``agent.json``'s ``default_seed``: the model
+the board's main tables run).
+
+A seed's results per scenario are stored in ``<out>/seeds/<agent>/seed-<k>/<scenario>.json`` with a
+fingerprint of the model folder and the episodes, so a second run reuses them (resume).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+from pathlib import Path
+from typing import Sequence
+
+import gymnasium as gym
+
+import agents
+from fsmc_gym.evaluation import run_episodes
+from fsmc_gym.experiments.leaderboard.cells import atomic_write_bytes, is_stochastic
+from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
+from fsmc_gym.experiments.leaderboard.score import score_terms
+from fsmc_gym.experiments.rl_statistics import interquartile_mean, stratified_bootstrap_ci
+from fsmc_gym.resources import model_dir
+
+__all__ = ["seed_folders", "seed_job", "seeds_markdown", "seeds_summary", "seeds_table"]
+
+_SEED_DIR = re.compile(r"^seed-(\d+)$")
+
+
+def seed_folders(agent: str, models: Path | None = None) -> dict[int, Path]:
+    """``{k: models/<agent>/seeds/seed-k}`` of the folders holding a ``model.zip`` (empty when none)."""
+    root = (Path(models) / agent.replace("-", "_") if models else model_dir(agent)) / "seeds"
+    found = {}
+    for p in sorted(root.glob("seed-*")) if root.is_dir() else ():
+        m = _SEED_DIR.match(p.name)
+        if m and (p / "model.zip").is_file():
+            found[int(m.group(1))] = p
+    return dict(sorted(found.items()))
+
+
+def default_seed(agent: str, models: Path | None = None) -> int | None:
+    """``agent.json``'s ``default_seed`` of the shipped model folder, or ``None``."""
+    path = (Path(models) / agent.replace("-", "_") if models else model_dir(agent)) / "agent.json"
+    try:
+        return json.loads(path.read_text()).get("default_seed")
+    except (OSError, ValueError):
+        return None
+
+
+def _fingerprint(folder: Path, scenario: str, seeds: Sequence[int], cfg: LeaderboardConfig) -> str:
+    h = hashlib.sha256()
+    for name in ("model.zip", "vecnormalize.npz", "agent.json"):
+        p = folder / name
+        if p.is_file():
+            h.update(p.read_bytes())
+    h.update(json.dumps([scenario, list(seeds), cfg.horizon, cfg.backend, cfg.cutoff_hz]).encode())
+    return h.hexdigest()[:16]
+
+
+def seed_job(agent: str, seed: int, folder: str, scenario: str, cfg: LeaderboardConfig, out: str) -> dict:
+    """One seed's model on one scenario's board episodes: ``{agent, seed, scenario, scores: [...]}``,
+    stored under ``out`` (module docstring) and reused when the stored fingerprint matches."""
+    try:
+        # Deferred on purpose: torch is heavy and only the learned agents need it.
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:  # pragma: no cover
+        pass
+    sc = cfg.scenario(scenario)
+    episode_seeds = list(cfg.seeds if is_stochastic(sc) else cfg.seeds[:1])
+    path = Path(out) / agent / f"seed-{seed}" / f"{scenario}.json"
+    key = _fingerprint(Path(folder), scenario, episode_seeds, cfg)
+    try:
+        stored = json.loads(path.read_text())
+        if stored.get("fingerprint") == key:
+            return stored
+    except (OSError, ValueError):
+        pass
+    policy = agents.make(agent, gym.make("TaskSpaceTwoLink-v0", scenario=sc), path=folder)
+    vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(episode_seeds), scenario=sc)
+    records = run_episodes(policy, vec, episode_seeds, cutoff_hz=cfg.cutoff_hz)
+    vec.close()
+    result = {"agent": agent, "seed": seed, "scenario": scenario, "episode_seeds": episode_seeds,
+              "scores": [score_terms(r, sc)["score"] for r in records], "fingerprint": key}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(path, json.dumps(result).encode())
+    return result
+
+
+def seeds_table(results: Sequence[dict], scenarios: Sequence[str], defaults: dict[str, int | None]) -> list[dict]:
+    """Per agent: per scenario and over all (``"all"``) the IQM and the stratified bootstrap 95 % CI
+    over its training seeds of the seed's mean score (module docstring)."""
+    table = []
+    for agent in sorted({r["agent"] for r in results}):
+        per = {(r["seed"], r["scenario"]): math.fsum(r["scores"]) / len(r["scores"]) for r in results
+               if r["agent"] == agent}
+        seeds = sorted({s for s, _ in per})
+        matrix = [[per[(s, sc)] for sc in scenarios] for s in seeds]
+        columns = {"all": matrix, **{sc: [[row[j]] for row in matrix] for j, sc in enumerate(scenarios)}}
+        for scenario, m in columns.items():
+            lo, hi = stratified_bootstrap_ci(m)
+            table.append({"agent": agent, "scenario": scenario, "seeds": seeds, "default_seed": defaults.get(agent),
+                          "iqm": interquartile_mean(m), "ci_low": lo, "ci_high": hi,
+                          "per_seed": {s: (math.fsum(row) / len(row)) for s, row in zip(seeds, m)}})
+    return table
+
+
+def seeds_summary(cfg: LeaderboardConfig, out: Path, executor=None, models: Path | None = None) -> list[dict]:
+    """The :func:`seeds_table` of every learned agent of ``cfg`` with seed folders (``[]`` when none),
+    its seed jobs run on ``executor`` (an :class:`~fsmc_gym.experiments.executors.Executor`) or here."""
+    jobs = []
+    for agent in cfg.agents:
+        for seed, folder in seed_folders(agent, models).items():
+            jobs += [(agent, seed, str(folder), sc, cfg, str(Path(out) / "seeds")) for sc in cfg.scenarios]
+    if not jobs:
+        return []
+    results = executor.map(seed_job, jobs) if executor is not None else [seed_job(*j) for j in jobs]
+    defaults = {a: default_seed(a, models) for a in {j[0] for j in jobs}}
+    return seeds_table(results, cfg.scenarios, defaults)
+
+
+def seeds_markdown(table: Sequence[dict], split: str) -> list[str]:
+    """The board's section "Learned agents over training seeds" (empty without seeds)."""
+    if not table:
+        return []
+    body = []
+    for e in table:
+        per = ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items())
+        body.append(f"| {e['agent']} | {e['scenario']} | {len(e['seeds'])} | {e['default_seed']} | {e['iqm']:.4f} | "
+                    f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}] | {per} |")
+    return ["", "## Learned agents over training seeds", "",
+            f"Each training seed's model (models/<agent>/seeds/seed-<k>/) on the {split} episodes; per scenario a "
+            "seed's score is its mean over the scenario's episodes. IQM = interquartile mean over the seeds "
+            "(\"all\": pooled over seeds x scenarios); CI = stratified bootstrap 95 % percentile interval "
+            "(2000 resamples, seeds resampled within each scenario; rliable's definitions, "
+            "fsmc_gym/experiments/rl_statistics.py). With 3 seeds the IQM drops no seed (floor(3/4) = 0) and "
+            "the interval is coarse. The main tables run the default seed's model.", "",
+            "| agent | scenario | seeds | default seed | IQM score | 95 % CI | per seed |",
+            "|---|---|---|---|---|---|---|", *body]
