@@ -366,3 +366,26 @@ def test_a_shorter_horizon_truncates_once_under_the_registered_time_limit():
     env.reset(seed=0)
     flags = [env.step(np.zeros(2, np.float32))[3] for _ in range(20)]
     assert flags == [False] * 19 + [True] and env.unwrapped.spec.max_episode_steps == 20
+
+
+def test_observation_and_info_arrays_are_fresh_and_disjoint():
+    """One new array per step: the observation and the info pairs (fsmc_gym.env.INFO_PAIRS) are views
+    of it that overlap neither each other nor anything returned by another call; all writable."""
+    from fsmc_gym.env import INFO_PAIRS
+
+    env = gym.make("TaskSpaceTwoLink-v0")
+    returned = [env.reset(seed=0)]
+    for a in ([0.1, -0.2], [3.0, 0.0]):
+        obs, _, _, _, info = env.step(np.array(a, np.float32))
+        returned.append((obs, info))
+    arrays = []
+    for obs, info in returned:
+        pairs = [k for k, v in info.items() if isinstance(v, np.ndarray)]
+        assert pairs == list(INFO_PAIRS) and all(info[k].shape == (2,) for k in pairs)
+        arrays += [obs, *(info[k] for k in pairs)]
+    assert all(a.flags.writeable and a.dtype == np.float64 for a in arrays)
+    for i, a in enumerate(arrays):
+        for b in arrays[i + 1:]:
+            assert not np.shares_memory(a, b)
+    obs, info = returned[-1]
+    assert obs[18:20].tolist() == info["torque"].tolist() == [1500.0, 0.0]  # the clipped torque, packed exactly

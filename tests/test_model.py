@@ -223,3 +223,41 @@ def test_params_reject_nonpositive_values():
         ArmParams(m2=-1.0)
     with pytest.raises(ValueError, match="ArmParams.I1"):
         ArmParams(I1=float("nan"))
+
+
+@settings(max_examples=30, deadline=None)
+@given(arms(), st.floats(0.2, 2.9), st.lists(st.floats(-3, 3), min_size=5, max_size=5))
+def test_rk4_substep_is_a_flat_copy_equal_to_its_composition(p, q2, v):
+    """The RK4 substep (its disturbance evaluations and rk4_step, itself a composite of
+    forward_dynamics) comes out flat and runs the composition's operations, on floats and rows."""
+    from fsmc_gym.backends.analytic import rk4_substep
+
+    dc = p.constants()
+    q1, w1, w2, a, b = v
+
+    def force(t):
+        return 4.0 * math.sin(t) + a, 4.0 * math.sin(t) - b
+
+    def forces(t):
+        return 4.0 * np.sin(t) + a, 4.0 * np.sin(t) - b
+
+    assert set(rk4_substep.__code__.co_names) <= {"cos", "sin"}, rk4_substep.__code__.co_names
+    args = (q1, q2, w1, w2, 10 * a, 10 * b, 9 * a, 9 * b, 8 * a, 8 * b, 0.25, 1e-3, 0.251)
+    flat = rk4_substep(dc, *args, force(0.25), force, FLOATS, FLOATS)
+    assert flat == rk4_substep.__wrapped__(dc, *args, force(0.25), force, FLOATS, FLOATS)
+    arrays = tuple(np.array([x, x]) for x in args)
+    rows = rk4_substep(dc, *arrays, forces(arrays[-3]), forces, ARRAYS, ARRAYS)
+    assert [float(r[0]) for r in rows[:4]] == list(flat[:4])
+
+
+def test_inline_source_flattens_a_generated_composite_and_keeps_unknown_calls():
+    from fsmc_gym.inline import inline_source
+
+    def twice(x, k):
+        y = k * x
+        return y + y
+
+    source = "def f(x):\n    a = twice(x, c)\n    b = other(a)\n    return a, b\n"
+    flat = inline_source(source, (twice,), {"c": 3.0, "other": abs}, "<test>")
+    assert "twice" not in flat.__code__.co_names and "other" in flat.__code__.co_names
+    assert flat(-2.0) == (-12.0, 12.0)

@@ -224,3 +224,29 @@ def test_engine_validates_its_inputs():
     with pytest.raises(ValueError):
         TSKSystem([], 1)
     assert tsk.evaluate([0.0]) == (0.0, 0.5)  # a list of floats takes the scalar path
+
+
+@settings(max_examples=100, deadline=None)
+@given(x=st.tuples(st.floats(-3, 3), finite, finite))
+def test_float_engine_is_flat_and_equals_the_array_path_bitwise(x):
+    """evaluate_floats is one flat function (no call per rule or membership: only xp's clip) that runs
+    the array path's operations, so the two agree to the last bit on finite inputs; a membership
+    without a term function is called, with the same result."""
+
+    class Tent(Interval):  # a membership function of its own: degree() only, no term()
+        def degree(self, x, xp):
+            return xp.maximum(0.0, 1.0 - abs(x) / self.hi)
+
+        def term(self):
+            return self.degree, ()
+
+    box = Interval(-500.0, 500.0)
+    for tsk in (fuzzy_smc_axis(0.5, 3000.0), fuzzy_smc_axis(1.7, 150.0),
+                TSKSystem([Rule((ZShaped(-1, 1), box, None), LinearConsequent(0.5, (1.0, -2.0, 0.25))),
+                           Rule((SShaped(-1, 1), None, Tent(0.0, 200.0)), LinearConsequent(-3.0, (0.0, 1.0, 1.0))),
+                           Rule((None, None, None), LinearConsequent(7.0))], 3)):
+        names = set(tsk.evaluate_floats.__code__.co_names)
+        assert not names & {"spline_degree", "interval_degree", "degree", "strength"}, names
+        y, total = tsk.evaluate_floats(x)
+        ya, ta = tsk.evaluate(np.array([x]))
+        assert total == ta[0] and (y == ya[0] or (math.isnan(y) and math.isnan(ya[0])))
