@@ -26,11 +26,12 @@ __all__ = ["INFO_PAIRS", "RESET_OPTIONS", "TaskSpaceTwoLinkEnv"]
 
 INFO_PAIRS = ("q", "dq", "x", "dx", "x_ref", "dx_ref", "ddx_ref", "torque", "disturbance")
 """The info's arrays of two entries, in their order in the step's new array (after the observation)."""
-_ROWS = (OBS_SIZE + 1) // 2 + len(INFO_PAIRS)  # the step's new array as rows of two: observation, pad, pairs
-_pack = struct.Struct(f"{2 * _ROWS}d").pack_into  # a step's floats into its new array, exactly (native float64)
-_SIZE, _empty = 2 * _ROWS, np.empty
-_observation = EpisodeRules.observation
+assert OBS_SIZE % 2 == 1  # the step's new array: the observation, one pad entry, the info's pairs
+_ROWS = (OBS_SIZE + 1) // 2 + len(INFO_PAIRS)  # ... as rows of two
+_SIZE = 2 * _ROWS
+_pack = struct.Struct(f"{_SIZE}d").pack_into  # a step's floats into its new array, exactly (native float64)
 _info_rows = itemgetter(*range((OBS_SIZE + 1) // 2, _ROWS))  # the pairs' rows (views) of that array as (_ROWS, 2)
+_empty, _observation = np.empty, EpisodeRules.observation  # the hot path's names, bound once
 
 
 class TaskSpaceTwoLinkEnv(gym.Env):
