@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
@@ -10,7 +11,11 @@ import zipfile
 import pytest
 import yaml
 
-pytest.importorskip("rl_zoo3")
+# Not importorskip: importing rl_zoo3 patches gymnasium's TimeLimit for the whole process (its
+# gym_patches add "TimeLimit.truncated" to every info), which changed other tests run after this one
+# in the same worker. rl_zoo3 runs in subprocesses only.
+if importlib.util.find_spec("rl_zoo3") is None:
+    pytest.skip("rl_zoo3 (the dev extra) is not installed", allow_module_level=True)
 
 from fsmc_gym.resources import AGENT_CONFIG_DIR  # noqa: E402
 
