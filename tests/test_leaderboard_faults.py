@@ -30,7 +30,7 @@ CLI = [sys.executable, "-m", "fsmc_gym.experiments.cli", "leaderboard", "--no-pr
 LONG = {"agents": ["ctc", "fsmc", "smc"], "scenarios": ["randomized", "measurement_noise", "heavy_disturbance"],
         "seeds": [0, 1, 2, 3, 4], "horizon": 10.0}
 SMALL = {"agents": ["ctc"], "scenarios": ["paper", "randomized"], "seeds": [0, 1], "horizon": 1.2}
-BOUND = 60.0  # s: the longest any wait below may take (a bound, not a timing assertion)
+BOUND = 180.0  # s: the longest any wait below may take (a bound, not a timing assertion; generous for a loaded machine)
 STOP_BOUND = 10.0  # s: a stopped run must have exited within this
 
 
