@@ -1,7 +1,7 @@
 """Tuning the classical agents' gains on the validation split (issue 11 item 1): ``fsmc-gym tune AGENT``.
 
 **Search space.** Each gain of the agent's kind is its base gain file's value (the paper's, Table 2,
-and Table 3 setting 2 for ``phi``) times a factor drawn log-uniformly from
+and Table 3 setting 1 for ``phi``) times a factor drawn log-uniformly from
 :data:`FACTOR_BOUNDS` = [0.1, 10] (both task axes scaled together, so the paper's axis ratio is kept
 and a trial has one dimension per gain):
 
@@ -10,7 +10,7 @@ agent      gains tuned             base values (x axis, y axis)
 =========  ======================  ==============================================================
 ctc        lam, A                  lam (50, 100) 1/s, A (90, 100) N s/m
 smc        lam, K, A               K (100, 200) N
-bl-smc     lam, K, A, phi          phi (0.15, 0.05) m/s (bl-smc.yaml, Table 3 setting 2)
+bl-smc     lam, K, A, phi          phi (0.75, 0.25) m/s (bl-smc.yaml = bl-smc-wide, Table 3 setting 1)
 fsmc       lam, K, A, gamma        gamma (0.5, 0.5) m/s (its boundary layer is gamma/2 wide, DESIGN E4)
 sta-smc    lam, A, k1, k2          k1 (18, 27) N/(m/s)^(1/2), k2 (40, 40) N/s (sta-smc.yaml)
 =========  ======================  ==============================================================
