@@ -262,14 +262,21 @@ def test_blow_up_and_singularity_terminations_match():
     assert "near_singularity" in reasons
 
 
+def _without_zoo_keys(out: tuple) -> tuple:
+    """``out`` without the info keys rl_zoo3 adds: importing rl_zoo3 (another test in this process may)
+    replaces gymnasium's TimeLimit by its PatchedTimeLimit, whose info carries "TimeLimit.truncated"."""
+    info = {k: v for k, v in out[-1].items() if k not in ("TimeLimit.truncated", "_TimeLimit.truncated")}
+    return (*out[:-1], info)
+
+
 def test_max_episode_steps_truncates_like_a_time_limit():
     a = np.zeros((2, 2), np.float32)
     vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, max_episode_steps=3)
     ref = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, vectorization_mode="sync", max_episode_steps=3)
-    compare(vec.reset(seed=0), ref.reset(seed=0))
+    compare(vec.reset(seed=0), _without_zoo_keys(ref.reset(seed=0)))
     for k in range(8):
         out = vec.step(a)
-        compare(out, ref.step(a), f"step {k}")
+        compare(out, _without_zoo_keys(ref.step(a)), f"step {k}")
     assert vec.max_episode_steps == 3
 
 
