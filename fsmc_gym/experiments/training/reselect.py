@@ -180,7 +180,8 @@ def ship_reselected(result: dict, models: Path | None = None) -> dict:
     seeds = [r["seed"] for r in good]
     selection = {"rule": "agents.ppo.callbacks.evaluation_score", **result["selection"],
                  "best_metric": result["best_metric"]}
-    shutil.rmtree(target / "seeds", ignore_errors=True)
+    for old in (target / "seeds").glob("seed-*"):  # the training run's seeds/summary.json stays
+        shutil.rmtree(old)
     for r in good:
         _ship_one(Path(r["run"]), Path(r["kept"]["folder"]), target / "seeds" / f"seed-{r['seed']}",
                   {"seed": r["seed"], "kept": r["kept"]["candidate"], "validation_score": r["kept"]["score"],

@@ -12,7 +12,7 @@ gamma: 0.99
 gae_lambda: 0.95
 clip_range: 0.2
 ent_coef: 0.0
-seed: 0
+seed: 2
 scenario: training
 env_kwargs:
   reward:
@@ -21,6 +21,9 @@ env_kwargs:
 eval:
   freq: 200000
   split: validation
+  scenarios:
+  - paper
+  - randomized
   seeds:
     paper:
     - 1000
