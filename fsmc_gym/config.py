@@ -55,7 +55,7 @@ import numpy as np
 import yaml
 
 __all__ = ["LIBYAML", "MAX_FILE_BYTES", "MAX_NODES", "At", "ConfigError", "check_fields", "check_instance", "checked", "choice",
-           "flag", "integer", "mapping", "name", "nonnegative", "optional", "pair", "positive", "read_yaml",
+           "flag", "integer", "mapping", "name", "name_list", "nonnegative", "optional", "pair", "positive", "read_yaml",
            "real", "short_repr"]
 
 LIBYAML: bool = bool(getattr(yaml, "__with_libyaml__", False))
@@ -375,6 +375,16 @@ def name() -> Checker:
 
     check.what = what  # type: ignore[attr-defined]
     return check
+
+
+def name_list(value: Any, at: At) -> tuple[str, ...]:
+    """A non-empty list of non-empty strings -> ``tuple`` (a nested list or a number is named by index)."""
+    if not isinstance(value, (list, tuple)) or not value:
+        at.fail("must be a non-empty list of names", value)
+    for i, item in enumerate(value):
+        if not isinstance(item, str) or not item:
+            (at / i).fail("must be a name (a string)", item)
+    return tuple(value)
 
 
 def optional(check: Checker) -> Checker:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
-from fsmc_gym.config import At, ConfigError, integer, mapping, read_yaml
+from fsmc_gym.config import At, ConfigError, integer, mapping, name_list, read_yaml
 from fsmc_gym.resources import LEADERBOARD_CONFIG
 
 __all__ = ["SPLITS", "HeldOutError", "Split", "load_splits", "parse_splits", "validation_only"]
@@ -32,15 +32,6 @@ what the board reports."""
 
 class HeldOutError(ConfigError):
     """Selection or tuning was handed a scenario or a seed outside the validation split."""
-
-
-def _strings(value: Any, at: At) -> tuple[str, ...]:
-    if not isinstance(value, (list, tuple)) or not value:
-        at.fail("must be a non-empty list of names", value)
-    for i, item in enumerate(value):
-        if not isinstance(item, str) or not item:
-            (at / i).fail("must be a name (a string)", item)
-    return tuple(value)
 
 
 @dataclass(frozen=True)
@@ -65,7 +56,7 @@ def _split(name: str, value: Any, at: At) -> Split:
     for key in ("scenarios", "seeds"):
         if key not in value:
             (at / key).fail("is required")
-    scenarios = _strings(value["scenarios"], at / "scenarios")
+    scenarios = name_list(value["scenarios"], at / "scenarios")
     seeds = value["seeds"]
     if not isinstance(seeds, (list, tuple)) or len(seeds) != 2:
         (at / "seeds").fail("must be an inclusive range [first, last] of seeds", seeds)

@@ -37,7 +37,7 @@ from typing import Any
 
 import agents
 from fsmc_gym.config import At, ConfigError, check_fields, check_instance, checked, choice, integer, mapping, \
-    optional, positive, read_yaml, real
+    name_list, optional, positive, read_yaml, real
 from fsmc_gym.metrics import require_metric_window
 from fsmc_gym.resources import LEADERBOARD_CONFIG
 from fsmc_gym.scenario import Scenario, load_scenario
@@ -55,16 +55,6 @@ class LeaderboardError(ConfigError):
     """A bad leaderboard config or run: the message names the file or folder and the key."""
 
 
-def _strings(value: Any, at: At) -> tuple[str, ...]:
-    """A non-empty list of strings (a nested list or a number is named)."""
-    if not isinstance(value, (list, tuple)) or not value:
-        at.fail("must be a non-empty list of names", value)
-    for i, item in enumerate(value):
-        if not isinstance(item, str) or not item:
-            (at / i).fail("must be a name (a string)", item)
-    return tuple(value)
-
-
 def _seeds(value: Any, at: At) -> tuple[int, ...]:
     """A non-empty list of non-negative integers."""
     if not isinstance(value, (list, tuple)) or not value:
@@ -77,8 +67,8 @@ def _seeds(value: Any, at: At) -> tuple[int, ...]:
 class LeaderboardConfig:
     """The suite: every agent times every scenario times the seeds (module docstring's table)."""
 
-    agents: tuple[str, ...] = field(metadata=checked(_strings))
-    scenarios: tuple[str, ...] = field(metadata=checked(_strings))
+    agents: tuple[str, ...] = field(metadata=checked(name_list))
+    scenarios: tuple[str, ...] = field(metadata=checked(name_list))
     seeds: tuple[int, ...] = field(default=(0,), metadata=checked(_seeds))
     backend: str = field(default="analytic", metadata=checked(choice(("analytic", "pymunk"))))
     horizon: float | None = field(default=None, metadata=checked(optional(positive())))

@@ -39,6 +39,7 @@ import numpy as np
 
 import agents
 from fsmc_gym.evaluation import run_episode, run_episodes
+from fsmc_gym.experiments.executors import stop_pool
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
@@ -209,22 +210,7 @@ def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, worker
         if finished:
             pool.shutdown(wait=True)
         else:
-            _stop(pool)
-
-
-def _stop(pool: ProcessPoolExecutor) -> None:
-    """Cancel the queued jobs and end the running workers now (SIGTERM, then SIGKILL after a grace)."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())  # no public handle in Python < 3.14
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in processes:
-        if p.is_alive():
-            p.terminate()
-    deadline = time.monotonic() + STOP_GRACE_SECONDS
-    for p in processes:
-        p.join(max(0.0, deadline - time.monotonic()))
-        if p.is_alive():
-            p.kill()
-            p.join(1.0)
+            stop_pool(pool, STOP_GRACE_SECONDS)
 
 
 # ----------------------------------------------------------------------------- signals
