@@ -88,3 +88,21 @@ def test_content_exactly_at_the_cutoff_is_not_counted():
     u = np.sin(2 * np.pi * fc * np.arange(n) * DT)
     share = high_frequency_rms(u, DT, fc) ** 2 / 0.5
     assert 0.2 < share < 0.5
+
+
+def test_the_cutoff_may_be_zero_and_must_be_finite_and_non_negative():
+    """``cutoff_hz = 0`` counts every bin but DC: white noise then reads its whole std; a negative,
+    infinite or nan cut-off is refused by name."""
+    u = np.random.default_rng(1).normal(0.0, 2.0, T.size)
+    assert high_frequency_rms(u, DT, 0.0) == pytest.approx(2.0, rel=0.03)
+    assert high_frequency_rms(u, DT, 0.5) == pytest.approx(2.0, rel=0.03)   # a cut-off below 1 Hz is valid
+    for bad in (-1.0, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match="cutoff_hz"):
+            high_frequency_rms(u, DT, bad)
+
+
+def test_the_shortest_signal_with_an_estimate():
+    """``MIN_SAMPLES`` (16) samples give a number; one fewer gives nan."""
+    u = np.sin(2 * np.pi * 250.0 * np.arange(16) * DT)
+    assert math.isfinite(high_frequency_rms(u, DT, 10.0))
+    assert math.isnan(high_frequency_rms(u[:15], DT, 10.0))
