@@ -28,10 +28,8 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass
-from multiprocessing import get_context
 from typing import Iterator, Sequence
 
 import gymnasium as gym
@@ -39,7 +37,7 @@ import numpy as np
 
 import agents
 from fsmc_gym.evaluation import run_episode, run_episodes
-from fsmc_gym.experiments.executors import stop_pool
+from fsmc_gym.experiments.executors import LocalExecutor
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
@@ -52,8 +50,6 @@ LATENCY_STEPS = 500
 """Steps of a single-env episode on which an agent's compute time per action (one observation) is timed."""
 PARENT_POLL_SECONDS = 0.5
 """How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
-STOP_GRACE_SECONDS = 3.0
-"""How long a terminated worker may take to exit before it is killed."""
 _PR_SET_PDEATHSIG = 1
 
 
@@ -191,26 +187,9 @@ def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, worker
              executor=None) -> Iterator[list[dict]]:
     """The rows of each job as it finishes, in ``workers`` spawned processes or in this one; or on
     ``executor`` (:mod:`fsmc_gym.experiments.executors`, e.g. Ray tasks) when one is given."""
-    if executor is not None:
-        yield from executor.imap_unordered(run_job, [(job, cfg, cells_dir) for job in jobs])
-        return
-    if workers <= 1 or len(jobs) <= 1:
-        for job in jobs:
-            yield run_job(job, cfg, cells_dir)
-        return
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=get_context("spawn"),
-                               initializer=worker_init, initargs=(os.getpid(),))
-    finished = False
-    try:
-        futures = [pool.submit(run_job, job, cfg, cells_dir) for job in jobs]
-        for fut in as_completed(futures):
-            yield fut.result()
-        finished = True
-    finally:
-        if finished:
-            pool.shutdown(wait=True)
-        else:
-            stop_pool(pool, STOP_GRACE_SECONDS)
+    if executor is None:
+        executor = LocalExecutor(max(1, workers), initializer=worker_init, initargs=(os.getpid(),))
+    yield from executor.imap_unordered(run_job, [(job, cfg, cells_dir) for job in jobs])
 
 
 # ----------------------------------------------------------------------------- signals
