@@ -23,7 +23,7 @@ MODELS_DIR = _ROOT / "models"
 """The shipped trained agents, one folder per agent (``ppo``, ``ppo_residual``)."""
 
 
-def model_dir(agent_name: str) -> Path:
-    """The shipped model folder of the learned agent ``agent_name`` (``ppo-residual`` ->
-    ``models/ppo_residual``): the one place the name-to-folder rule is written."""
-    return MODELS_DIR / agent_name.replace("-", "_")
+def model_dir(agent_name: str, root: str | Path | None = None) -> Path:
+    """The model folder of the learned agent ``agent_name`` under ``root`` (default the shipped
+    models; ``ppo-residual`` -> ``models/ppo_residual``): the one place the name-to-folder rule is written."""
+    return (MODELS_DIR if root is None else Path(root)) / agent_name.replace("-", "_")

@@ -40,7 +40,7 @@ _SEED_DIR = re.compile(r"^seed-(\d+)$")
 
 def seed_folders(agent: str, models: Path | None = None) -> dict[int, Path]:
     """``{k: models/<agent>/seeds/seed-k}`` of the folders holding a ``model.zip`` (empty when none)."""
-    root = (Path(models) / agent.replace("-", "_") if models else model_dir(agent)) / "seeds"
+    root = model_dir(agent, models or None) / "seeds"
     found = {}
     for p in sorted(root.glob("seed-*")) if root.is_dir() else ():
         m = _SEED_DIR.match(p.name)
@@ -51,7 +51,7 @@ def seed_folders(agent: str, models: Path | None = None) -> dict[int, Path]:
 
 def default_seed(agent: str, models: Path | None = None) -> int | None:
     """``agent.json``'s ``default_seed`` of the shipped model folder, or ``None``."""
-    path = (Path(models) / agent.replace("-", "_") if models else model_dir(agent)) / "agent.json"
+    path = model_dir(agent, models or None) / "agent.json"
     try:
         return json.loads(path.read_text()).get("default_seed")
     except (OSError, ValueError):
