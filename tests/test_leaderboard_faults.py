@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ import yaml
 
 from fsmc_gym.experiments.leaderboard import CorruptCellWarning, load_config, cells_of, run_leaderboard
 from fsmc_gym.experiments.leaderboard.cells import CellStore, _canonical
+from fsmc_gym.experiments.leaderboard.jobs import interrupts_as_keyboard
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads processes from /proc (Linux)")
 
@@ -132,6 +134,33 @@ def test_signal_stops_a_parallel_run_and_keeps_its_cells(tmp_path, signum, statu
     store = CellStore(out / "cells", LONG["seeds"][0])
     rows = [store.read(c) for c in cells_of(load_config(config)) if store.json_path(c) in finished]
     assert all(r is not None for r in rows)  # every kept cell is whole
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_an_interrupt_swallowed_by_a_weakref_callback_still_stops_the_block():
+    """The CI failure of stop 13: the SIGINT landed while an import released its module lock (a weakref
+    callback), Python reported the KeyboardInterrupt as "ignored", and the run went on."""
+    reached_end = []
+
+    def callback(_):
+        signal.raise_signal(signal.SIGINT)  # the handler runs at the callback's next instruction
+        reached_end.append(True)
+
+    class Thing:
+        pass
+
+    before, hook_before = signal.getsignal(signal.SIGINT), sys.unraisablehook
+    with interrupts_as_keyboard() as caught:
+        with pytest.raises(KeyboardInterrupt):
+            thing = Thing()
+            ref = weakref.ref(thing, callback)  # noqa: F841 - kept alive so that its callback runs
+            del thing
+            deadline = time.monotonic() + STOP_BOUND
+            while time.monotonic() < deadline:
+                time.sleep(0.01)
+    assert reached_end == []  # the first KeyboardInterrupt was raised (and swallowed) inside the callback
+    assert caught["signal"] == signal.SIGINT
+    assert signal.getsignal(signal.SIGINT) is before and sys.unraisablehook is hook_before  # both restored
 
 
 def test_workers_die_with_a_killed_parent(tmp_path):

@@ -22,6 +22,7 @@ running workers before it re-raises: finished cells are on disk already, running
 
 from __future__ import annotations
 
+import _thread
 import ctypes
 import os
 import signal
@@ -51,6 +52,8 @@ LATENCY_STEPS = 500
 PARENT_POLL_SECONDS = 0.5
 """How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
 _PR_SET_PDEATHSIG = 1
+REINTERRUPT_DELAY = 0.05
+"""Seconds after a swallowed interrupt at which :func:`interrupts_as_keyboard` raises it again."""
 
 
 @dataclass(frozen=True)
@@ -197,12 +200,19 @@ def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, worker
 def interrupts_as_keyboard() -> Iterator[dict]:
     """Within the block, SIGINT and SIGTERM raise :class:`KeyboardInterrupt` (once; a second signal
     gets the default behaviour). The yielded dict's ``"signal"`` says which one arrived. Outside the
-    main thread, signals cannot be caught: the block runs unchanged."""
+    main thread, signals cannot be caught: the block runs unchanged.
+
+    A signal that lands while Python runs a weakref callback or a ``__del__`` (an import's module
+    lock is released by one) raises there, and Python reports the exception as "ignored" instead of
+    propagating it: the run would go on as if nothing had arrived. Within the block, such a
+    swallowed interrupt is raised again in the main thread (``_thread.interrupt_main``), so a single
+    Ctrl-C always stops the run."""
     state: dict = {"signal": None}
     if threading.current_thread() is not threading.main_thread():
         yield state
         return
     previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous_hook = sys.unraisablehook
 
     def handler(signum, frame):
         state["signal"] = signum
@@ -210,11 +220,20 @@ def interrupts_as_keyboard() -> Iterator[dict]:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         raise KeyboardInterrupt(signal.Signals(signum).name)
 
+    def reraise_swallowed(unraisable) -> None:
+        previous_hook(unraisable)
+        if isinstance(unraisable.exc_value, KeyboardInterrupt) and state["signal"] is not None:
+            # from another thread, once this hook has returned (in the hook it would be swallowed again);
+            # SIGINT's handler is default_int_handler by now
+            threading.Timer(REINTERRUPT_DELAY, _thread.interrupt_main, args=(signal.SIGINT,)).start()
+
     for s in previous:
         signal.signal(s, handler)
+    sys.unraisablehook = reraise_swallowed
     try:
         yield state
     finally:
+        sys.unraisablehook = previous_hook
         for s, h in previous.items():
             if h is not None:  # None: a handler installed outside Python, which cannot be restored from here
                 signal.signal(s, h)
