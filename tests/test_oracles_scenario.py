@@ -1,0 +1,1 @@
+"""(placeholder: filled by the mutation-testing work of issue 12)"""
