@@ -66,6 +66,8 @@ def smooth_sign(s, gamma: float, xp=FLOATS):
 def _gain_matrix(value: Any, name: str) -> np.ndarray:
     """A 2x2 positive definite gain: two numbers mean a diagonal matrix (Table 2), a nested pair a
     full one (eq. 19); positive definite means ``s^T A s > 0`` for every ``s != 0``."""
+    if isinstance(value, np.ndarray) and value.ndim == 2:
+        value = value.tolist()  # a 2x2 array as the nested pair (its strings and booleans refused below)
     try:
         gain_pair(1.0 if isinstance(value, (list, tuple)) and value and isinstance(value[0], (list, tuple))
                   else value, name)  # strings and booleans are refused here, by name
