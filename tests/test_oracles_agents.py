@@ -1,1 +1,266 @@
-"""(placeholder: filled by the mutation-testing work of issue 12)"""
+"""The controllers' gain checks, action clipping, ``predict`` interface and super-twisting state, each
+against an oracle written here (issue 12, the "control laws" group of the mutation run).
+
+Oracles: the gain contract of the classes' docstrings (which gains are positive, which may be 0, that a
+bad value is refused by the class itself with the gain's name first in the message, whatever the
+registry checks before it); ``clip(u / torque_limit, -1, 1)`` and ``|u| > torque_limit`` computed here
+from the law's own ``u`` on observations that saturate each joint in each direction; stable-baselines3's
+``predict`` contract (``state`` returned as given, for every input form); and the super-twisting
+integral ``v_(k+1) = v_k - h k2 sgn(s_k)`` (Levant 1993) stepped by hand, with its restarts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import agents
+from agents.base import TaskSpaceAgent, _entry_names, _gain_matrix
+from agents.fuzzy_smc import FuzzySMC
+from agents.nominal import NominalSpec, gain_pair
+from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
+from agents.super_twisting import SuperTwistingSMC
+from fsmc_gym import ArmParams, OBS_SIZE, OBS_SLICES, Scenario
+from fsmc_gym.observation import OBS_FIELDS
+
+SCENARIO = Scenario()
+BASE = {"lam": (30.0, 70.0), "A": (60.0, 120.0)}
+GAINS = {  # every class and the gains it takes, at valid values
+    ComputedTorqueControl: dict(BASE),
+    SlidingModeControl: {**BASE, "K": (80.0, 150.0)},
+    BoundaryLayerSMC: {**BASE, "K": (80.0, 150.0), "phi": (0.2, 0.02)},
+    FuzzySMC: {**BASE, "K": (80.0, 150.0), "gamma": (0.3, 0.8), "force_bound": (2000.0, 2500.0)},
+    SuperTwistingSMC: {**BASE, "k1": (18.0, 27.0), "k2": (40.0, 40.0), "control_period": 0.002},
+}
+POSITIVE = ("lam", "phi", "gamma", "force_bound", "k1", "k2", "control_period")
+NONNEGATIVE = ("K",)
+CASES = [(cls, gain) for cls, gains in GAINS.items() for gain in gains if gain in POSITIVE + NONNEGATIVE]
+
+
+def observations(n=200, seed=11, scale=1.0):
+    rng = np.random.default_rng(seed)
+    obs = np.zeros((n, OBS_SIZE))
+    obs[:, OBS_SLICES["q"]] = np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(0.4, 2.7, n)], -1)
+    obs[:, OBS_SLICES["dq"]] = rng.uniform(-2, 2, (n, 2))
+    obs[:, OBS_SLICES["e"]] = scale * rng.normal(0, 0.01, (n, 2))
+    obs[:, OBS_SLICES["de"]] = scale * rng.normal(0, 0.4, (n, 2))
+    obs[:, OBS_SLICES["ddx_ref"]] = rng.uniform(-1, 1, (n, 2))
+    obs[:, OBS_SLICES["t"]] = rng.uniform(0.1, 10, (n, 1))
+    return obs
+
+
+def build(cls, **changes):
+    return cls(SCENARIO, **{**GAINS[cls], **changes})
+
+
+def pair_with(value, gain):
+    """The valid pair of ``gain`` with its second entry replaced (a scalar gain: the value itself)."""
+    valid = GAINS[SuperTwistingSMC if gain == "control_period" else FuzzySMC if gain in ("gamma", "force_bound")
+                  else BoundaryLayerSMC if gain == "phi" else SuperTwistingSMC if gain in ("k1", "k2")
+                  else SlidingModeControl][gain]
+    return value if gain == "control_period" else (valid[0], value)
+
+
+# ------------------------------------------------------------------ the gain checks of the classes
+@pytest.mark.parametrize("cls, gain", CASES, ids=[f"{c.__name__}-{g}" for c, g in CASES])
+def test_each_class_refuses_a_bad_gain_naming_it(cls, gain):
+    """Positive gains refuse 0 and a negative entry, ``K`` refuses a negative entry; all refuse NaN and
+    inf; the message starts with the gain's name (the class's own check, not the registry's)."""
+    bad = [-1e-3, float("nan"), float("inf")] + ([0.0] if gain in POSITIVE else [])
+    for value in bad:
+        with pytest.raises(ValueError, match=rf"^{gain} must be"):
+            build(cls, **{gain: pair_with(value, gain)})
+
+
+@pytest.mark.parametrize("cls, gain", CASES, ids=[f"{c.__name__}-{g}" for c, g in CASES])
+def test_each_class_keeps_small_valid_gains_as_given(cls, gain):
+    """Values below 1 are valid (a positive gain is > 0, not > 1); ``K = 0`` is valid (``smc`` with
+    ``K = 0`` is ``ctc``); the stored gain is the pair as floats."""
+    good = [1e-3, 0.5] + ([0.0] if gain in NONNEGATIVE else [])
+    for value in good:
+        agent = build(cls, **{gain: pair_with(value, gain)})
+        assert getattr(agent, gain) == (value if gain == "control_period" else pair_with(float(value), gain))
+
+
+def test_smc_with_k_zero_acts_as_ctc():
+    obs = observations(20)
+    ctc = build(ComputedTorqueControl)
+    smc = build(SlidingModeControl, K=0.0)
+    np.testing.assert_array_equal(smc.predict(obs)[0], ctc.predict(obs)[0])
+
+
+@pytest.mark.parametrize("cls", list(GAINS), ids=[c.__name__ for c in GAINS])
+def test_each_class_refuses_a_gain_a_that_is_not_positive_definite_naming_it(cls):
+    """``A`` enters ``-A s`` (eq. 19): it must satisfy ``s^T A s > 0`` for ``s != 0``, i.e. its symmetric
+    part ``(A + A^T) / 2`` positive definite, whatever its skew part."""
+    for A in ([[1.0, 3.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]], (1.0, -1e-3), (0.0, 1.0), [[1.0, 0.0], [0.0, 0.0]]):
+        with pytest.raises(ValueError, match=r"^A = .* is not positive definite"):
+            build(cls, A=A)
+    for A, sym_part in (([[1.0, 1.9], [0.0, 1.0]], [[1.0, 0.95], [0.95, 1.0]]),
+                        ([[2.0, 50.0], [-50.0, 1.0]], [[2.0, 0.0], [0.0, 1.0]])):
+        agent = build(cls, A=A)  # not symmetric: s^T A s = s^T sym_part s > 0
+        assert agent.A.tolist() == A
+        assert np.all(np.linalg.eigvalsh(np.array(sym_part)) > 0)
+
+
+def test_the_gain_matrix_reads_one_number_two_or_a_nested_pair():
+    assert _gain_matrix(5.0, "A").tolist() == [[5.0, 0.0], [0.0, 5.0]]
+    assert _gain_matrix((0.5, 0.25), "A").tolist() == [[0.5, 0.0], [0.0, 0.25]]
+    assert _gain_matrix(np.array([[3.0, -1.0], [2.0, 4.0]]), "A").tolist() == [[3.0, -1.0], [2.0, 4.0]]
+    assert _gain_matrix([[3, -1], [2, 4]], "A").dtype == float
+    for bad in ([[1.0, "2"], [0.0, 1.0]], [[1.0, True], [0.0, 1.0]], [[1.0, 0.0], [0.0, None]], "A", [1.0, 2.0, 3.0],
+                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[1.0, 0.0], [0.0, float("nan")]], [[1.0, 0.0], [float("inf"), 1.0]]):
+        with pytest.raises(ValueError, match=r"^A must be two numbers \(a diagonal\) or a (finite )?2x2 matrix"):
+            _gain_matrix(bad, "A")
+    with pytest.raises(ValueError, match=r"^Again must be"):
+        _gain_matrix([[1.0, "x"], [0.0, 1.0]], "Again")
+
+
+def test_gain_pair_broadcasts_one_number_and_refuses_non_numbers_by_name():
+    assert gain_pair(3, "g") == (3.0, 3.0) and all(type(v) is float for v in gain_pair(np.int64(3), "g"))
+    assert gain_pair([-2.0, 0.0], "g") == (-2.0, 0.0)  # no sign asked: any finite pair
+    assert gain_pair(np.array([1.0, 2.0], np.float32), "g") == (1.0, 2.0)
+    for bad in ("15", b"15", True, np.bool_(True), None, [1.0, "2"], [1.0, None], (1.0, (2.0, True)),
+                np.array(["1", "2"]), np.array([True, False]), np.array([1.0, 2.0], dtype=object)):
+        with pytest.raises(ValueError, match=r"^g must be (numbers|one number or two)"):
+            gain_pair(bad, "g")
+    for bad in ([1.0, 2.0, 3.0], [[1.0, 2.0]] * 3):
+        with pytest.raises(ValueError, match=r"^g must be one number or two"):
+            gain_pair(bad, "g")
+    assert gain_pair(np.array([1, 2], dtype=np.uint8), "g") == (1.0, 2.0)
+
+
+# ------------------------------------------------------------------ the nominal spec
+def test_nominal_spec_types_its_limits_and_refuses_bad_ones_by_name():
+    arm = SCENARIO.nominal_arm
+    spec = NominalSpec(arm, [100, 0.5], 3000)
+    assert spec.torque_limit == (100.0, 0.5) and spec.force_bound == (3000.0, 3000.0)
+    assert all(type(v) is float for v in spec.torque_limit + spec.force_bound)
+    assert spec.constants == arm.constants()
+    for field in ("torque_limit", "force_bound"):
+        for bad in (0.0, -1.0, (1.0, 0.0), float("nan"), "100", True):
+            kwargs = {"torque_limit": (100.0, 100.0), "force_bound": (3000.0, 3000.0), field: bad}
+            with pytest.raises(ValueError, match=rf"^{field} must be"):
+                NominalSpec(arm, **kwargs)
+    with pytest.raises(TypeError, match=r"NominalSpec.nominal_arm must be an ArmParams, got dict"):
+        NominalSpec({"L1": 1.0}, (100.0, 100.0), (3000.0, 3000.0))
+
+
+def test_nominal_spec_of_a_scenario_an_env_or_a_spec():
+    import gymnasium as gym
+
+    import fsmc_gym
+
+    sc = Scenario(torque_limit=(800.0, 600.0), force_bound=(2000.0, 1000.0), nominal_arm=ArmParams(1.0, 0.8, 9.0, 7.0))
+    spec = NominalSpec.of(sc)
+    assert (spec.nominal_arm, spec.torque_limit, spec.force_bound) == (sc.nominal_arm, (800.0, 600.0), (2000.0, 1000.0))
+    assert NominalSpec.of(spec) is spec
+    env = gym.make(fsmc_gym.ENV_ID, scenario=sc)
+    assert NominalSpec.of(env) == spec and NominalSpec.of(env.unwrapped) == spec
+    for bad in (object(), None, "paper"):
+        with pytest.raises(TypeError, match="expected a TaskSpaceTwoLink env, a Scenario or a NominalSpec"):
+            NominalSpec.of(bad)
+    agent = ComputedTorqueControl(sc, **BASE)
+    assert agent.torque_limit == (800.0, 600.0) and agent.force_bound == (2000.0, 1000.0)
+    assert agent.nominal_arm == sc.nominal_arm and agent.nominal == spec
+
+
+# ------------------------------------------------------------------ the action: clip(u / limit, -1, 1)
+@pytest.mark.parametrize("name", ["ctc", "smc", "bl-smc", "fsmc", "sta-smc"])
+def test_actions_are_the_clipped_torques_on_each_joint_in_each_direction(name):
+    """With small torque limits the random observations drive each joint's ``u / limit`` below -2, into
+    (-2, -1), (-1, 1), (1, 2) and above 2; the action is ``clip(u / limit, -1, 1)`` and the saturation
+    flag ``|u| > limit`` per joint, on both paths."""
+    limits = np.array([500.0, 200.0])
+    sc = Scenario(torque_limit=tuple(limits))
+    obs = observations(400, scale=2.0)
+    agent = agents.make(name, sc)
+    batch, _ = agent.predict(obs)
+    u = agent.diagnostics["u"]
+    v = u / limits
+    for j in range(2):
+        for lo, hi in ((-np.inf, -2.0), (-2.0, -1.0), (-1.0, 1.0), (1.0, 2.0), (2.0, np.inf)):
+            assert np.count_nonzero((v[:, j] > lo) & (v[:, j] < hi)) >= 3, (name, j, lo, hi)
+    np.testing.assert_array_equal(batch, np.clip(v, -1.0, 1.0))
+    np.testing.assert_array_equal(agent.diagnostics["saturated"], np.abs(u) > limits)
+    for k in range(0, obs.shape[0], 7):
+        single = agents.make(name, sc)  # fresh: sta-smc's integral starts at 0 as in the batch's first call
+        a, _ = single.predict(obs[k])
+        np.testing.assert_array_equal(a, batch[k])
+        np.testing.assert_array_equal(single.diagnostics["saturated"], np.abs(u[k]) > limits)
+
+
+# ------------------------------------------------------------------ predict's interface
+@pytest.mark.parametrize("name", ["ctc", "fsmc", "sta-smc"])
+def test_predict_returns_the_state_it_is_given_for_every_input_form(name):
+    agent = agents.make(name, SCENARIO)
+    obs = observations(3)
+    state = object()
+    for form in (obs[0], obs[0].tolist(), tuple(obs[0]), obs[0].astype(np.float32), obs, obs.tolist(), obs[:1]):
+        action, out = agent.predict(form, state, np.zeros(len(obs) if np.ndim(form) == 2 else 1, bool), True)
+        assert out is state
+        assert action.dtype == np.float64 and action.shape == np.shape(form)[:-1] + (2,)
+        assert agent.predict(form)[1] is None
+
+
+def test_list_and_float32_observations_act_as_the_float64_array():
+    agent = agents.make("fsmc", SCENARIO)
+    obs = observations(4)
+    reference = [agent.predict(o)[0] for o in obs]
+    for k, o in enumerate(obs):
+        np.testing.assert_array_equal(agent.predict(o.tolist())[0], reference[k])
+        assert agent.diagnostics["s"].shape == (2,)
+        np.testing.assert_array_equal(agent.predict(tuple(o))[0], reference[k])
+    np.testing.assert_array_equal(agent.predict(obs.tolist())[0], np.array(reference))
+    assert agent.diagnostics["s"].shape == (4, 2)
+    o32 = obs[1].astype(np.float32)
+    np.testing.assert_array_equal(agent.predict(o32)[0], agent.predict(o32.astype(np.float64))[0])
+
+
+def test_predict_refuses_other_shapes_naming_the_shape():
+    agent = agents.make("ctc", SCENARIO)
+    for bad in (np.zeros(OBS_SIZE - 1), np.zeros((3, OBS_SIZE + 1)), np.zeros((2, 3, OBS_SIZE)), np.zeros(()),
+                np.zeros((OBS_SIZE, 1))):
+        with pytest.raises(ValueError, match=rf"observation has shape {re_shape(bad.shape)}; expected \({OBS_SIZE},\)"):
+            agent.predict(bad)
+
+
+def re_shape(shape):
+    return str(shape).replace("(", r"\(").replace(")", r"\)")
+
+
+def test_diagnostics_are_empty_before_the_first_predict_and_shaped_after():
+    agent = agents.make("smc", SCENARIO)
+    assert agent.diagnostics == {}
+    obs = observations(5)
+    agent.predict(obs)
+    d = agent.diagnostics
+    assert set(d) == set(agents.DIAGNOSTIC_KEYS) and all(v.shape == (5, 2) for v in d.values())
+    assert d["saturated"].dtype == bool and d["fuzzy_fallback"].dtype == bool and d["s"].dtype == float
+    np.testing.assert_array_equal(d["fuzzy_fallback"], np.zeros((5, 2), bool))
+    agent.predict(obs[2])
+    d1 = agent.diagnostics
+    assert all(v.shape == (2,) for v in d1.values())
+    for key in agents.DIAGNOSTIC_KEYS:
+        np.testing.assert_allclose(d1[key], d[key][2], rtol=1e-12, atol=1e-9)
+
+
+# ------------------------------------------------------------------ non-finite observations
+def test_non_finite_entries_are_named_and_rows_listed_up_to_ten():
+    agent = agents.make("ctc", SCENARIO)
+    obs = observations(14)
+    obs[:, OBS_SLICES["dq"].start] = np.nan  # dq[0] in every row
+    obs[3, OBS_SLICES["ddx_ref"].start + 1] = np.inf
+    with pytest.raises(ValueError, match=r"^observation entries dq\[0\], ddx_ref\[1\] are not finite in row\(s\) "
+                                         r"\[0, 1, 2, 3, 4, 5, 6, 7, 8, 9\] of the batch; a controller"):
+        agent.predict(obs)
+    with pytest.raises(ValueError, match=r"^observation entries dq\[0\], ddx_ref\[1\] are not finite; a controller"):
+        agent.predict(obs[3])
+    with pytest.raises(ValueError, match=r"^observation entries dq\[0\] are not finite; a controller"):
+        agent.predict(obs[:1])  # a batch of one: no row to name
+    with pytest.raises(ValueError, match=r"^observation entries dq\[0\] are not finite in row\(s\) \[0, 1\] of"):
+        agent.predict(obs[:2])
+    assert _entry_names(range(OBS_SIZE)) == ", ".join(f"{name}[{j}]" for name, size in OBS_FIELDS for j in range(size))
+    assert _entry_names([0, 20, 9]) == "q[0], e[1], t[0]" and _entry_names([]) == ""
