@@ -266,3 +266,86 @@ def test_run_episode_records_every_array():
     assert rec.chattering[1] > 0 and np.all(rec.chattering[2:] == 0)  # the torque jumps once, at the first step
     assert not rec.saturated[0] and rec.saturated[1:].all()
     assert rec.terminated is False and rec.termination_reason is None
+
+
+# ------------------------------------------------------------------------------------ added for mutation testing
+def test_hf_torque_rms_is_the_norm_over_both_joints():
+    """Joint 1 carries a 40 Hz tone of amplitude a, joint 2 one of amplitude b, both well above the
+    10 Hz cut-off: hf_1 = a / sqrt 2, hf_2 = b / sqrt 2, and the board's measure is their norm."""
+    a, b, n = 3.0, 4.0, 2001
+    t = np.arange(n) * DT
+    u = np.stack([a * np.sin(2 * np.pi * 40.0 * t), b * np.sin(2 * np.pi * 40.0 * t)], -1)
+    met = episode_metrics(record(np.zeros((n, 2)), u), DT, settle_time=0.0, cutoff_hz=10.0)
+    assert met["hf_torque_rms_1"] == pytest.approx(a / math.sqrt(2), rel=1e-6)
+    assert met["hf_torque_rms_2"] == pytest.approx(b / math.sqrt(2), rel=1e-6)
+    assert met["hf_torque_rms"] == pytest.approx(5.0 / math.sqrt(2), rel=1e-6)
+
+
+def test_predict_time_of_a_one_step_episode():
+    """One step (rows 0 and 1): the whole predict time is that step's."""
+    rec = record(np.zeros((2, 2)))
+    rec.predict_seconds = 2e-4
+    assert episode_metrics(rec, DT, settle_time=0.0)["predict_us"] == pytest.approx(200.0)
+
+
+def steps_of(n, u):
+    """Per-step arrays as :func:`fsmc_gym.evaluation.run_episode` collects them (lists, row 0 the reset)."""
+    t = np.arange(n) * DT
+    zeros2 = [np.zeros(2)] * n
+    return {"t": list(t), "q": zeros2, "x": zeros2, "x_ref": zeros2, "torque": list(u), "action": list(u / 10.0),
+            "reward": [0.0] * n, "tracking": [0.0] * n, "chattering": [0.0] * n}
+
+
+def test_record_episode_keeps_the_end_the_reason_and_the_cutoff():
+    """record_episode passes the episode's end, its reason and the cut-off through: a 15 Hz tone
+    counts above fc = 10 Hz and not above fc = 20 Hz; a torque at the limit is saturated."""
+    from fsmc_gym.metrics import record_episode
+
+    n = 1001  # the window, rows 1 .. 1000 after settle_time 0: whole periods of 15 Hz
+    t = np.arange(n) * DT
+    u = np.stack([np.sin(2 * np.pi * 15.0 * t), np.full(n, 10.0)], -1)
+    u[0] = 0.0
+    limit = np.array([100.0, 10.0])
+    rec = record_episode(steps_of(n, u), True, "left_workspace", 0.1, DT, 0.0, 20.0, limit)
+    assert rec.terminated is True and rec.termination_reason == "left_workspace"
+    assert rec.metrics["terminated"] is True and rec.metrics["termination_reason"] == "left_workspace"
+    assert rec.metrics["hf_power_share_1"] == pytest.approx(0.0, abs=1e-9)
+    assert rec.metrics["saturated_share"] == 1.0 and not rec.saturated[0]  # row 0: the reset, never saturated
+    rec = record_episode(steps_of(n, u), False, None, 0.1, DT, 0.0, 10.0, limit)
+    assert rec.metrics["hf_power_share_1"] == pytest.approx(1.0, abs=1e-9)
+    assert rec.terminated is False and rec.metrics["terminated"] is False
+
+
+def test_require_metric_window_names_the_scenario_by_default():
+    from fsmc_gym.metrics import require_metric_window
+
+    with pytest.raises(ValueError, match=r"^the scenario: horizon 2 s .*settle_time 2 s"):
+        require_metric_window(2.0, 2.0)
+
+
+def test_per_axis_metrics_of_the_registry():
+    """The per-axis entries: ``name_k``, the label with its key, the description naming the axis or
+    the joint, the unit and the display unit given to every entry (``_axes`` builds them at import,
+    so it is called here as well as read from the registry)."""
+    from fsmc_gym.metrics import METRICS, Metric, _axes
+
+    built = _axes("rmse", "m", "RMSE e_{}", "root mean square", "xy", display="mm")
+    assert built == [Metric("rmse_x", "m", "RMSE e_x", "root mean square (axis x)", display="mm"),
+                     Metric("rmse_y", "m", "RMSE e_y", "root mean square (axis y)", display="mm")]
+    built = _axes("peak_torque", "N m", "peak u{}", "max of |u|", "12", lower_is_better=None)
+    assert built == [Metric("peak_torque_1", "N m", "peak u1", "max of |u| (joint 1)", lower_is_better=None),
+                     Metric("peak_torque_2", "N m", "peak u2", "max of |u| (joint 2)", lower_is_better=None)]
+    assert METRICS["rmse_y"].display_unit == "mm" and METRICS["rmse_y"].scale() == 1e3
+    assert METRICS["hf_torque_rms_2"].description.endswith("(joint 2)") and METRICS["hf_torque_rms_2"].unit == "N m"
+
+
+def test_metric_column_scale_header_and_digits():
+    """A column shows the value in the display unit (m -> mm: x 1e3) under ``label [unit]``; a given
+    header and digits replace the defaults (4 significant digits)."""
+    from fsmc_gym.metrics import METRICS
+
+    col = METRICS["rmse"].column()
+    assert (col.key, col.header, col.scale, col.digits) == ("rmse", "RMSE [mm]", 1e3, 4)
+    col = METRICS["rmse"].column("µm", header="e", digits=2)
+    assert (col.key, col.header, col.scale, col.digits) == ("rmse", "e", 1e6, 2)
+    assert METRICS["saturated_share"].column().header == "saturated"

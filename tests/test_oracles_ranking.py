@@ -180,3 +180,63 @@ def test_aggregate_reads_a_typed_config_like_a_mapping():
 def test_student_t_cdf_at_the_ends_and_the_centre(dof):
     assert student_t_cdf(math.inf, dof) == 1.0 and student_t_cdf(-math.inf, dof) == 0.0
     assert student_t_cdf(0.0, dof) == 0.5
+
+
+# ------------------------------------------------------------------------------------ added for mutation testing
+# A in s1 only (one seed, 0.9); B in s1 (two seeds, both terminated) and s2 (one seed), 0.95 - 0.1 f 0.8
+# in every cell: 0.87 at f = 1, 0.91 at f = 0.5, 0.79 at f = 2. Overall A 0.9 > B 0.87; halving the
+# chattering weight puts B (0.91) above A, doubling it moves nothing.
+UNEVEN = [cell("A", "s1", 0.90, 0.0, share=0.1),
+          cell("B", "s1", 0.95, 0.8, share=0.9, terminated=True), cell("B", "s1", 0.95, 0.8, share=0.9, terminated=True),
+          cell("B", "s2", 0.95, 0.8, share=0.1)]
+
+
+def test_sensitivity_means_over_seeds_then_over_scenarios():
+    """An agent's score is the mean of its scenario means whatever the number of scenarios and seeds:
+    a sum (or a mean times the count) would lift B, seen in two scenarios and three cells, above A."""
+    half, double = sensitivity(UNEVEN)
+    assert half == {"factor": 0.5, "changes": {"A": (1, 2), "B": (2, 1)}}
+    assert double == {"factor": 2.0, "changes": {}}
+
+
+def test_overall_entry_counts_scenarios_terminations_and_chattering():
+    table = aggregate(UNEVEN, CFG)
+    assert order(table, "all") == ["A", "B"]
+    assert [by(table, "all", a)["score"] for a in "AB"] == pytest.approx([0.9, 0.87])
+    a, b = by(table, "all", "A"), by(table, "all", "B")
+    assert (a["scenarios"], b["scenarios"]) == (1, 2) and (a["episodes"], b["episodes"]) == (1, 3)
+    assert by(table, "s1", "B")["terminated"] == 2 and by(table, "s2", "B")["terminated"] == 0
+    assert (a["terminated"], b["terminated"]) == (0, 2)
+    assert b["chatters"] is True and b["chatters_in"] == ["s1"] and a["chatters"] is False
+    # the overall entry is a mean of scenario means: no interval is claimed for it
+    assert all(e[m + "_ci"] == 0.0 for e in (a, b) for m in ("score", "rmse", "hf_torque_rms"))
+
+
+def test_the_chattering_flag_needs_a_share_strictly_above_the_threshold():
+    rows = [cell("A", "s1", 0.9, 0.0, share=0.5), cell("B", "s1", 0.9, 0.0, share=0.5000001)]
+    table = aggregate(rows, {"scenarios": ["s1"], "chatter_share": 0.5})
+    assert by(table, "s1", "A")["chatters"] is False and by(table, "s1", "B")["chatters"] is True
+
+
+def test_dominated_by_with_a_tie_on_one_axis_and_a_missing_value():
+    """Q ties P's RMSE with a larger HF torque: dominated by P. R has no RMSE (NaN counts as the worst):
+    dominated by P and Q, both better on HF as well. S equals P: neither dominates the other."""
+    from fsmc_gym.experiments.leaderboard.ranking import dominated_by
+
+    entries = [{"agent": "P", "rmse": 1e-4, "hf_torque_rms": 1.0}, {"agent": "Q", "rmse": 1e-4, "hf_torque_rms": 3.0},
+               {"agent": "R", "rmse": float("nan"), "hf_torque_rms": 5.0},
+               {"agent": "S", "rmse": 1e-4, "hf_torque_rms": 1.0}]
+    assert dominated_by(entries) == {"P": [], "Q": ["P", "S"], "R": ["P", "Q", "S"], "S": []}
+
+
+def test_a_missing_score_ranks_last_whatever_its_name():
+    from fsmc_gym.experiments.leaderboard.ranking import rank_agents
+
+    assert rank_agents({"A": float("nan"), "B": 0.1, "C": -5.0}) == {"B": 1, "C": 2, "A": 3}
+    assert rank_agents({"A": 0.2, "B": 0.2, "C": 0.3}) == {"C": 1, "A": 2, "B": 3}  # a tie: by name
+
+
+@pytest.mark.parametrize("p", [0.0, 1.0])
+def test_t_quantile_refuses_the_ends_naming_the_value(p):
+    with pytest.raises(ValueError, match=rf"p must lie in \(0, 1\), got {p!r}$"):
+        t_quantile(p, 3)
