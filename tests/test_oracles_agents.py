@@ -264,3 +264,178 @@ def test_non_finite_entries_are_named_and_rows_listed_up_to_ten():
         agent.predict(obs[:2])
     assert _entry_names(range(OBS_SIZE)) == ", ".join(f"{name}[{j}]" for name, size in OBS_FIELDS for j in range(size))
     assert _entry_names([0, 20, 9]) == "q[0], e[1], t[0]" and _entry_names([]) == ""
+
+
+def test_repr_names_the_class_and_its_gains():
+    agent = build(BoundaryLayerSMC)
+    assert repr(agent) == ("BoundaryLayerSMC(lam=[30., 70.], K=[ 80., 150.], A=[[ 60.,   0.],\n [  0., 120.]], "
+                           "phi=[0.2 , 0.02])")
+    assert repr(build(ComputedTorqueControl, A=[[2.0, 1.0], [0.0, 3.0]])).startswith("ComputedTorqueControl(lam=[30., 70.], A=")
+
+
+# ------------------------------------------------------------------ super-twisting: its integral and restarts
+STA = dict(lam=(30.0, 70.0), A=(60.0, 120.0), k1=(18.0, 27.0), k2=(40.0, 55.0))
+H = 0.004
+
+
+def sta_agent(**changes):
+    return SuperTwistingSMC(NominalSpec.of(SCENARIO), control_period=H, **{**STA, **changes})
+
+
+def sgn_s(obs):
+    """``sgn(s)``, ``s = e' + lam e`` computed here (eq. 14, E2)."""
+    s = obs[..., OBS_SLICES["de"]] + np.array(STA["lam"]) * obs[..., OBS_SLICES["e"]]
+    return np.sign(s), s
+
+
+def test_super_twisting_integral_steps_by_euler_on_one_and_on_a_batch():
+    """``v_(k+1) = v_k - h k2 sgn(s_k)`` from ``v_0 = 0`` and the switching term ``v_k - k1 |s|^(1/2) sgn s``,
+    per axis, over steps of one observation stream and of a batch (one integral per row)."""
+    k1, k2 = np.array(STA["k1"]), np.array(STA["k2"])
+    stream = observations(12, seed=3)
+    stream[3, OBS_SLICES["e"]] = stream[3, OBS_SLICES["de"]] = 0.0  # s = 0: v does not move (E7)
+    agent = sta_agent()
+    assert agent.integral is None
+    v = np.zeros(2)
+    for obs in stream:
+        agent.predict(obs)
+        sg, s = sgn_s(obs)
+        np.testing.assert_allclose(agent.diagnostics["switching"], v - k1 * np.sqrt(np.abs(s)) * sg, rtol=1e-12, atol=1e-9)
+        v = v - H * k2 * sg
+        np.testing.assert_array_equal(agent.integral, v)
+        assert agent.integral.shape == (2,)
+    batch = sta_agent()
+    rows = observations(5, seed=4)
+    V = np.zeros((5, 2))
+    for _ in range(3):
+        batch.predict(rows)
+        sg, s = sgn_s(rows)
+        np.testing.assert_allclose(batch.diagnostics["switching"], V - k1 * np.sqrt(np.abs(s)) * sg, rtol=1e-12, atol=1e-9)
+        V = V - H * k2 * sg
+        np.testing.assert_array_equal(batch.integral, V)
+    batch.predict(rows.tolist())  # a nested list is a batch too
+    np.testing.assert_array_equal(batch.integral, V - H * k2 * sgn_s(rows)[0])
+
+
+def test_super_twisting_single_stream_restarts_at_t_zero_or_a_marked_start_only():
+    obs = observations(1, seed=6)[0]
+    step = -H * np.array(STA["k2"]) * sgn_s(obs)[0]
+    agent = sta_agent()
+    for _ in range(3):
+        agent.predict(obs)
+    np.testing.assert_array_equal(agent.integral, 3 * step)
+    for unmarked in (None, False, np.zeros(1, bool), [False]):
+        agent.predict(obs, episode_start=unmarked)
+    np.testing.assert_allclose(agent.integral, 7 * step, rtol=1e-12)
+    for marked in (True, np.ones(1, bool), [True], np.array([False, True])):
+        agent.predict(obs, episode_start=marked)
+        np.testing.assert_array_equal(agent.integral, step)
+        agent.predict(obs)
+    at_zero = obs.copy()
+    at_zero[OBS_SLICES["t"]] = 0.0
+    agent.predict(at_zero)
+    np.testing.assert_array_equal(agent.integral, step)
+    agent.predict(at_zero.tolist())
+    np.testing.assert_array_equal(agent.integral, step)
+    agent.predict(obs)
+    agent.reset()
+    assert agent.integral is None
+    agent.predict(obs)
+    np.testing.assert_array_equal(agent.integral, step)
+
+
+def test_super_twisting_batch_restarts_marked_rows_rows_at_t_zero_and_a_new_batch_size():
+    rows = observations(4, seed=7)
+    step = -H * np.array(STA["k2"]) * sgn_s(rows)[0]
+    agent = sta_agent()
+    agent.predict(rows)
+    agent.predict(rows)
+    np.testing.assert_array_equal(agent.integral, 2 * step)
+    agent.predict(rows, episode_start=np.array([False, True, False, False]))
+    expected = 3 * step
+    expected[1] = step[1]
+    np.testing.assert_allclose(agent.integral, expected, rtol=1e-12)
+    agent.predict(rows, episode_start=np.zeros(4, bool))
+    np.testing.assert_allclose(agent.integral, expected + step, rtol=1e-12)
+    agent.predict(rows, episode_start=True)  # one flag for every row
+    np.testing.assert_array_equal(agent.integral, step)
+    zero = rows.copy()
+    zero[[0, 3], OBS_SLICES["t"].start] = 0.0
+    agent.predict(zero)
+    expected = 2 * step
+    expected[[0, 3]] = step[[0, 3]]
+    np.testing.assert_allclose(agent.integral, expected, rtol=1e-12)
+    agent.predict(rows[:3])  # another batch size: every row starts at 0
+    np.testing.assert_array_equal(agent.integral, step[:3])
+    agent.predict(rows[0])  # a single observation after a batch: starts at 0
+    np.testing.assert_array_equal(agent.integral, step[0])
+    agent.predict(rows[:3])  # and a batch after a single one
+    np.testing.assert_array_equal(agent.integral, step[:3])
+
+
+def test_super_twisting_control_period_comes_from_the_argument_or_the_scenario():
+    import gymnasium as gym
+
+    import fsmc_gym
+
+    sc = Scenario(control_period=0.002, horizon=1.5)
+    gains = dict(STA)
+    assert SuperTwistingSMC(sc, **gains).control_period == 0.002
+    assert SuperTwistingSMC(gym.make(fsmc_gym.ENV_ID, scenario=sc), **gains).control_period == 0.002
+    assert SuperTwistingSMC(sc, control_period=(0.003, 0.003), **gains).control_period == 0.003
+    assert type(SuperTwistingSMC(sc, control_period=np.float32(0.5), **gains).control_period) is float
+    with pytest.raises(ValueError, match=r"^control_period must be one number, got \(0.001, 0.002\)"):
+        SuperTwistingSMC(sc, control_period=(0.001, 0.002), **gains)
+    with pytest.raises(ValueError, match=r"^control_period: not given and NominalSpec has no scenario"):
+        SuperTwistingSMC(NominalSpec.of(sc), **gains)
+
+
+# ------------------------------------------------------------------ super-twisting: the Lyapunov bound
+def sym_eigs(a, b, c):
+    """Eigenvalues ``(lo, hi)`` of the symmetric ``[[a, b], [b, c]]`` in closed form."""
+    mid, rad = 0.5 * (a + c), np.sqrt(0.25 * (a - c) ** 2 + b * b)
+    return mid - rad, mid + rad
+
+
+def bound_oracle(k1, k2, L, s0, z0):
+    """``min over mu of 2 V(0)^(1/2) lambda_max(P)^(1/2) / lambda_min(Q)`` (Moreno-Osorio's P, the
+    S-procedure's Q, written out entry by entry from the module docstring), on a grid 100x finer than
+    the function's over the same range of ``mu``."""
+    mu = np.logspace(-4, 4, 80001)
+    p11, p12, p22 = 0.5 * (4 * k2 + k1 * k1), -0.5 * k1, 1.0
+    a11, a12, a21 = -0.5 * k1, 0.5, -k2  # a22 = 0
+    # A^T P + P A (symmetric), P B B^T P / mu with B = (0, 1): (p12, p22)(p12, p22)^T / mu
+    m11 = 2 * (a11 * p11 + a21 * p12)
+    m12 = a11 * p12 + a21 * p22 + p11 * a12
+    m22 = 2 * (a12 * p12)
+    q11 = -(m11 + mu * L * L + p12 * p12 / mu)
+    q12 = -(m12 + p12 * p22 / mu)
+    q22 = -(m22 + p22 * p22 / mu)
+    q_min = sym_eigs(q11, q12, q22)[0]
+    zeta = (math.copysign(math.sqrt(abs(s0)), s0) if s0 else 0.0, z0)
+    v0 = p11 * zeta[0] ** 2 + 2 * p12 * zeta[0] * zeta[1] + p22 * zeta[1] ** 2
+    t = np.where(q_min > 0, 2 * math.sqrt(v0) * math.sqrt(sym_eigs(p11, p12, p22)[1]) / np.where(q_min > 0, q_min, 1.0),
+                 np.inf)
+    return float(t.min())
+
+
+@pytest.mark.parametrize("k1, k2, L, s0, z0", [(2.0, 4.0, 1.0, 1.0, 0.3), (2.0, 4.0, 1.0, -0.5, 0.7),
+                                               (8.0, 30.0, 3.0, 0.2, -1.0), (1.0, 3.2, 0.5, 0.0, 0.4),
+                                               (4.0, 12.0, 2.0, 2.0, 0.0)])
+def test_reaching_time_bound_is_the_minimum_over_the_multiplier(k1, k2, L, s0, z0):
+    from agents.super_twisting import reaching_time_bound
+
+    expected = bound_oracle(k1, k2, L, s0, z0)
+    assert math.isfinite(expected)
+    got = reaching_time_bound(k1, k2, L, s0, z0)
+    assert got == pytest.approx(expected, rel=1e-4) and got >= expected * (1 - 1e-12)
+    # V is even in zeta = (|s|^(1/2) sgn s, z): the bound is the same from (-s0, -z0)
+    assert reaching_time_bound(k1, k2, L, -s0, -z0) == pytest.approx(got, rel=1e-12)
+
+
+def test_reaching_time_bound_is_zero_at_the_origin_and_infinite_when_uncertified():
+    from agents.super_twisting import reaching_time_bound
+
+    assert reaching_time_bound(2.0, 4.0, 1.0, 0.0, 0.0) == 0.0
+    assert reaching_time_bound(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf  # Levant's hand choice: not certified
+    assert bound_oracle(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf
