@@ -159,10 +159,13 @@ def test_nominal_spec_of_a_scenario_an_env_or_a_spec():
     assert NominalSpec.of(spec) is spec
     env = gym.make(fsmc_gym.ENV_ID, scenario=sc)
     assert NominalSpec.of(env) == spec and NominalSpec.of(env.unwrapped) == spec
-    for bad in (object(), None, "paper"):
+    holder = type("Holder", (), {"scenario": sc})()  # no ``unwrapped``: the object's own scenario
+    assert NominalSpec.of(holder) == spec
+    for bad in (object(), None, "paper", type("Holder", (), {"scenario": "paper"})()):
         with pytest.raises(TypeError, match="expected a TaskSpaceTwoLink env, a Scenario or a NominalSpec"):
             NominalSpec.of(bad)
     agent = ComputedTorqueControl(sc, **BASE)
+    assert agent.config_name is None and agents.make("ctc", sc).config_name == "ctc"
     assert agent.torque_limit == (800.0, 600.0) and agent.force_bound == (2000.0, 1000.0)
     assert agent.nominal_arm == sc.nominal_arm and agent.nominal == spec
 
@@ -185,8 +188,10 @@ def test_actions_are_the_clipped_torques_on_each_joint_in_each_direction(name):
             assert np.count_nonzero((v[:, j] > lo) & (v[:, j] < hi)) >= 3, (name, j, lo, hi)
     np.testing.assert_array_equal(batch, np.clip(v, -1.0, 1.0))
     np.testing.assert_array_equal(agent.diagnostics["saturated"], np.abs(u) > limits)
+    single = agents.make(name, sc)
     for k in range(0, obs.shape[0], 7):
-        single = agents.make(name, sc)  # fresh: sta-smc's integral starts at 0 as in the batch's first call
+        if name == "sta-smc":
+            single.reset()  # its integral starts at 0, as in the batch's first call
         a, _ = single.predict(obs[k])
         np.testing.assert_array_equal(a, batch[k])
         np.testing.assert_array_equal(single.diagnostics["saturated"], np.abs(u[k]) > limits)
@@ -198,7 +203,8 @@ def test_predict_returns_the_state_it_is_given_for_every_input_form(name):
     agent = agents.make(name, SCENARIO)
     obs = observations(3)
     state = object()
-    for form in (obs[0], obs[0].tolist(), tuple(obs[0]), obs[0].astype(np.float32), obs, obs.tolist(), obs[:1]):
+    for form in (obs[0], obs[0].tolist(), tuple(obs[0]), obs[0].astype(np.float32), obs, obs.tolist(), obs[:1],
+                 obs.astype(np.float32)):
         action, out = agent.predict(form, state, np.zeros(len(obs) if np.ndim(form) == 2 else 1, bool), True)
         assert out is state
         assert action.dtype == np.float64 and action.shape == np.shape(form)[:-1] + (2,)
@@ -217,6 +223,13 @@ def test_list_and_float32_observations_act_as_the_float64_array():
     assert agent.diagnostics["s"].shape == (4, 2)
     o32 = obs[1].astype(np.float32)
     np.testing.assert_array_equal(agent.predict(o32)[0], agent.predict(o32.astype(np.float64))[0])
+    b32 = obs.astype(np.float32)  # a float32 batch is computed in float64, as the same values in float64
+    np.testing.assert_array_equal(agent.predict(b32)[0], agent.predict(b32.astype(np.float64))[0])
+    assert agent.predict(b32)[0].dtype == np.float64
+    ints = np.zeros((2, OBS_SIZE), dtype=np.int64)
+    ints[:, OBS_SLICES["q"].start + 1] = 1  # q2 = 1 rad, away from the singularity
+    np.testing.assert_array_equal(agent.predict(ints)[0], agent.predict(ints.astype(float))[0])
+    np.testing.assert_array_equal(agent.predict(ints[0].tolist())[0], agent.predict(ints[0].astype(float))[0])
 
 
 def test_predict_refuses_other_shapes_naming_the_shape():
