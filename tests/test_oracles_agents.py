@@ -556,3 +556,27 @@ def test_rules_and_consequents_keep_tuples_of_floats():
     r = Rule([Interval(0.0, 1.0), None, Interval(0.0, 2.0)], c)
     assert type(r.antecedents) is tuple and r.antecedents[1] is None
     assert r.strength((0.5, 99.0, 3.0)) == 0.0 and r.strength((0.5, 99.0, 1.0)) == 1.0
+
+
+def test_super_twisting_refuses_other_shapes_as_the_other_agents_do():
+    agent = sta_agent()
+    agent.predict(observations(3))
+    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE))):
+        with pytest.raises(ValueError, match=r"^observation has shape"):
+            agent.predict(bad)
+    agent.predict(observations(1)[0])
+    with pytest.raises(ValueError, match=r"^observation has shape"):
+        agent.predict(np.zeros(OBS_SIZE - 1))
+
+
+def test_super_twisting_takes_the_period_of_an_object_holding_a_scenario():
+    holder = type("Holder", (), {"scenario": Scenario(control_period=0.005, horizon=1.5)})()
+    assert SuperTwistingSMC(holder, **STA).control_period == 0.005
+
+
+def test_moreno_osorio_condition_in_closed_form():
+    from agents.super_twisting import moreno_osorio_k2
+
+    for k1, L in ((3.0, 0.5), (0.5, 2.0), (10.0, 7.0)):
+        assert moreno_osorio_k2(k1, L) == pytest.approx(3.0 * L + 2.0 * L**2 / k1**2, rel=1e-15)
+    assert moreno_osorio_k2(3.0, 0.5) == pytest.approx(1.5 + 0.5 / 9.0)
