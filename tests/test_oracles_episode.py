@@ -1,11 +1,31 @@
-"""The episode's measurement noise against its definition (issue 12): Gaussian, of the scenario's
-standard deviation, independent per channel, zero mean, on the observation only (``info`` is true)."""
+"""The episode's rules (:mod:`fsmc_gym.episode`) against their definitions (issue 12).
+
+Oracles: the measurement noise's statistics (Gaussian, of the scenario's standard deviation,
+independent per channel, zero mean, on the observation only: ``info`` is true); the closed forms of
+the action's clip and its flag, the state bound (``<=`` at the bound itself), the actuators' rate
+limit and lag, the joints' noise with given draws; the observation space's bounds written out from
+the module docstring (twice the largest reach, the velocities it gives, the noise, the reference's
+largest values from a second, scalar evaluation at every control instant, the horizon); the reset's
+refusals (unknown option, wrong type, too long an arm, an arm that cannot reach the start) and
+the initial state by forward kinematics; the action's structure checks (dtype, shape) through the env.
+"""
+
+import math
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import fsmc_gym  # noqa: F401  (registers the env)
-from fsmc_gym.observation import unpack
+from fsmc_gym.elementwise import ARRAYS
+from fsmc_gym.episode import MAX_JOINT_SPEED, NOISE_CLIP, EpisodeRules, ResetError, action_array
+from fsmc_gym.model import ArmParams, forward_kinematics
+from fsmc_gym.observation import OBS_SLICES, unpack
+from fsmc_gym.scenario import Scenario
+
+
+def rules(**keys) -> EpisodeRules:
+    return EpisodeRules(Scenario.from_dict({"horizon": 0.5, **keys}))
 
 
 def test_observation_noise_per_channel():
@@ -26,3 +46,212 @@ def test_observation_noise_per_channel():
     corr = np.corrcoef(noise[:, :4].T)
     assert np.all(np.abs(corr[np.triu_indices(4, 1)]) < 0.25), corr  # independent channels
     np.testing.assert_allclose(noise[:, 4:6], noise[:, :2], rtol=0, atol=1e-12)  # e = X_measured - X_d
+
+
+# ---------------------------------------------------------------------------------- actions
+def test_torques_clip_and_scale_and_flag_only_actions_beyond_one():
+    r = rules(torque_limit=(100.0, 200.0))
+    assert r.torques(1.0, -1.0) == (100.0, -200.0, False)  # the bound itself is not clipped
+    assert r.torques(0.25, -0.5) == (25.0, -100.0, False)
+    assert r.torques(1.5, 0.0) == (100.0, 0.0, True)
+    assert r.torques(0.0, 1.5) == (0.0, 200.0, True)
+    assert r.torques(0.0, -1.5) == (0.0, -200.0, True)
+    u1, u2, clipped = r.torques(np.array([1.0, -3.0, 0.5]), np.array([-1.0, 0.2, 1.0 + 1e-12]), ARRAYS)
+    np.testing.assert_array_equal(u1, [100.0, -100.0, 50.0])
+    np.testing.assert_array_equal(u2, [-200.0, 40.0, 200.0])
+    np.testing.assert_array_equal(clipped, [False, True, True])
+
+
+def test_action_array_refuses_non_numeric_dtypes_and_wrong_shapes():
+    for bad in (np.array([True, False]), np.array([1 + 1j, 0j]), np.array(["a", "b"]), np.array([None, None])):
+        with pytest.raises(ValueError, match="not numeric"):
+            action_array(bad, (2,))
+    with pytest.raises(ValueError, match=r"shape \(3,\), expected \(2,\)"):
+        action_array([0.0, 0.0, 0.0], (2,))
+    with pytest.raises(ValueError, match="not a numeric array"):
+        action_array([[0.0], [0.0, 1.0]], (2,))
+    for good in ([0.5, -1], (1, 0), np.array([1, -1], dtype=np.int32), np.array([0.5, 0.25], dtype=np.float32)):
+        out = action_array(good, (2,))
+        assert out.dtype == np.float64 and out.shape == (2,)
+        np.testing.assert_array_equal(out, np.asarray(good, dtype=float))
+
+
+def test_env_step_takes_lists_and_integer_arrays_as_the_same_float_action():
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.01).unwrapped
+    results = []
+    for action in ([1, -1], np.array([1, -1]), np.array([1.0, -1.0], dtype=np.float32), (1.0, -1.0)):
+        env.reset(seed=0)
+        obs, reward, *_ = env.step(action)
+        results.append((obs.copy(), reward))
+    for obs, reward in results[1:]:
+        np.testing.assert_array_equal(obs, results[0][0])
+        assert reward == results[0][1]
+    np.testing.assert_array_equal(unpack(results[0][0])["torque"], [1500.0, -1500.0])
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not numeric"):
+        env.step(np.array([True, False]))
+
+
+# ---------------------------------------------------------------------------------- state bound
+def test_state_bound_includes_the_bound_itself():
+    r = rules()
+    w, a = r.max_joint_speed, r.max_joint_angle
+    assert w == MAX_JOINT_SPEED
+    assert a == pytest.approx(2 * math.pi + w * (0.5 + 0.001), rel=1e-15)
+    assert r.in_bounds(a, -a, w, -w)
+    for state in ((0.0, 0.0, w * (1 + 1e-12), 0.0), (0.0, 0.0, 0.0, -w * (1 + 1e-12)),
+                  (a * (1 + 1e-12), 0.0, 0.0, 0.0), (0.0, -a * (1 + 1e-12), 0.0, 0.0),
+                  (math.nan, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, math.nan)):
+        assert not r.in_bounds(*state), state
+
+
+# ---------------------------------------------------------------------------------- actuators
+def test_actuate_rate_limit_then_lag_closed_form():
+    dt, lag = 0.001, 0.01
+    r = rules(actuators={"lag": lag, "rate_limit": (1000.0, 2000.0)})
+    assert r.rate_step == pytest.approx((1.0, 2.0), rel=1e-15)
+    decay = math.exp(-dt / lag)
+    (c1, c2), (e1, e2) = r.actuate((10.0, -10.0), (4.0, -6.0), 500.0, -500.0)
+    assert (c1, c2) == pytest.approx((11.0, -12.0), rel=1e-15)  # each command moves by at most r dt
+    assert (e1, e2) == pytest.approx((11.0 + (4.0 - 11.0) * decay, -12.0 + (-6.0 + 12.0) * decay), rel=1e-14)
+    (c1, c2), _ = r.actuate((10.0, -10.0), (0.0, 0.0), 10.5, -11.5)  # within the rate: the command itself
+    assert (c1, c2) == pytest.approx((10.5, -11.5), rel=1e-15)
+    (c1, c2), _ = r.actuate((10.0, -10.0), (0.0, 0.0), -500.0, 500.0)
+    assert (c1, c2) == pytest.approx((9.0, -8.0), rel=1e-15)
+
+
+def test_actuate_without_lag_applies_the_rate_limited_command_and_without_rate_the_lagged_one():
+    r = rules(actuators={"rate_limit": (1000.0, 1000.0)})
+    assert r.lag_decay is None
+    assert r.actuate((0.0, 0.0), (7.0, 7.0), 5.0, -5.0) == ((1.0, -1.0), (1.0, -1.0))
+    r = rules(actuators={"lag": 0.002})
+    assert r.rate_step is None
+    d = math.exp(-0.5)
+    (c1, c2), (e1, e2) = r.actuate((0.0, 0.0), (2.0, -4.0), 100.0, -100.0)
+    assert (c1, c2) == (100.0, -100.0)
+    assert (e1, e2) == pytest.approx((100.0 + (2.0 - 100.0) * d, -100.0 + (-4.0 + 100.0) * d), rel=1e-14)
+
+
+# ---------------------------------------------------------------------------------- sensors
+def test_measure_adds_each_joint_draw_with_its_sign_and_clips_at_noise_clip():
+    sq, sdq, sx, sdx = 0.01, 0.1, 0.001, 0.02
+    r = rules(sensors={"q": sq, "dq": sdq, "x": sx, "dx": sdx})
+    assert r.noise_width == 8
+    true = (0.3, 1.2, -0.4, 0.5, 1.1, 0.7, -0.2, 0.3)
+    draws = [0.5, -1.5, 2.0, -3.0, 0.25, -0.75, 1.25, -9.0]
+    m = r.measure(*true, draws, None)
+    expected = (0.3 + sq * 0.5, 1.2 - sq * 1.5, -0.4 + sdq * 2.0, 0.5 - sdq * 3.0,
+                1.1 + sx * 0.25, 0.7 - sx * 0.75, -0.2 + sdx * 1.25, 0.3 - sdx * NOISE_CLIP)
+    assert m == pytest.approx(expected, rel=1e-15, abs=1e-15)
+    r = rules(sensors={"q": sq, "dq": sdq, "task_space": "from_joints"})
+    assert r.noise_width == 4
+    arm = Scenario().true_arm
+    m = r.measure(*true, [1.0, -1.0, 1.0, -1.0], arm.constants())
+    q1, q2, dq1, dq2 = 0.3 + sq, 1.2 - sq, -0.4 + sdq, 0.5 - sdq
+    assert m[:4] == pytest.approx((q1, q2, dq1, dq2), rel=1e-15)
+    x = forward_kinematics(arm, np.array([q1, q2]))
+    assert m[4:6] == pytest.approx(tuple(x), rel=1e-12)  # X = FK(q_m) of the true arm
+
+
+# ---------------------------------------------------------------------------------- observation
+def test_observation_layout_through_unpack():
+    ref = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    obs = np.array(EpisodeRules.observation(0.1, 0.2, 0.3, 0.4, 10.0, 20.0, 30.0, 40.0, ref, 7.0, 8.0, 0.5))
+    o = unpack(obs)
+    np.testing.assert_array_equal(o["q"], [0.1, 0.2])
+    np.testing.assert_array_equal(o["dq"], [0.3, 0.4])
+    np.testing.assert_array_equal(o["x"], [10.0, 20.0])
+    np.testing.assert_array_equal(o["dx"], [30.0, 40.0])
+    np.testing.assert_array_equal(o["e"], [9.0, 18.0])
+    np.testing.assert_array_equal(o["de"], [27.0, 36.0])
+    np.testing.assert_array_equal(o["x_ref"], [1.0, 2.0])
+    np.testing.assert_array_equal(o["dx_ref"], [3.0, 4.0])
+    np.testing.assert_array_equal(o["ddx_ref"], [5.0, 6.0])
+    np.testing.assert_array_equal(o["torque"], [7.0, 8.0])
+    assert float(np.ravel(o["t"])[0]) == 0.5
+
+
+def _reference_maxima(sc: Scenario) -> np.ndarray:
+    """The reference's largest |values| at every control instant, by scalar evaluation (a second path)."""
+    ref = sc.make_reference()
+    out = np.zeros(6)
+    for k in range(sc.max_episode_steps + 1):
+        out = np.maximum(out, np.abs(np.asarray(ref.at(k * sc.control_period), dtype=float)))
+    return out
+
+
+@pytest.mark.parametrize("keys", [
+    {},
+    {"randomize": {"L1": 0.05, "L2": 0.1, "m1": 0.2},
+     "sensors": {"q": 0.01, "dq": 0.1, "x": 0.001, "dx": 0.02}, "torque_limit": (800.0, 600.0)},
+])
+def test_observation_space_bounds_written_out(keys):
+    sc = Scenario.from_dict({"horizon": 0.5, **keys})
+    r = EpisodeRules(sc)
+    width = sc.randomize
+    reach = 2.0 * (1.0 * (1 + width.get("L1", 0.0)) + 0.8 * (1 + width.get("L2", 0.0)))
+    assert r.max_reach == pytest.approx(reach, rel=1e-15)
+    s = sc.sensors
+    w, a = MAX_JOINT_SPEED, 2 * math.pi + MAX_JOINT_SPEED * (0.5 + 0.001)
+    ref = _reference_maxima(sc)
+    assert np.all(r.reference_bounds() >= ref) and np.allclose(r.reference_bounds(), ref, rtol=1e-8, atol=1e-11)
+    v = 2 * reach * (w + 8 * s.dq)
+    expected = {"q": a + 8 * s.q, "dq": w + 8 * s.dq, "x": reach + 8 * s.x, "dx": v + 8 * s.dx,
+                "e": reach + 8 * s.x + ref[0:2], "de": v + 8 * s.dx + ref[2:4], "x_ref": ref[0:2],
+                "dx_ref": ref[2:4], "ddx_ref": ref[4:6], "torque": np.asarray(sc.torque_limit), "t": 0.5}
+    space = r.observation_space
+    assert space.shape == (21,) and space.dtype == np.float64
+    for name, high in expected.items():
+        np.testing.assert_allclose(space.high[OBS_SLICES[name]], np.broadcast_to(high, space.high[OBS_SLICES[name]].shape),
+                                   rtol=1e-8, atol=1e-11, err_msg=name)
+        low = 0.0 if name == "t" else -space.high[OBS_SLICES[name]]
+        np.testing.assert_array_equal(space.low[OBS_SLICES[name]], low, err_msg=name)
+    assert space.high[20] >= 0.5 and r.action_space.shape == (2,)
+    assert (r.action_space.low == -1).all() and (r.action_space.high == 1).all()
+
+
+def test_a_random_reference_bounds_are_its_draws_bounds():
+    sc = Scenario.from_yaml("training", horizon=0.5)
+    r = EpisodeRules(sc)
+    assert r.random_reference and r.x0 is None
+    np.testing.assert_allclose(r.reference_bounds(), r.reference.bounds(), rtol=2e-9, atol=2e-12)
+    assert np.all(r.reference_bounds() >= r.reference.bounds())
+    rng = np.random.default_rng(5)
+    drawn = r.episode_reference(rng)
+    assert drawn is not r.reference
+    start = r.start_point(drawn)
+    np.testing.assert_allclose(start, np.asarray(drawn.at(0.0)[:2]) + np.asarray(sc.initial_offset), rtol=1e-15)
+    q1, q2, dq1, dq2 = r.initial_state(sc.true_arm, drawn)
+    np.testing.assert_allclose(forward_kinematics(sc.true_arm, np.array([q1, q2])), start, atol=1e-12)
+
+
+# ---------------------------------------------------------------------------------- reset
+def test_initial_state_puts_the_end_effector_at_the_offset_start_at_rest():
+    sc = Scenario(horizon=0.5)
+    r = EpisodeRules(sc)
+    ref = sc.make_reference()
+    x0 = np.asarray(ref.at(0.0)[:2]) + np.array([0.01, -0.01])
+    np.testing.assert_allclose(r.x0, x0, rtol=1e-15)
+    assert r.episode_reference(np.random.default_rng(0)) is r.reference
+    q1, q2, dq1, dq2 = r.initial_state(sc.true_arm)
+    assert (dq1, dq2) == (0.0, 0.0) and 0.0 < q2 < math.pi  # elbow up
+    np.testing.assert_allclose(forward_kinematics(sc.true_arm, np.array([q1, q2])), x0, atol=1e-12)
+    down = EpisodeRules(Scenario(horizon=0.5, elbow_up=False)).initial_state(sc.true_arm)
+    assert -math.pi < down[1] < 0.0
+    np.testing.assert_allclose(forward_kinematics(sc.true_arm, np.array(down[:2])), x0, atol=1e-12)
+
+
+def test_reset_arm_refusals_name_the_option_and_the_arm():
+    r = rules()
+    assert r.reset_arm(None) is None and r.reset_arm({}) is None and r.reset_arm({"true_arm": None}) is None
+    arm = ArmParams(1.0, 0.8, 12.0, 9.0, 9.8)
+    assert r.reset_arm({"true_arm": arm}) is arm
+    with pytest.raises(ResetError, match=r"unknown option\(s\) \['seed_arm'\]"):
+        r.reset_arm({"seed_arm": arm})
+    with pytest.raises(ResetError, match="must be an ArmParams, got dict"):
+        r.reset_arm({"true_arm": {"L1": 1.0}})
+    with pytest.raises(ResetError, match="reaches 4.2 m, beyond .* 3.6 m"):
+        r.reset_arm({"true_arm": ArmParams(2.2, 2.0, 10.0, 8.0, 9.8)})
+    assert r.reset_arm({"true_arm": ArmParams(1.8, 1.8, 10.0, 8.0, 9.8)}).L1 == 1.8  # 3.6 m: at the bound
+    with pytest.raises(ResetError, match=r"cannot put its end effector at the initial point \[1.21, 0.79\]"):
+        r.reset_arm({"true_arm": ArmParams(0.5, 0.4, 10.0, 8.0, 9.8)})  # reaches 0.9 m < |x0| = 1.44 m
