@@ -18,10 +18,12 @@ import pytest
 
 import fsmc_gym  # noqa: F401  (registers the env)
 from fsmc_gym.elementwise import ARRAYS
+from fsmc_gym.env import TaskSpaceTwoLinkEnv
 from fsmc_gym.episode import MAX_JOINT_SPEED, NOISE_CLIP, EpisodeRules, ResetError, action_array
 from fsmc_gym.model import ArmParams, forward_kinematics
 from fsmc_gym.observation import OBS_SLICES, unpack
 from fsmc_gym.scenario import Scenario
+from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
 
 
 def rules(**keys) -> EpisodeRules:
@@ -255,3 +257,102 @@ def test_reset_arm_refusals_name_the_option_and_the_arm():
     assert r.reset_arm({"true_arm": ArmParams(1.8, 1.8, 10.0, 8.0, 9.8)}).L1 == 1.8  # 3.6 m: at the bound
     with pytest.raises(ResetError, match=r"cannot put its end effector at the initial point \[1.21, 0.79\]"):
         r.reset_arm({"true_arm": ArmParams(0.5, 0.4, 10.0, 8.0, 9.8)})  # reaches 0.9 m < |x0| = 1.44 m
+
+
+# ---------------------------------------------------------------------------------- the vector env
+DESYNC = {"horizon": 0.04, "sensors": {"delay": 2}, "actuators": {"lag": 0.005, "rate_limit": 3e5},
+          "termination": {"max_error": 0.02}}
+
+
+@pytest.fixture(scope="module")
+def desync() -> Scenario:
+    """The training distribution (its validation of every random reference costs 0.5 s: done once)."""
+    return Scenario.from_yaml("training", **DESYNC)
+
+
+def _same_info(vec_info: dict, i: int, info: dict):
+    for key, value in info.items():
+        if key == "reward_terms":
+            for k, v in value.items():
+                assert vec_info[key][k][i] == pytest.approx(v, abs=1e-12), k
+        elif key == "termination_reason":
+            assert vec_info[key][i] == value
+        else:
+            assert np.array_equal(vec_info[key][i], value), (key, vec_info[key][i], value)
+    if "termination_reason" not in info and "termination_reason" in vec_info:
+        assert vec_info["termination_reason"][i] is None and not vec_info["_termination_reason"][i]
+
+
+def test_vector_env_equals_single_envs_out_of_lockstep_with_terminations_and_a_masked_reset(desync):
+    """Random references, randomized arms, noise on every channel, delay, lag and rate limit; sub-env 0
+    is driven out of the workspace (terminated early), sub-env 1 reset alone mid-episode: the sub-envs
+    are at different steps (the vector env's per-sub-env time and reference paths)."""
+    n = 3
+    vec = TaskSpaceTwoLinkVectorEnv(n, scenario=desync)
+    singles = [TaskSpaceTwoLinkEnv(desync) for _ in range(n)]
+    obs_v, info_v = vec.reset(seed=21)
+    for i, env in enumerate(singles):
+        o, info = env.reset(seed=21 + i)
+        np.testing.assert_array_equal(obs_v[i], o)
+        _same_info(info_v, i, info)
+    rng = np.random.default_rng(2)
+    done, reasons = [False] * n, set()
+    for k in range(60):
+        a = rng.uniform(-0.3, 0.3, (n, 2))
+        a[0] = 1.0
+        a[2, 0] = 1.2 if k % 5 == 0 else a[2, 0]  # some clipping
+        if k == 7:
+            mask = np.array([False, True, False])
+            obs_v, info_v = vec.reset(options={"reset_mask": mask})
+            o, info = singles[1].reset()
+            np.testing.assert_array_equal(obs_v[1], o)
+            _same_info(info_v, 1, info)
+            assert not info_v["_t"][0] and info_v["t"][0] == 0.0  # the others' rows masked out
+            assert not vec._lockstep  # the premise: sub-envs at different steps from here on
+            done[1] = False
+            continue
+        obs_v, rew_v, term_v, trunc_v, info_v = vec.step(a)
+        for i, env in enumerate(singles):
+            if done[i]:
+                (o, info), r, term, trunc = env.reset(), 0.0, False, False
+            else:
+                o, r, term, trunc, info = env.step(a[i])
+            assert np.array_equal(obs_v[i], o), (k, i, obs_v[i] - o)
+            assert rew_v[i] == pytest.approx(r, abs=1e-12) and (term_v[i], trunc_v[i]) == (term, trunc)
+            _same_info(info_v, i, info)
+            reasons.add(info.get("termination_reason"))
+            done[i] = term or trunc
+    assert "left_workspace" in reasons
+
+
+def test_vector_env_ignores_non_finite_actions_of_autoresetting_sub_envs_only():
+    vec = TaskSpaceTwoLinkVectorEnv(2, horizon=0.003)
+    vec.reset(seed=0)
+    zero = np.zeros((2, 2))
+    vec.step(zero)
+    vec.reset(options={"reset_mask": np.array([True, False])})  # sub-env 0 now one step behind
+    vec.step(zero)
+    _, _, _, trunc, _ = vec.step(zero)
+    assert list(trunc) == [False, True]
+    with pytest.raises(ValueError, match=r"sub-env\(s\) \[0\] are not finite"):
+        vec.step(np.array([[np.nan, 0.0], [np.nan, np.inf]]))
+    obs, reward, term, trunc, info = vec.step(np.array([[0.5, -0.5], [np.nan, np.inf]]))  # 1 autoresets
+    assert obs[1, 20] == 0.0 and reward[1] == 0.0 and not term.any() and list(trunc) == [True, False]
+    np.testing.assert_array_equal(info["torque"][1], [0.0, 0.0])
+    np.testing.assert_array_equal(info["torque"][0], [750.0, -750.0])
+
+
+@pytest.mark.parametrize("num_envs", [0, -1, 1.5, 2.5])
+def test_vector_env_num_envs_must_be_a_positive_integer(num_envs):
+    with pytest.raises(ValueError, match=f"num_envs must be a positive integer, got {num_envs!r}"):
+        TaskSpaceTwoLinkVectorEnv(num_envs, horizon=0.01)
+
+
+def test_a_vector_env_of_one_is_the_single_env():
+    vec = TaskSpaceTwoLinkVectorEnv(1.0, horizon=0.002)
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.002).unwrapped
+    np.testing.assert_array_equal(vec.reset(seed=4)[0][0], env.reset(seed=4)[0])
+    for _ in range(3):  # two steps, then the autoreset step
+        out_v = vec.step(np.array([[0.2, -0.1]]))
+        np.testing.assert_array_equal(out_v[0][0], env.step(np.array([0.2, -0.1]))[0] if env._steps < 2
+                                      else env.reset()[0])
