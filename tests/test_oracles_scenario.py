@@ -159,3 +159,33 @@ def test_load_scenario_accepts_each_kind():
     assert load_scenario({"horizon": 0.5}, horizon=2.0).horizon == 2.0
     with pytest.raises(ScenarioError, match="scenario must be a Scenario, a YAML path, a name or a dict"):
         load_scenario(3.0)
+
+
+def test_source_is_not_a_scenario_key_and_widths_and_noise_keys_are_checked():
+    refused({"source": "x.yaml"}, r"unknown scenario key\(s\) \['source'\]")
+    refused({"randomize": {"L1": -0.1}}, r"randomize.L1 \(a relative width\)")
+    assert Scenario.from_dict({"randomize": {"L1": 0.0, "m1": 0.999}}).randomize == {"L1": 0.0, "m1": 0.999}
+    refused({"observation_noise": {"z": 0.1}}, r"observation_noise has unknown key\(s\) \['z'\]")
+    assert Scenario.from_dict({"observation_noise": {"x": 0.0}}).observation_noise == {"x": 0.0, "dx": 0.0}
+
+
+def test_replace_of_sensors_over_an_aliased_scenario_starts_from_the_sensors_without_the_alias():
+    aliased = Scenario.from_dict({"observation_noise": {"x": 0.001}, "sensors": {"dx": 0.02}})
+    s = aliased.replace(sensors={"q": 0.01}, observation_noise={"x": 0.0})
+    assert (s.sensors.x, s.sensors.dx, s.sensors.q) == (0.0, 0.02, 0.01)
+
+
+@pytest.mark.parametrize("sensors, joint, camera, active", [
+    ({}, False, False, False), ({"q": 0.01}, True, False, True), ({"dq": 0.1}, True, False, True),
+    ({"x": 0.001}, False, True, True), ({"dx": 0.01}, False, True, True), ({"delay": 1}, False, False, True),
+    ({"task_space": "from_joints"}, False, False, True),
+])
+def test_sensor_flags_per_channel(sensors, joint, camera, active):
+    s = Scenario.from_dict({"sensors": sensors}).sensors
+    assert (s.joint_noise, s.camera_noise, s.active) == (joint, camera, active)
+
+
+@pytest.mark.parametrize("actuators, active", [({}, False), ({"lag": 0.01}, True), ({"rate_limit": 100.0}, True),
+                                               ({"lag": 0.0, "rate_limit": None}, False)])
+def test_actuator_flag(actuators, active):
+    assert Scenario.from_dict({"actuators": actuators}).actuators.active is active
