@@ -561,7 +561,7 @@ def test_rules_and_consequents_keep_tuples_of_floats():
 def test_super_twisting_refuses_other_shapes_as_the_other_agents_do():
     agent = sta_agent()
     agent.predict(observations(3))
-    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE))):
+    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE)), np.zeros(()), 0.0):
         with pytest.raises(ValueError, match=r"^observation has shape"):
             agent.predict(bad)
     agent.predict(observations(1)[0])
