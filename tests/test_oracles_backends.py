@@ -149,7 +149,8 @@ def test_states_are_plain_floats_whatever_numbers_the_torque_holds(lag, torque):
 @pytest.mark.parametrize("lag", [0.0, 0.004])
 @pytest.mark.parametrize("substeps", [1, 3])
 def test_force_at_start_saves_one_disturbance_evaluation_and_force_at_end_is_the_last(lag, substeps):
-    """Each RK4 substep evaluates ``T_dx`` at its middle and its end; the start is the caller's
+    """Each RK4 substep ``k`` evaluates ``T_dx`` at its middle ``t + (k + 1/2) h`` and its end
+    ``t + (k + 1) h``, the last one at the caller's ``t_end``; the start is the caller's
     ``force_at_start`` when given (one evaluation fewer); ``force_at_end`` is ``T_dx(t_end)``."""
     calls = []
 
@@ -157,13 +158,19 @@ def test_force_at_start_saves_one_disturbance_evaluation_and_force_at_end_is_the
         calls.append(t)
         return (3.0 * t, -2.0 * t)
 
+    t, t_end = 0.7, 0.7 + DT + 1e-12  # the caller's end time differs from t + dt: it is where the last is
+    h = DT / substeps
+    stages = [s for k in range(substeps) for s in (t + k * h + 0.5 * h, t + k * h + h)]
+    stages[-1] = t_end
     for given in (None, (0.0, 0.0)):
         b = AnalyticBackend(substeps=substeps, lag=lag)
         b.reset(ARM, START)
         calls.clear()
-        b.advance((10.0, 5.0), 0.0, DT, disturbance, force_at_start=given, t_end=DT)
-        assert len(calls) == 2 * substeps + (given is None)
-        assert calls[-1] == DT and b.force_at_end == (3.0 * DT, -2.0 * DT)
+        b.advance((10.0, 5.0), t, DT, disturbance, force_at_start=given, t_end=t_end)
+        assert calls == ([t] if given is None else []) + stages
+        assert b.force_at_end == (3.0 * t_end, -2.0 * t_end)
+    b.advance((10.0, 5.0), t, DT, disturbance)  # no t_end: the last stage at t + dt
+    assert calls[-1] == t + DT
 
 
 def test_trig_cache_serves_its_two_angles_and_computes_any_other():
