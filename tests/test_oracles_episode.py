@@ -356,3 +356,23 @@ def test_a_vector_env_of_one_is_the_single_env():
         out_v = vec.step(np.array([[0.2, -0.1]]))
         np.testing.assert_array_equal(out_v[0][0], env.step(np.array([0.2, -0.1]))[0] if env._steps < 2
                                       else env.reset()[0])
+
+
+def test_reset_draws_the_arm_then_the_reference_then_the_disturbance_from_the_seeded_generator(desync):
+    from gymnasium.utils import seeding
+    env = TaskSpaceTwoLinkEnv(desync)
+    for seed in (5, 6):
+        obs, info = env.reset(seed=seed)
+        rng, _ = seeding.np_random(seed)
+        arm = desync.sample_true_arm(rng)
+        ref = env.rules.episode_reference(rng)
+        disturbance = desync.make_disturbance()
+        disturbance.reset(rng)
+        assert env.true_arm == arm and arm != desync.true_arm
+        assert np.array_equal(env.reference.at(0.013), ref.at(0.013))
+        assert np.array_equal(env.disturbance(0.021), disturbance(0.021))
+        q1, q2, dq1, dq2 = env.rules.initial_state(arm, ref)
+        assert np.array_equal(info["q"], [q1, q2]) and np.array_equal(info["dq"], [0.0, 0.0])
+        assert info["t"] == 0.0 and info["clip_count"] == 0 and info["action_clipped"] is False
+        assert info["reward_terms"] == {"tracking": 0.0, "chattering": 0.0}
+        np.testing.assert_allclose(info["x"], forward_kinematics(arm, np.array([q1, q2])), rtol=0, atol=1e-14)
