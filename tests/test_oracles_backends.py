@@ -234,11 +234,12 @@ def test_analytic_refuses_bad_substeps_naming_them(bad):
         AnalyticBackend(substeps=bad)
 
 
+@pytest.mark.parametrize("field", ["substeps", "iterations"])
 @pytest.mark.parametrize("bad", [0, -1, 2.5, "3", None, False])
-def test_pymunk_refuses_bad_iterations_naming_them(bad):
-    with pytest.raises(ValueError, match=r"pymunk backend: iterations must be a positive integer, got "
+def test_pymunk_refuses_bad_substeps_and_iterations_naming_them(field, bad):
+    with pytest.raises(ValueError, match=rf"pymunk backend: {field} must be a positive integer, got "
                        + re.escape(repr(bad))):
-        PymunkBackend(iterations=bad)
+        PymunkBackend(**{field: bad})
 
 
 def test_good_values_are_kept_as_numbers_of_their_kind():
