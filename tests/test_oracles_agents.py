@@ -370,6 +370,10 @@ def test_super_twisting_batch_restarts_marked_rows_rows_at_t_zero_and_a_new_batc
     np.testing.assert_allclose(agent.integral, expected, rtol=1e-12)
     agent.predict(rows, episode_start=np.zeros(4, bool))
     np.testing.assert_allclose(agent.integral, expected + step, rtol=1e-12)
+    expected = expected + 2 * step
+    expected[2] = step[2]
+    agent.predict(rows, episode_start=[0.0, 0.0, 1.0, 0.0])  # flags as floats (dones of some vector envs)
+    np.testing.assert_allclose(agent.integral, expected, rtol=1e-12)
     agent.predict(rows, episode_start=True)  # one flag for every row
     np.testing.assert_array_equal(agent.integral, step)
     zero = rows.copy()
@@ -561,7 +565,8 @@ def test_rules_and_consequents_keep_tuples_of_floats():
 def test_super_twisting_refuses_other_shapes_as_the_other_agents_do():
     agent = sta_agent()
     agent.predict(observations(3))
-    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE)), np.zeros(()), 0.0):
+    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE)), np.zeros(()), 0.0,
+                np.zeros((3, OBS_SIZE, OBS_SIZE))):
         with pytest.raises(ValueError, match=r"^observation has shape"):
             agent.predict(bad)
     agent.predict(observations(1)[0])
