@@ -68,7 +68,7 @@ def test_action_array_refuses_non_numeric_dtypes_and_wrong_shapes():
     for bad in (np.array([True, False]), np.array([1 + 1j, 0j]), np.array(["a", "b"]), np.array([None, None])):
         with pytest.raises(ValueError, match="not numeric"):
             action_array(bad, (2,))
-    with pytest.raises(ValueError, match=r"shape \(3,\), expected \(2,\)"):
+    with pytest.raises(ValueError, match=r"^action has shape \(3,\), expected \(2,\)"):
         action_array([0.0, 0.0, 0.0], (2,))
     with pytest.raises(ValueError, match="not a numeric array"):
         action_array([[0.0], [0.0, 1.0]], (2,))

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from fsmc_gym.model import ArmParams
-from fsmc_gym.scenario import (CONFIG_DIR, Scenario, ScenarioError, load_scenario, resolve_scenario_path)
+from fsmc_gym.scenario import CONFIG_DIR, Scenario, ScenarioError, SensorConfig, load_scenario, resolve_scenario_path
 
 
 def refused(data: dict, match: str):
@@ -120,6 +120,8 @@ def test_replace_keeps_the_sensors_and_drops_what_the_alias_put_there():
     direct = Scenario.from_dict({"sensors": {"x": 0.002, "dx": 0.01, "q": 0.003}})
     kept = direct.replace(horizon=2.0)
     assert (kept.sensors.x, kept.sensors.dx, kept.sensors.q) == (0.002, 0.01, 0.003)
+    partial = Scenario(observation_noise={"x": 0.001}, sensors=SensorConfig(dx=0.02))  # an alias of x only
+    assert (partial.replace(horizon=2.0).sensors.x, partial.replace(horizon=2.0).sensors.dx) == (0.001, 0.02)
     changed = direct.replace(sensors={"q": 0.0})
     assert (changed.sensors.x, changed.sensors.dx, changed.sensors.q) == (0.002, 0.01, 0.0)
 
