@@ -346,6 +346,8 @@ def test_metric_column_scale_header_and_digits():
 
     col = METRICS["rmse"].column()
     assert (col.key, col.header, col.scale, col.digits) == ("rmse", "RMSE [mm]", 1e3, 4)
+    col = METRICS["rmse"].column("µm")
+    assert (col.header, col.scale) == ("RMSE [µm]", 1e6)
     col = METRICS["rmse"].column("µm", header="e", digits=2)
     assert (col.key, col.header, col.scale, col.digits) == ("rmse", "e", 1e6, 2)
     assert METRICS["saturated_share"].column().header == "saturated"
