@@ -210,6 +210,15 @@ def test_observation_space_bounds_written_out(keys):
         np.testing.assert_array_equal(space.low[OBS_SLICES[name]], low, err_msg=name)
     assert space.high[20] >= 0.5 and r.action_space.shape == (2,)
     assert (r.action_space.low == -1).all() and (r.action_space.high == 1).all()
+    assert r.action_space.dtype == np.float32
+
+
+@pytest.mark.parametrize("sensors, width", [({}, 0), ({"x": 0.001}, 4), ({"dx": 0.01}, 4), ({"q": 0.01}, 4),
+                                             ({"dq": 0.1, "x": 0.001}, 8), ({"delay": 3}, 0),
+                                             ({"task_space": "from_joints", "dq": 0.1}, 4)])
+def test_noise_width_is_four_draws_per_noisy_source(sensors, width):
+    r = rules(sensors=sensors)
+    assert r.noise_width == width and r.measuring == bool(sensors) and r.delay == sensors.get("delay", 0)
 
 
 def test_a_random_reference_bounds_are_its_draws_bounds():
