@@ -385,3 +385,30 @@ def test_reset_draws_the_arm_then_the_reference_then_the_disturbance_from_the_se
         assert info["t"] == 0.0 and info["clip_count"] == 0 and info["action_clipped"] is False
         assert info["reward_terms"] == {"tracking": 0.0, "chattering": 0.0}
         np.testing.assert_allclose(info["x"], forward_kinematics(arm, np.array([q1, q2])), rtol=0, atol=1e-14)
+
+
+def test_noise_streams_give_each_sub_env_its_generators_draws_in_order_and_rewind_to_the_used_ones():
+    """``_NoiseStreams`` against a second generator of the same seed drawing ``normal(size=width)``
+    once per observation (the single env's order), across blocks cut at the episode's length."""
+    from fsmc_gym.vector_env import _NoiseStreams
+    width, n = 4, 2
+    streams = _NoiseStreams(n, block=3, width=width)
+    rngs = [np.random.default_rng(s) for s in (1, 2)]
+    oracle = [np.random.default_rng(s) for s in (1, 2)]
+    for i in range(n):
+        streams.start_episode(i, 5)  # blocks of 3 then 2
+    for call in range(4):
+        index = np.array([0, 1]) if call != 1 else np.array([1])  # sub-env 0 skips a call
+        out = streams.draw(index, rngs)
+        assert out.shape == (index.size, width)
+        for row, i in zip(out, index.tolist()):
+            assert np.array_equal(row, oracle[i].normal(size=width)), (call, i)
+    assert list(streams.avail) == [3, 2] and list(streams.left) == [2, 0]  # sub-env 1 in its second block
+    for i in range(n):  # the episode ends here: give back the fetched, unused draws
+        streams.rewind(i, rngs[i])
+        assert rngs[i].bit_generator.state == oracle[i].bit_generator.state, i
+        streams.forget(i)
+        assert streams.pos[i] == streams.avail[i] == 0 and streams.saved[i] is None
+    streams.start_episode(0, 0)  # nothing left to count: a whole block
+    assert np.array_equal(streams.draw(np.array([0]), rngs)[0], oracle[0].normal(size=width))
+    assert streams.avail[0] == 3
