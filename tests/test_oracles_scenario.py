@@ -140,6 +140,8 @@ def test_sampled_true_arm_is_a_uniform_relative_draw_in_sorted_key_order():
     assert plain.sample_true_arm(np.random.default_rng(0)) is plain.true_arm
     lc = Scenario.from_dict({"randomize": {"lc1": 0.1}}).sample_true_arm(np.random.default_rng(2))
     assert 0.9 <= lc.lc1 <= 1.1 and lc.lc1 != 1.0  # lc1 None: drawn around L1
+    lc = Scenario.from_dict({"randomize": {"lc2": 0.1}}).sample_true_arm(np.random.default_rng(2))
+    assert 0.72 <= lc.lc2 <= 0.88 and lc.lc2 != 0.8  # lc2 None: drawn around L2
 
 
 def test_paper_defaults_and_arm_values_are_stored_as_floats():
