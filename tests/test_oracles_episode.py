@@ -204,8 +204,8 @@ def test_observation_space_bounds_written_out(keys):
     space = r.observation_space
     assert space.shape == (21,) and space.dtype == np.float64
     for name, high in expected.items():
-        np.testing.assert_allclose(space.high[OBS_SLICES[name]], np.broadcast_to(high, space.high[OBS_SLICES[name]].shape),
-                                   rtol=1e-8, atol=1e-11, err_msg=name)
+        got = space.high[OBS_SLICES[name]]
+        np.testing.assert_allclose(got, np.broadcast_to(high, got.shape), rtol=1e-8, atol=1e-11, err_msg=name)
         low = 0.0 if name == "t" else -space.high[OBS_SLICES[name]]
         np.testing.assert_array_equal(space.low[OBS_SLICES[name]], low, err_msg=name)
     assert space.high[20] >= 0.5 and r.action_space.shape == (2,)
