@@ -15,6 +15,7 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils import seeding
 
 import fsmc_gym  # noqa: F401  (registers the env)
 from fsmc_gym.elementwise import ARRAYS
@@ -23,7 +24,7 @@ from fsmc_gym.episode import MAX_JOINT_SPEED, NOISE_CLIP, EpisodeRules, ResetErr
 from fsmc_gym.model import ArmParams, forward_kinematics
 from fsmc_gym.observation import OBS_SLICES, unpack
 from fsmc_gym.scenario import Scenario
-from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
+from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv, _NoiseStreams
 
 
 def rules(**keys) -> EpisodeRules:
@@ -368,7 +369,6 @@ def test_a_vector_env_of_one_is_the_single_env():
 
 
 def test_reset_draws_the_arm_then_the_reference_then_the_disturbance_from_the_seeded_generator(desync):
-    from gymnasium.utils import seeding
     env = TaskSpaceTwoLinkEnv(desync)
     for seed in (5, 6):
         obs, info = env.reset(seed=seed)
@@ -390,7 +390,6 @@ def test_reset_draws_the_arm_then_the_reference_then_the_disturbance_from_the_se
 def test_noise_streams_give_each_sub_env_its_generators_draws_in_order_and_rewind_to_the_used_ones():
     """``_NoiseStreams`` against a second generator of the same seed drawing ``normal(size=width)``
     once per observation (the single env's order), across blocks cut at the episode's length."""
-    from fsmc_gym.vector_env import _NoiseStreams
     width, n = 4, 2
     streams = _NoiseStreams(n, block=3, width=width)
     rngs = [np.random.default_rng(s) for s in (1, 2)]
