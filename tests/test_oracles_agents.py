@@ -5,8 +5,10 @@ Oracles: the gain contract of the classes' docstrings (which gains are positive,
 bad value is refused by the class itself with the gain's name first in the message, whatever the
 registry checks before it); ``clip(u / torque_limit, -1, 1)`` and ``|u| > torque_limit`` computed here
 from the law's own ``u`` on observations that saturate each joint in each direction; stable-baselines3's
-``predict`` contract (``state`` returned as given, for every input form); and the super-twisting
-integral ``v_(k+1) = v_k - h k2 sgn(s_k)`` (Levant 1993) stepped by hand, with its restarts.
+``predict`` contract (``state`` returned as given, for every input form); the super-twisting
+integral ``v_(k+1) = v_k - h k2 sgn(s_k)`` (Levant 1993) stepped by hand, with its restarts, and its
+reaching-time bound against Moreno and Osorio's certificate written out entry by entry on a finer grid;
+the TSK engine against its two rules written out (eq. 35, 42-43) on samples, vectors and batches.
 """
 
 from __future__ import annotations
