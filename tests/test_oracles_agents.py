@@ -113,7 +113,8 @@ def test_the_gain_matrix_reads_one_number_two_or_a_nested_pair():
     assert _gain_matrix(np.array([[3.0, -1.0], [2.0, 4.0]]), "A").tolist() == [[3.0, -1.0], [2.0, 4.0]]
     assert _gain_matrix([[3, -1], [2, 4]], "A").dtype == float
     for bad in ([[1.0, "2"], [0.0, 1.0]], [[1.0, True], [0.0, 1.0]], [[1.0, 0.0], [0.0, None]], "A", [1.0, 2.0, 3.0],
-                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[1.0, 0.0], [0.0, float("nan")]], [[1.0, 0.0], [float("inf"), 1.0]]):
+                [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[1.0, 0.0], [0.0, float("nan")]],
+                [[1.0, 0.0], [float("inf"), 1.0]]):
         with pytest.raises(ValueError, match=r"^A must be two numbers \(a diagonal\) or a (finite )?2x2 matrix"):
             _gain_matrix(bad, "A")
     with pytest.raises(ValueError, match=r"^Again must be"):
@@ -285,7 +286,8 @@ def test_repr_names_the_class_and_its_gains():
     agent = build(BoundaryLayerSMC)
     assert repr(agent) == ("BoundaryLayerSMC(lam=[30., 70.], K=[ 80., 150.], A=[[ 60.,   0.],\n [  0., 120.]], "
                            "phi=[0.2 , 0.02])")
-    assert repr(build(ComputedTorqueControl, A=[[2.0, 1.0], [0.0, 3.0]])).startswith("ComputedTorqueControl(lam=[30., 70.], A=")
+    full = build(ComputedTorqueControl, A=[[2.0, 1.0], [0.0, 3.0]])
+    assert repr(full).startswith("ComputedTorqueControl(lam=[30., 70.], A=")
 
 
 # ------------------------------------------------------------------ super-twisting: its integral and restarts
@@ -315,7 +317,8 @@ def test_super_twisting_integral_steps_by_euler_on_one_and_on_a_batch():
     for obs in stream:
         agent.predict(obs)
         sg, s = sgn_s(obs)
-        np.testing.assert_allclose(agent.diagnostics["switching"], v - k1 * np.sqrt(np.abs(s)) * sg, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(agent.diagnostics["switching"], v - k1 * np.sqrt(np.abs(s)) * sg,
+                                   rtol=1e-12, atol=1e-9)
         v = v - H * k2 * sg
         np.testing.assert_array_equal(agent.integral, v)
         assert agent.integral.shape == (2,)
@@ -325,7 +328,8 @@ def test_super_twisting_integral_steps_by_euler_on_one_and_on_a_batch():
     for _ in range(3):
         batch.predict(rows)
         sg, s = sgn_s(rows)
-        np.testing.assert_allclose(batch.diagnostics["switching"], V - k1 * np.sqrt(np.abs(s)) * sg, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(batch.diagnostics["switching"], V - k1 * np.sqrt(np.abs(s)) * sg,
+                                   rtol=1e-12, atol=1e-9)
         V = V - H * k2 * sg
         np.testing.assert_array_equal(batch.integral, V)
     batch.predict(rows.tolist())  # a nested list is a batch too
@@ -536,7 +540,8 @@ def test_a_custom_membership_function_is_called_by_the_float_engine():
         y_floats, w_floats = tsk.evaluate_floats(x)
         y_arrays, w_arrays = tsk.evaluate(np.array(x))
         tri, smf = max(0.0, 1.0 - abs(s - 0.5)), 1.0 - float(zmf(s))
-        assert w_floats == pytest.approx(tri + smf, rel=1e-12) and float(w_arrays) == pytest.approx(tri + smf, rel=1e-12)
+        assert w_floats == pytest.approx(tri + smf, rel=1e-12)
+        assert float(w_arrays) == pytest.approx(tri + smf, rel=1e-12)
         expected = (tri * (0.5 + 0.3) + smf * (-1.0 + 2 * s - 0.7)) / (tri + smf)
         assert y_floats == pytest.approx(expected, rel=1e-12) and float(y_arrays) == pytest.approx(expected, rel=1e-12)
 
