@@ -302,6 +302,7 @@ def test_agents_never_read_the_true_arm(name):
 
 
 # ---------------------------------------------------------------- runs on the paper scenario
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_runs_the_paper_scenario_without_termination_or_late_saturation(name):
     run = paper_run(name)
@@ -312,6 +313,7 @@ def test_runs_the_paper_scenario_without_termination_or_late_saturation(name):
     assert run.episode.metrics["max_abs_error"] < 2e-3  # m, after the 1 s settle window
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_evaluate_policy_runs_every_agent(name):
     from stable_baselines3.common.evaluation import evaluate_policy

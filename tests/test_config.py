@@ -88,6 +88,7 @@ def test_a_recursive_alias_is_refused(tmp_path):
         read_yaml(path)
 
 
+@pytest.mark.slow
 def test_alias_bomb_fails_fast_with_a_short_message_in_a_child_process(tmp_path):
     """The issue's repro: a 9**9 bomb under a validated key (and the top of a gain file). The child
     must finish well inside the bounded wait and print a short message, no MemoryError."""

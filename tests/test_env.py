@@ -52,6 +52,7 @@ def test_sb3_check_env_passes_without_warning(backend):
         check_env(env, warn=True)
 
 
+@pytest.mark.slow
 def test_registration_without_prior_import():
     code = "import gymnasium as gym; e = gym.make('fsmc_gym:TaskSpaceTwoLink-v0'); print(e.reset(seed=1)[0].shape)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

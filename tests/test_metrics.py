@@ -81,6 +81,7 @@ def test_run_episode_records_every_step():
     assert rec.metrics["episode_return"] == pytest.approx(rec.reward[1:].sum())
 
 
+@pytest.mark.slow
 def test_run_episodes_in_the_vector_env_equals_run_episode():
     """Seeds evaluated at once in the native vector env give each seed's single-env record."""
     import agents
@@ -158,6 +159,7 @@ def test_agents_and_the_test_agent_are_predictors():
     assert not isinstance(object(), Predictor)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("first", ["fsmc_gym.evaluation", "fsmc_gym.metrics"])
 def test_metrics_reexports_the_loop_whichever_module_is_imported_first(first):
     code = (f"import {first}; from fsmc_gym.metrics import run_episode, run_episodes, Predictor; "

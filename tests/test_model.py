@@ -190,6 +190,7 @@ def test_jacobian_is_the_derivative_of_forward_kinematics():
     assert np.allclose(model.jacobian(PAPER, q), num, atol=1e-8)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("arm, substeps", [
     (ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=0.002, I2=0.0016), 1),  # the paper scenario's true arm
     (PAPER, 1),

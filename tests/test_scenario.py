@@ -320,6 +320,7 @@ def _brute_rho2(ref, horizon, n=400_001):
     return np.sum(x * x, -1)
 
 
+@pytest.mark.slow
 def test_radius_range_contains_and_matches_a_dense_oracle_for_every_reference_kind():
     rng = np.random.default_rng(0)
     for _ in range(30):

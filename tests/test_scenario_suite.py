@@ -91,6 +91,7 @@ def test_validation_is_the_training_distribution_under_another_name():
     assert training.reference["type"] == "random" and training.randomize and training.sensors.q > 0
 
 
+@pytest.mark.slow
 def test_every_draw_of_the_training_distribution_is_reachable_and_starts():
     """Over many seeds every drawn episode starts (inverse kinematics of the drawn arm at the drawn
     reference's start) and its drawn reference lies inside the reach bound the scenario checked."""

@@ -165,6 +165,7 @@ def paper_runs():
     return out
 
 
+@pytest.mark.slow
 def test_agent_tracks_the_paper_scenario_without_chattering(paper_runs):
     rec, hf, agent = paper_runs["sta-smc"]
     assert not rec.terminated and rec.t.size == 10001
@@ -251,6 +252,7 @@ def test_batched_predict_equals_single_predicts_on_the_vector_env():
     assert batched.integral.shape == (n, 2)
 
 
+@pytest.mark.slow
 def test_run_episodes_in_the_vector_env_equals_run_episode():
     seeds = [3, 8, 21]
     vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, scenario="randomized", horizon=1.5)

@@ -74,7 +74,8 @@ def run_both(kwargs, steps, seed=3, n=N):
     return out_v
 
 
-@pytest.mark.parametrize("name", list(SCENARIOS))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=() if n == "randomized" else pytest.mark.slow)
+                                  for n in SCENARIOS])  # slow: left out of the mutation selection
 def test_vector_env_equals_single_envs(name):
     out = run_both({**SCENARIOS[name], "horizon": 0.3}, 700)
     term = np.array([o[2] for o in out[1:]])
@@ -322,6 +323,7 @@ def test_a_failed_reset_leaves_every_sub_env_as_it_was():
         compare(good, after, f"step {k}", atol=0.0)
 
 
+@pytest.mark.slow
 def test_fuzzed_vector_episodes_stay_in_the_space_and_equal_the_single_envs():
     """Issue 9 item 10 for the vector env: light arms, full torque, no singularity check."""
     kwargs = dict(true_arm={"m1": 0.5, "m2": 0.3, "I1": 1e-4, "I2": 1e-4},
