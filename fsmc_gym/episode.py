@@ -56,8 +56,7 @@ NOT_TERMINATED, STATE_NOT_FINITE, STATE_BOUND, NEAR_SINGULARITY, LEFT_WORKSPACE 
 
 MAX_JOINT_SPEED = 100.0
 """rad/s: the declared bound of ``|q'_i|`` (about 950 rpm; the paper's task needs ~1 rad/s). A step
-that would exceed it ends the episode (``"state_bound"``); a scenario's ``termination.max_joint_speed``,
-where given, replaces it."""
+that would exceed it ends the episode (``"state_bound"``). It is not a scenario key."""
 
 NOISE_CLIP = 8.0
 """Observation noise draws are limited to +-8 standard deviations (a draw beyond has probability
@@ -106,7 +105,7 @@ class EpisodeRules:
         self.penalty = float(sc.reward.termination_penalty)
         term = sc.termination
         self.min_abs_sin_q2, self.max_error = float(term.min_abs_sin_q2), float(term.max_error)
-        self.max_joint_speed = float(getattr(term, "max_joint_speed", MAX_JOINT_SPEED))
+        self.max_joint_speed = MAX_JOINT_SPEED
         self.max_joint_angle = 2.0 * math.pi + self.max_joint_speed * (sc.horizon + self.dt)
         sensors = self.sensors = sc.sensors
         self.noise = (sensors.x, sensors.dx)  # the task-space channels' standard deviations [m, m/s]
