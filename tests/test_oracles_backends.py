@@ -274,3 +274,15 @@ def test_make_backend_defaults_and_arguments():
 def test_make_backend_refuses_an_unknown_name_naming_it_and_the_choices(bad):
     with pytest.raises(ValueError, match=re.escape(f"unknown backend {bad!r}; choose one of analytic, pymunk")):
         make_backend(bad)
+
+
+def test_batched_backend_defaults_to_the_single_backends_one_substep_and_follows_it_bitwise():
+    single = AnalyticBackend()
+    batched = BatchedAnalyticBackend(2, ARM)
+    assert batched.substeps == single.substeps == 1 and batched.lag == 0.0
+    single.reset(ARM, START)
+    batched.reset([0, 1], [ARM] * 2, [START] * 2)
+    for k in range(3):
+        s = single.advance((120.0, -30.0), k * DT, DT, zero)
+        b = batched.advance(np.full(2, 120.0), np.full(2, -30.0), k * DT, DT, lambda t: (0.0, 0.0))
+    assert b[:, 0].tolist() == list(s) == b[:, 1].tolist()
