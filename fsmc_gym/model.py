@@ -85,6 +85,16 @@ __all__ = [
 ]
 
 
+def _number_array(params, name: str) -> np.ndarray:
+    """The field ``name`` of ``params`` as a float array; ``ValueError`` for a string, a bool or another
+    non-number (``np.asarray(.., dtype=float)`` would parse ``"1.0"`` and take ``True`` as 1)."""
+    raw = getattr(params, name)
+    value = np.asarray(raw)
+    if value.dtype.kind not in "fiu":
+        raise ValueError(f"ArmParams.{name} must be a number or an array of numbers, got {raw!r}")
+    return value.astype(float)
+
+
 @dataclass(frozen=True)
 class ArmParams:
     """Physical parameters of the two-link arm (SI units).
@@ -110,18 +120,17 @@ class ArmParams:
 
     def __post_init__(self) -> None:
         for name in ("L1", "L2", "m1", "m2"):
-            value = np.asarray(getattr(self, name), dtype=float)
+            value = _number_array(self, name)
             if not np.all(np.isfinite(value)) or np.any(value <= 0):
                 raise ValueError(f"ArmParams.{name} must be finite and positive, got {value!r}")
         for name in ("I1", "I2", "g"):
-            value = np.asarray(getattr(self, name), dtype=float)
+            value = _number_array(self, name)
             if not np.all(np.isfinite(value)) or np.any(value < 0):
                 raise ValueError(f"ArmParams.{name} must be finite and >= 0, got {value!r}")
-        for name, length in (("lc1", "L1"), ("lc2", "L2")):
-            value = getattr(self, name)
-            if value is None:
+        for name in ("lc1", "lc2"):
+            if getattr(self, name) is None:
                 continue
-            value = np.asarray(value, dtype=float)
+            value = _number_array(self, name)
             if not np.all(np.isfinite(value)) or np.any(value <= 0):
                 raise ValueError(f"ArmParams.{name} must be finite and positive, got {value!r}")
 
@@ -288,10 +297,6 @@ def _vector(a, b) -> np.ndarray:
 def _matrix(a11, a12, a21, a22) -> np.ndarray:
     a11, a12, a21, a22 = np.broadcast_arrays(a11, a12, a21, a22)
     return np.stack([np.stack([a11, a12], -1), np.stack([a21, a22], -1)], -2)
-
-
-def _matvec(a: np.ndarray, v: np.ndarray) -> np.ndarray:
-    return np.einsum("...ij,...j->...i", a, v)
 
 
 def mass_matrix(p: ArmParams, q) -> np.ndarray:

@@ -210,6 +210,17 @@ def test_batched_reset_restarts_the_lag_of_both_joints_from_zero():
     assert np.array_equal(used.state, fresh.state)
 
 
+def test_batched_lagged_backend_leaves_the_callers_torque_arrays_alone():
+    """The lag keeps the period's torques for the next period; a later ``reset`` must not write into
+    the arrays the caller passed (it once zeroed them in place)."""
+    u1, u2 = np.full(2, 150.0), np.full(2, -80.0)
+    b = BatchedAnalyticBackend(2, ARM, lag=0.004)
+    b.reset([0, 1], [ARM] * 2, [START] * 2)
+    b.advance(u1, u2, 0.0, DT, lambda t: (0.0, 0.0))
+    b.reset([0], [ARM], [START])
+    assert u1.tolist() == [150.0, 150.0] and u2.tolist() == [-80.0, -80.0]
+
+
 # ---------------------------------------------------------------------------------- the refusals
 BAD_LAGS = [-0.001, float("inf"), float("nan"), True, "0.01", None]
 

@@ -5,6 +5,8 @@ plus the links' potential from their centres of mass; a batch's joint accelerati
 solve of eq. 4 per state; :func:`dynamics_constants` written out; the refusal of each bad ``ArmParams``
 field (named); inverse kinematics at full reach, elbow down, and its refusal naming the annulus."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -104,6 +106,15 @@ def test_constants_of_a_batch_of_arms_are_rows():
 ])
 def test_arm_params_refuse_each_bad_field_naming_it(field, bad):
     with pytest.raises(ValueError, match=rf"ArmParams\.{field} must be finite and"):
+        ARM.replace(**{field: bad})
+
+
+@pytest.mark.parametrize("field", ["L1", "m2", "g", "I1", "lc2"])
+@pytest.mark.parametrize("bad", ["1.0", True, ["0.5", "0.6"], [True, False]])
+def test_arm_params_refuse_strings_and_bools_naming_the_field(field, bad):
+    """``np.asarray(.., dtype=float)`` would read ``"1.0"`` as 1.0 and ``True`` as 1: both are refused."""
+    with pytest.raises(ValueError, match=rf"ArmParams\.{field} must be a number or an array of numbers, got "
+                       + re.escape(repr(bad))):
         ARM.replace(**{field: bad})
 
 

@@ -297,7 +297,8 @@ class BatchedAnalyticBackend:
         (and keeps ``force_at_end = disturbance(t_end)``, as :class:`AnalyticBackend`)."""
         if self.lag:  # u1, u2: the applied torques at the period's end, reached along the lag (AnalyticBackend)
             lag = (self._u0[0], self._u0[1], self._weights(dt))
-            self._u0 = (u1, u2)
+            # copies: reset() writes into them, and the arrays are the caller's
+            self._u0 = (np.array(u1, dtype=float), np.array(u2, dtype=float))
         else:
             lag = None
         new, self.force_at_end = rk4_advance(self._dc, self.rows, u1, u2, t, dt, self.substeps, disturbance, ARRAYS,
