@@ -388,7 +388,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
                 "action_clipped": clipped, "clip_count": self._clip_count}
 
     # -------------------------------------------------------------- rendering
-    def render(self):
+    def render(self):  # pragma: no mutate block (drawing: see tests/MUTANTS.md)
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
@@ -397,7 +397,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             return frames
         return self._draw()
 
-    def _render_frame_if_due(self) -> None:
+    def _render_frame_if_due(self) -> None:  # pragma: no mutate block (drawing: see tests/MUTANTS.md)
         """The real-time frame rule: at reset and every ``render_every``-th step, ``"human"`` shows a
         frame and ``"rgb_array_list"`` keeps one (``"rgb_array"`` draws only when asked)."""
         if self.render_mode in ("human", "rgb_array_list") and self._steps % self.render_every == 0:
@@ -405,7 +405,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             if self.render_mode == "rgb_array_list":
                 self._frames.append(frame)
 
-    def _draw(self):
+    def _draw(self):  # pragma: no mutate block (drawing: see tests/MUTANTS.md)
         if self._renderer is None:  # pygame is imported here, by the renderer (the optional render extra)
             t = np.linspace(0.0, self.scenario.horizon, 1000)
             path = self.reference.evaluate(t)[0]
@@ -417,7 +417,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14], t=self._t, error=error,
                                    agent_name=self.agent_name)
 
-    def close(self) -> None:
+    def close(self) -> None:  # pragma: no mutate block (drawing: see tests/MUTANTS.md)
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
