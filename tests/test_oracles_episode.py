@@ -411,3 +411,36 @@ def test_noise_streams_give_each_sub_env_its_generators_draws_in_order_and_rewin
     streams.start_episode(0, 0)  # nothing left to count: a whole block
     assert np.array_equal(streams.draw(np.array([0]), rngs)[0], oracle[0].normal(size=width))
     assert streams.avail[0] == 3
+
+
+class _ForcedState:
+    """A backend stand-in whose next ``advance`` returns ``state`` (then behaves as the real one)."""
+
+    def __init__(self, backend, state):
+        self._backend, self._state = backend, state
+
+    def advance(self, *args):
+        self._backend.advance(*args)
+        return self._state
+
+    def __getattr__(self, name):
+        return getattr(self._backend, name)
+
+
+@pytest.mark.parametrize("component", range(4))
+@pytest.mark.parametrize("value, reason", [(math.nan, "state_not_finite"), (math.inf, "state_not_finite"),
+                                           ("beyond", "state_bound")])
+def test_one_bad_state_component_ends_the_episode_with_its_reason(component, value, reason):
+    """Any one of ``q1, q2, q1', q2'`` non-finite gives ``state_not_finite``; finite but beyond the bound
+    (twice ``max_joint_angle`` or twice ``max_joint_speed``) gives ``state_bound``; the
+    observation keeps the last state inside the bound."""
+    env = TaskSpaceTwoLinkEnv()
+    obs, _ = env.reset(seed=0)
+    state = [0.1, 0.2, 0.0, 0.0]
+    bound = env.rules.max_joint_angle if component < 2 else MAX_JOINT_SPEED
+    state[component] = 2.0 * bound if value == "beyond" else value
+    env.backend = _ForcedState(env.backend, tuple(state))
+    obs2, _, terminated, truncated, info = env.step(np.zeros(2))
+    assert terminated and not truncated and info["termination_reason"] == reason
+    assert np.all(np.isfinite(obs2))
+    np.testing.assert_array_equal(unpack(obs2)["q"], unpack(obs)["q"])
