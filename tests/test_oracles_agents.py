@@ -313,25 +313,26 @@ def test_super_twisting_integral_steps_by_euler_on_one_and_on_a_batch():
     stream[3, OBS_SLICES["e"]] = stream[3, OBS_SLICES["de"]] = 0.0  # s = 0: v does not move (E7)
     agent = sta_agent()
     assert agent.integral is None
-    v = np.zeros(2)
-    for obs in stream:
+
+    def step_and_check(agent, obs, v):
+        """One predict: the switching term is v - k1 sqrt|s| sgn(s), then v steps by -h k2 sgn(s) (E7)."""
         agent.predict(obs)
         sg, s = sgn_s(obs)
         np.testing.assert_allclose(agent.diagnostics["switching"], v - k1 * np.sqrt(np.abs(s)) * sg,
                                    rtol=1e-12, atol=1e-9)
         v = v - H * k2 * sg
         np.testing.assert_array_equal(agent.integral, v)
+        return v
+
+    v = np.zeros(2)
+    for obs in stream:
+        v = step_and_check(agent, obs, v)
         assert agent.integral.shape == (2,)
     batch = sta_agent()
     rows = observations(5, seed=4)
     V = np.zeros((5, 2))
     for _ in range(3):
-        batch.predict(rows)
-        sg, s = sgn_s(rows)
-        np.testing.assert_allclose(batch.diagnostics["switching"], V - k1 * np.sqrt(np.abs(s)) * sg,
-                                   rtol=1e-12, atol=1e-9)
-        V = V - H * k2 * sg
-        np.testing.assert_array_equal(batch.integral, V)
+        V = step_and_check(batch, rows, V)
     batch.predict(rows.tolist())  # a nested list is a batch too
     np.testing.assert_array_equal(batch.integral, V - H * k2 * sgn_s(rows)[0])
 
