@@ -8,10 +8,12 @@ installed wheel run from any folder.
 
 from __future__ import annotations
 
+import re
 from importlib.resources import files
 from pathlib import Path
 
-__all__ = ["AGENT_CONFIG_DIR", "CONFIG_DIR", "LEADERBOARD_CONFIG", "MODELS_DIR", "SCENARIO_DIR", "model_dir"]
+__all__ = ["AGENT_CONFIG_DIR", "CONFIG_DIR", "LEADERBOARD_CONFIG", "MODELS_DIR", "SCENARIO_DIR", "model_dir",
+           "seed_folder", "seed_of"]
 
 _ROOT = Path(str(files("fsmc_gym")))
 CONFIG_DIR = _ROOT / "configs"
@@ -27,3 +29,15 @@ def model_dir(agent_name: str, root: str | Path | None = None) -> Path:
     """The model folder of the learned agent ``agent_name`` under ``root`` (default the shipped
     models; ``ppo-residual`` -> ``models/ppo_residual``): the one place the name-to-folder rule is written."""
     return (MODELS_DIR if root is None else Path(root)) / agent_name.replace("-", "_")
+
+
+def seed_folder(root: str | Path, seed: int) -> Path:
+    """``<root>/seed-<k>``: the folder of training seed ``k`` (a multi-seed run's, or a model folder's
+    ``seeds/``): the one place the seed-to-folder rule is written (:func:`seed_of` reads it back)."""
+    return Path(root) / f"seed-{seed}"
+
+
+def seed_of(folder: str | Path) -> int | None:
+    """The training seed ``k`` of a folder named ``seed-<k>`` (:func:`seed_folder`), else ``None``."""
+    match = re.fullmatch(r"seed-(\d+)", Path(folder).name)
+    return int(match.group(1)) if match else None

@@ -19,7 +19,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import re
 from pathlib import Path
 from typing import Sequence
 
@@ -31,21 +30,19 @@ from fsmc_gym.experiments.leaderboard.cells import atomic_write_bytes, is_stocha
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
 from fsmc_gym.experiments.rl_statistics import interquartile_mean, stratified_bootstrap_ci
-from fsmc_gym.resources import model_dir
+from fsmc_gym.resources import model_dir, seed_folder, seed_of
+from fsmc_gym.tables import markdown_table
 
 __all__ = ["seed_folders", "seed_job", "seeds_markdown", "seeds_summary", "seeds_table"]
-
-_SEED_DIR = re.compile(r"^seed-(\d+)$")
-
 
 def seed_folders(agent: str, models: Path | None = None) -> dict[int, Path]:
     """``{k: models/<agent>/seeds/seed-k}`` of the folders holding a ``model.zip`` (empty when none)."""
     root = model_dir(agent, models or None) / "seeds"
     found = {}
     for p in sorted(root.glob("seed-*")) if root.is_dir() else ():
-        m = _SEED_DIR.match(p.name)
-        if m and (p / "model.zip").is_file():
-            found[int(m.group(1))] = p
+        k = seed_of(p)
+        if k is not None and (p / "model.zip").is_file():
+            found[k] = p
     return dict(sorted(found.items()))
 
 
@@ -80,7 +77,7 @@ def seed_job(agent: str, seed: int, folder: str, scenario: str, cfg: Leaderboard
         pass
     sc = cfg.scenario(scenario)
     episode_seeds = list(cfg.seeds if is_stochastic(sc) else cfg.seeds[:1])
-    path = Path(out) / agent / f"seed-{seed}" / f"{scenario}.json"
+    path = seed_folder(Path(out) / agent, seed) / f"{scenario}.json"
     key = _fingerprint(Path(folder), scenario, episode_seeds, cfg)
     try:
         stored = json.loads(path.read_text())
@@ -135,11 +132,9 @@ def seeds_markdown(table: Sequence[dict], split: str) -> list[str]:
     """The board's section "Learned agents over training seeds" (empty without seeds)."""
     if not table:
         return []
-    body = []
-    for e in table:
-        per = ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items())
-        body.append(f"| {e['agent']} | {e['scenario']} | {len(e['seeds'])} | {e['default_seed']} | {e['iqm']:.4f} | "
-                    f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}] | {per} |")
+    rows = [(e["agent"], e["scenario"], len(e["seeds"]), e["default_seed"], f"{e['iqm']:.4f}",
+             f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}]", ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items()))
+            for e in table]
     return ["", "## Learned agents over training seeds", "",
             f"Each training seed's model (models/<agent>/seeds/seed-<k>/) on the {split} episodes; per scenario a "
             "seed's score is its mean over the scenario's episodes. IQM = interquartile mean over the seeds "
@@ -147,5 +142,5 @@ def seeds_markdown(table: Sequence[dict], split: str) -> list[str]:
             "(2000 resamples, seeds resampled within each scenario; rliable's definitions, "
             "fsmc_gym/experiments/rl_statistics.py). With 3 seeds the IQM drops no seed (floor(3/4) = 0) and "
             "the interval is coarse. The main tables run the default seed's model.", "",
-            "| agent | scenario | seeds | default seed | IQM score | 95 % CI | per seed |",
-            "|---|---|---|---|---|---|---|", *body]
+            *markdown_table(["agent", "scenario", "seeds", "default seed", "IQM score", "95 % CI", "per seed"],
+                            rows).split("\n")]

@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import re
 import shutil
 import sys
 from pathlib import Path
@@ -38,8 +37,9 @@ from agents.ppo.config import EvalConfig, load_config
 from fsmc_gym import ENV_ID
 from fsmc_gym.evaluation import run_episodes
 from fsmc_gym.experiments.leaderboard.jobs import AgentSlices
+from fsmc_gym.experiments.training.seeds import shipped_config
 from fsmc_gym.experiments.training.ship import SHIPPED_FILES
-from fsmc_gym.resources import AGENT_CONFIG_DIR, model_dir
+from fsmc_gym.resources import model_dir, seed_folder, seed_of
 from fsmc_gym.splits import validation_only
 
 __all__ = ["MODEL_FILES", "REPORTED", "candidates", "config_for", "main", "reselect", "ship_reselected"]
@@ -52,7 +52,7 @@ REPORTED = {"validation": [1000, 1001]}
 
 def config_for(agent: str) -> Path:
     """The shipped training config of ``agent`` (``ppo`` -> ``configs/agents/ppo.yaml``)."""
-    path = AGENT_CONFIG_DIR / f"{agent.replace('-', '_')}.yaml"
+    path = shipped_config(agent)
     if not path.is_file():
         raise ValueError(f"reselect: no shipped config {path} for agent {agent!r}")
     return path
@@ -151,10 +151,11 @@ def _timesteps(folder: Path) -> int | None:
 
 
 def _seed_of(run: str | Path) -> int:
-    match = re.fullmatch(r"seed-(\d+)", Path(run).resolve().name) or re.fullmatch(r"seed-(\d+)", Path(run).name)
-    if match is None:
+    seed = seed_of(Path(run).resolve())
+    seed = seed_of(run) if seed is None else seed
+    if seed is None:
         raise ValueError(f"reselect: run folder {run} is not named seed-<k> (the training seed)")
-    return int(match.group(1))
+    return seed
 
 
 def _ship_one(run: Path, kept: Path, dst: Path, meta: dict) -> None:
@@ -183,7 +184,7 @@ def ship_reselected(result: dict, models: Path | None = None) -> dict:
     for old in (target / "seeds").glob("seed-*"):  # the training run's seeds/summary.json stays
         shutil.rmtree(old)
     for r in good:
-        _ship_one(Path(r["run"]), Path(r["kept"]["folder"]), target / "seeds" / f"seed-{r['seed']}",
+        _ship_one(Path(r["run"]), Path(r["kept"]["folder"]), seed_folder(target / "seeds", r["seed"]),
                   {"seed": r["seed"], "kept": r["kept"]["candidate"], "validation_score": r["kept"]["score"],
                    "selection": selection})
     best = result["best_seed"]

@@ -31,7 +31,7 @@ from typing import Callable, Sequence
 
 from agents.ppo.config import load_config
 from fsmc_gym.files import json_default
-from fsmc_gym.resources import AGENT_CONFIG_DIR
+from fsmc_gym.resources import AGENT_CONFIG_DIR, seed_folder
 from fsmc_gym.splits import load_splits
 from fsmc_gym.tables import markdown_table
 
@@ -39,10 +39,16 @@ from fsmc_gym.experiments.training.run import TrainingInterrupted, check_out_fol
     env_seeds, train_from_config
 
 __all__ = ["MAX_LOCAL_WORKERS", "Executor", "TrainJob", "TrainResult", "check_training_seeds", "local_executor",
-           "resolve_config", "run_job", "seed_folder", "train_seeds"]
+           "resolve_config", "run_job", "seed_folder", "shipped_config", "train_seeds"]
 
 MAX_LOCAL_WORKERS = 2
 """The local pool's cap: this project's reference machine has two cores (one torch thread per run)."""
+
+
+def shipped_config(name: str) -> Path:
+    """The path of the shipped training config ``name`` (``ppo-residual`` -> ``configs/agents/ppo_residual.yaml``),
+    whether or not it exists: the one place the name-to-file rule is written."""
+    return AGENT_CONFIG_DIR / f"{name.replace('-', '_')}.yaml"
 
 
 def resolve_config(config: str | Path) -> Path:
@@ -51,7 +57,7 @@ def resolve_config(config: str | Path) -> Path:
     path = Path(config)
     if path.is_file():
         return path
-    shipped = AGENT_CONFIG_DIR / f"{str(config).replace('-', '_')}.yaml"
+    shipped = shipped_config(str(config))
     if path.suffix == "" and path.name == str(config) and shipped.is_file():
         return shipped
     names = sorted(p.stem for p in AGENT_CONFIG_DIR.glob("ppo*.yaml"))
@@ -153,11 +159,6 @@ def local_executor(workers: int = MAX_LOCAL_WORKERS) -> Executor:
                 raise
 
     return execute
-
-
-def seed_folder(out: Path, seed: int) -> Path:
-    """``<out>/seed-<k>``: one training seed's run folder."""
-    return Path(out) / f"seed-{seed}"
 
 
 def train_seeds(algo: str, config: str | Path, seeds: Sequence[int], out: str | Path | None = None,

@@ -16,7 +16,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from fsmc_gym.resources import model_dir
+from fsmc_gym.resources import model_dir, seed_folder
 
 __all__ = ["SHIPPED_FILES", "ship_seeds"]
 
@@ -51,10 +51,10 @@ def ship_seeds(agent: str, run: str | Path, models: Path | None = None) -> dict:
     seeds = [r["seed"] for r in good]
     shutil.rmtree(target / "seeds", ignore_errors=True)
     for r in good:
-        _copy_folder(Path(r["out"]) if Path(r["out"]).is_absolute() else run / f"seed-{r['seed']}",
-                     target / "seeds" / f"seed-{r['seed']}", {"seed": r["seed"]})
+        _copy_folder(Path(r["out"]) if Path(r["out"]).is_absolute() else seed_folder(run, r["seed"]),
+                     seed_folder(target / "seeds", r["seed"]), {"seed": r["seed"]})
     best = summary["best_seed"]
-    _copy_folder(target / "seeds" / f"seed-{best}", target, {"default_seed": best, "seeds": seeds})
+    _copy_folder(seed_folder(target / "seeds", best), target, {"default_seed": best, "seeds": seeds})
     (target / "seeds" / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return {"default_seed": best, "seeds": seeds}
 
