@@ -38,14 +38,12 @@ from fsmc_gym import ENV_ID
 from fsmc_gym.evaluation import run_episodes
 from fsmc_gym.experiments.leaderboard.jobs import AgentSlices
 from fsmc_gym.experiments.training.seeds import shipped_config
-from fsmc_gym.experiments.training.ship import SHIPPED_FILES
+from fsmc_gym.experiments.training.ship import MODEL_FILES, copy_shipped
 from fsmc_gym.resources import model_dir, seed_folder, seed_of
 from fsmc_gym.splits import validation_only
 
 __all__ = ["MODEL_FILES", "REPORTED", "candidates", "config_for", "main", "reselect", "ship_reselected"]
 
-MODEL_FILES = ("model.zip", "vecnormalize.npz", "agent.json")
-"""What a candidate folder contributes to a shipped one (the rest comes from its run folder)."""
 REPORTED = {"validation": [1000, 1001]}
 """Noisy validation episodes scored alongside the selection ones, never gating."""
 
@@ -158,20 +156,6 @@ def _seed_of(run: str | Path) -> int:
     return seed
 
 
-def _ship_one(run: Path, kept: Path, dst: Path, meta: dict) -> None:
-    dst.mkdir(parents=True, exist_ok=True)
-    for name in SHIPPED_FILES:
-        (dst / name).unlink(missing_ok=True)
-    for name in SHIPPED_FILES:
-        src = kept / name if name in MODEL_FILES else run / name
-        if not src.is_file():
-            continue
-        if name == "agent.json":
-            (dst / name).write_text(json.dumps({**json.loads(src.read_text()), **meta}, indent=2) + "\n")
-        else:
-            shutil.copy2(src, dst / name)
-
-
 def ship_reselected(result: dict, models: Path | None = None) -> dict:
     """Ship :func:`reselect`'s kept model of each seed and the best seed as the default."""
     target = Path(models) if models is not None else model_dir(result["agent"])
@@ -184,14 +168,14 @@ def ship_reselected(result: dict, models: Path | None = None) -> dict:
     for old in (target / "seeds").glob("seed-*"):  # the training run's seeds/summary.json stays
         shutil.rmtree(old)
     for r in good:
-        _ship_one(Path(r["run"]), Path(r["kept"]["folder"]), seed_folder(target / "seeds", r["seed"]),
-                  {"seed": r["seed"], "kept": r["kept"]["candidate"], "validation_score": r["kept"]["score"],
-                   "selection": selection})
+        meta = {"seed": r["seed"], "kept": r["kept"]["candidate"], "validation_score": r["kept"]["score"],
+                "selection": selection}
+        copy_shipped(Path(r["run"]), seed_folder(target / "seeds", r["seed"]), meta, kept=Path(r["kept"]["folder"]))
     best = result["best_seed"]
     run = next(r for r in good if r["seed"] == best)
-    _ship_one(Path(run["run"]), Path(run["kept"]["folder"]), target,
-              {"seed": best, "kept": run["kept"]["candidate"], "validation_score": run["kept"]["score"],
-               "default_seed": best, "seeds": seeds, "selection": selection})
+    meta = {"seed": best, "kept": run["kept"]["candidate"], "validation_score": run["kept"]["score"],
+            "default_seed": best, "seeds": seeds, "selection": selection}
+    copy_shipped(Path(run["run"]), target, meta, kept=Path(run["kept"]["folder"]))
     (target / "seeds" / "reselection.json").write_text(json.dumps(result, indent=2) + "\n")
     return {"default_seed": best, "seeds": seeds}
 

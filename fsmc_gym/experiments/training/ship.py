@@ -18,25 +18,32 @@ from pathlib import Path
 
 from fsmc_gym.resources import model_dir, seed_folder
 
-__all__ = ["SHIPPED_FILES", "ship_seeds"]
+__all__ = ["MODEL_FILES", "SHIPPED_FILES", "copy_shipped", "ship_seeds"]
 
 SHIPPED_FILES = ("model.zip", "vecnormalize.npz", "config.yaml", "eval.csv", "learning_curve.png", "train_info.json",
                  "agent.json")
 """What a shipped model folder holds (``agent.json`` last: a folder with it is complete)."""
 
 
-def _copy_folder(src: Path, dst: Path, extra_meta: dict | None = None) -> None:
+MODEL_FILES = ("model.zip", "vecnormalize.npz", "agent.json")
+"""What a kept candidate folder contributes to a shipped one (the rest comes from its run folder)."""
+
+
+def copy_shipped(src: Path, dst: Path, extra_meta: dict | None = None, kept: Path | None = None) -> None:
+    """Replace ``dst``'s :data:`SHIPPED_FILES` by ``src``'s (the :data:`MODEL_FILES` from ``kept``, a
+    re-selected candidate folder, when given), ``agent.json`` with ``extra_meta`` merged in."""
     dst.mkdir(parents=True, exist_ok=True)
     for name in SHIPPED_FILES:
         (dst / name).unlink(missing_ok=True)
     for name in SHIPPED_FILES:
-        if not (src / name).is_file():
+        origin = (kept if kept is not None and name in MODEL_FILES else src) / name
+        if not origin.is_file():
             continue
         if name == "agent.json" and extra_meta:
-            meta = {**json.loads((src / name).read_text()), **extra_meta}
+            meta = {**json.loads(origin.read_text()), **extra_meta}
             (dst / name).write_text(json.dumps(meta, indent=2) + "\n")
         else:
-            shutil.copy2(src / name, dst / name)
+            shutil.copy2(origin, dst / name)
 
 
 def ship_seeds(agent: str, run: str | Path, models: Path | None = None) -> dict:
@@ -51,10 +58,10 @@ def ship_seeds(agent: str, run: str | Path, models: Path | None = None) -> dict:
     seeds = [r["seed"] for r in good]
     shutil.rmtree(target / "seeds", ignore_errors=True)
     for r in good:
-        _copy_folder(Path(r["out"]) if Path(r["out"]).is_absolute() else seed_folder(run, r["seed"]),
+        copy_shipped(Path(r["out"]) if Path(r["out"]).is_absolute() else seed_folder(run, r["seed"]),
                      seed_folder(target / "seeds", r["seed"]), {"seed": r["seed"]})
     best = summary["best_seed"]
-    _copy_folder(seed_folder(target / "seeds", best), target, {"default_seed": best, "seeds": seeds})
+    copy_shipped(seed_folder(target / "seeds", best), target, {"default_seed": best, "seeds": seeds})
     (target / "seeds" / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return {"default_seed": best, "seeds": seeds}
 
