@@ -4,18 +4,80 @@ Each process is a deterministic function of time once :meth:`reset` has drawn it
 from the env's generator, so it is coherent in time (one phase per episode) and can be evaluated
 at any Runge-Kutta stage time. ``__call__(t)`` returns ``(fx, fy)`` as plain floats (the single env's
 hot path); :meth:`evaluate` is the batched form over an array of times.
+
+Every process is one form, read by one compiled formula (:func:`disturbance_at`) in the envs' step:
+per axis ``i``, ``T_dx,i(t) = scale_i sum_k sin(omega_ik t + phase_ik) + window_i [t_on <= t < t_off]``,
+a sum of sinusoids (none for a step or an impulse) and a rectangular window (a step is a window that
+never closes). :meth:`~Sinusoid.form` gives a process's numbers after its :meth:`reset`.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
+from fsmc_gym.jit import kernel
 from fsmc_gym.config import At, flag, integer, mapping, nonnegative, pair, positive, real
 
 
-class Sinusoid:
+class DisturbanceForm(NamedTuple):
+    """The numbers :func:`disturbance_at` reads (module docstring): ``scale`` ``(2,)``, ``omega`` and
+    ``phase`` ``(2, K)`` [rad/s, rad], ``window`` ``(2,)`` [N], ``t_on``, ``t_off`` [s]."""
+
+    scale: np.ndarray
+    omega: np.ndarray
+    phase: np.ndarray
+    window: np.ndarray
+    t_on: float
+    t_off: float
+
+
+@kernel
+def disturbance_at(scale, omega, phase, window, t_on, t_off, t):
+    """``(fx, fy)`` [N] at time ``t`` of the process with these numbers (:class:`DisturbanceForm`)."""
+    on = t_on <= t < t_off
+    return (scale[0] * _sines(omega[0], phase[0], t) + (window[0] if on else 0.0),
+            scale[1] * _sines(omega[1], phase[1], t) + (window[1] if on else 0.0))
+
+
+@kernel
+def _sines(omega, phase, t):
+    """``sum_k sin(omega_k t + phase_k)``, summed in order."""
+    acc = 0.0
+    for k in range(omega.shape[0]):
+        acc = acc + np.sin(omega[k] * t + phase[k])
+    return acc
+
+
+def _sinusoids(scale, omega, phase) -> tuple:
+    return np.asarray(scale, dtype=float), np.asarray(omega, dtype=float).reshape(2, -1), \
+        np.asarray(phase, dtype=float).reshape(2, -1)
+
+
+def _form(scale, omega, phase, window=(0.0, 0.0), t_on=math.inf, t_off=math.inf) -> DisturbanceForm:
+    scale, omega, phase = _sinusoids(scale, omega, phase)
+    return DisturbanceForm(scale, omega, phase, np.asarray(window, dtype=float), float(t_on), float(t_off))
+
+
+class _Process:
+    """What every process shares: ``__call__`` and :meth:`evaluate` through :func:`disturbance_at`."""
+
+    def form(self) -> DisturbanceForm:  # pragma: no cover - each process has its own
+        raise NotImplementedError
+
+    def __call__(self, t: float):
+        return disturbance_at(*self.form(), float(t))
+
+    def evaluate(self, t) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        form = self.form()
+        flat = [disturbance_at(*form, float(v)) for v in t.reshape(-1)]
+        return np.asarray(flat, dtype=float).reshape(t.shape + (2,))
+
+
+class Sinusoid(_Process):
     """``T_dx = amplitude * sin(omega t + phase)`` per axis: the paper's ``4 sin t`` (Table 1).
 
     ``random_phase=True`` draws one phase per axis per episode, uniform on ``[0, 2 pi)``. ``omega``
@@ -35,6 +97,7 @@ class Sinusoid:
         self.phase = self.base_phase
         self.omega = self.omega_range[0]
         self.amplitude = tuple(lo for lo, _ in self.amplitude_range)
+        self._form = self._make_form()
 
     def reset(self, rng: np.random.Generator) -> None:
         self.phase = tuple(rng.uniform(0, 2 * np.pi, 2)) if self.random_phase else self.base_phase
@@ -42,33 +105,13 @@ class Sinusoid:
             self.omega = float(rng.uniform(*self.omega_range))
         if self._random_amplitude:
             self.amplitude = tuple(lo if lo == hi else float(rng.uniform(lo, hi)) for lo, hi in self.amplitude_range)
+        self._form = self._make_form()
 
-    def __call__(self, t: float):
-        (a0, a1), (p0, p1), wt = self.amplitude, self.phase, self.omega * t
-        return a0 * math.sin(wt + p0), a1 * math.sin(wt + p1)
+    def _make_form(self) -> DisturbanceForm:
+        return _form(self.amplitude, (self.omega, self.omega), self.phase)
 
-    def evaluate(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float)[..., None]
-        return np.asarray(self.amplitude) * np.sin(self.omega * t + np.asarray(self.phase))
-
-    def random_parts(self) -> dict:
-        """The random parts drawn by the last :meth:`reset` (none unless something is random)."""
-        parts = {"phase": np.asarray(self.phase)} if self.random_phase else {}
-        if self._random_omega:
-            parts["omega"] = self.omega
-        if self._random_amplitude:
-            parts["amplitude"] = np.asarray(self.amplitude)
-        return parts
-
-    def evaluate_batch(self, t, parts: dict):
-        """``(fx, fy)`` for ``N`` sub-envs at times ``t`` (shape ``(N,)``), each with its row of ``parts``."""
-        w = parts.get("omega", self.omega)
-        phase = parts.get("phase")
-        amplitude = parts.get("amplitude")
-        p0, p1 = self.base_phase if phase is None else (phase[:, 0], phase[:, 1])
-        a0, a1 = self.amplitude if amplitude is None else (amplitude[:, 0], amplitude[:, 1])
-        wt = w * t
-        return a0 * np.sin(wt + p0), a1 * np.sin(wt + p1)
+    def form(self) -> DisturbanceForm:
+        return self._form
 
     def largest(self) -> tuple:
         """The largest ``|T_dx|`` per axis any draw can give [N]."""
@@ -81,32 +124,25 @@ def _as_range(value) -> tuple:
     return (float(value), float(value))
 
 
-class Step:
+_NO_SINUSOID = ((0.0, 0.0), np.zeros((2, 0)), np.zeros((2, 0)))
+
+
+class Step(_Process):
     """``T_dx = magnitude`` for ``t >= time``, zero before."""
 
     def __init__(self, magnitude=(20.0, 20.0), time: float = 5.0) -> None:
         self.magnitude = tuple(float(m) for m in magnitude)
         self.time = float(time)
+        self._form = _form(*_NO_SINUSOID, self.magnitude, self.time, math.inf)
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
 
-    def __call__(self, t: float):
-        return self.magnitude if t >= self.time else (0.0, 0.0)
-
-    def evaluate(self, t) -> np.ndarray:
-        on = (np.asarray(t, dtype=float) >= self.time)[..., None]
-        return on * np.asarray(self.magnitude)
-
-    def random_parts(self) -> dict:
-        return {}
-
-    def evaluate_batch(self, t, parts: dict):
-        on = t >= self.time
-        return np.where(on, self.magnitude[0], 0.0), np.where(on, self.magnitude[1], 0.0)
+    def form(self) -> DisturbanceForm:
+        return self._form
 
 
-class Impulse:
+class Impulse(_Process):
     """A rectangular pulse of ``magnitude`` over ``[time, time + width)``."""
 
     def __init__(self, magnitude=(200.0, 200.0), time: float = 5.0, width: float = 0.01) -> None:
@@ -115,27 +151,16 @@ class Impulse:
         self.width = float(width)
         if self.width <= 0:
             raise ValueError(f"impulse width must be positive, got {width!r}")
+        self._form = _form(*_NO_SINUSOID, self.magnitude, self.time, self.time + self.width)
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
 
-    def __call__(self, t: float):
-        return self.magnitude if self.time <= t < self.time + self.width else (0.0, 0.0)
-
-    def evaluate(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float)
-        on = ((t >= self.time) & (t < self.time + self.width))[..., None]
-        return on * np.asarray(self.magnitude)
-
-    def random_parts(self) -> dict:
-        return {}
-
-    def evaluate_batch(self, t, parts: dict):
-        on = (t >= self.time) & (t < self.time + self.width)
-        return np.where(on, self.magnitude[0], 0.0), np.where(on, self.magnitude[1], 0.0)
+    def form(self) -> DisturbanceForm:
+        return self._form
 
 
-class BandLimitedNoise:
+class BandLimitedNoise(_Process):
     """Band-limited noise: a sum of ``n_components`` sinusoids per axis with frequencies drawn
     uniformly in ``(0, cutoff_hz]`` and random phases, scaled to standard deviation ``std`` [N]."""
 
@@ -145,93 +170,33 @@ class BandLimitedNoise:
         self.n_components = int(n_components)
         if self.cutoff_hz <= 0 or self.n_components < 1:
             raise ValueError("band-limited noise needs cutoff_hz > 0 and n_components >= 1")
-        self._omega = np.zeros((2, self.n_components))
-        self._phase = np.zeros((2, self.n_components))
-        self._amp = np.zeros((2, 1))
-        self._lists: tuple = ()
+        self._form = _form((0.0, 0.0), np.zeros((2, self.n_components)), np.zeros((2, self.n_components)))
 
     def reset(self, rng: np.random.Generator) -> None:
-        self._omega = 2 * np.pi * rng.uniform(0, self.cutoff_hz, (2, self.n_components))
-        self._phase = rng.uniform(0, 2 * np.pi, (2, self.n_components))
-        # sum of n unit sinusoids has variance n / 2
-        self._amp = np.asarray(self.std)[:, None] * math.sqrt(2.0 / self.n_components)
-        self._lists = tuple((self._omega[i].tolist(), self._phase[i].tolist(), float(self._amp[i, 0]))
-                            for i in range(2))
+        omega = 2 * np.pi * rng.uniform(0, self.cutoff_hz, (2, self.n_components))
+        phase = rng.uniform(0, 2 * np.pi, (2, self.n_components))
+        # a sum of n unit sinusoids has variance n / 2
+        scale = np.asarray(self.std) * math.sqrt(2.0 / self.n_components)
+        self._form = _form(scale, omega, phase)
 
-    def __call__(self, t: float):
-        out = []
-        for omega, phase, amp in self._lists:
-            out.append(amp * sum(math.sin(w * t + p) for w, p in zip(omega, phase)))
-        return out[0], out[1]
-
-    def evaluate(self, t) -> np.ndarray:
-        t = np.asarray(t, dtype=float)[..., None, None]
-        return np.sum(self._amp * np.sin(self._omega * t + self._phase), -1)
-
-    def random_parts(self) -> dict:
-        return {"omega": self._omega.copy(), "phase": self._phase.copy(), "amp": self._amp[:, 0].copy()}
-
-    def evaluate_batch(self, t, parts: dict):
-        """Summed component by component in :meth:`__call__`'s order, so each row equals it bitwise."""
-        omega, phase, amp = parts["omega"], parts["phase"], parts["amp"]
-        out = []
-        for i in range(2):
-            acc = 0
-            for k in range(self.n_components):
-                acc = acc + np.sin(omega[:, i, k] * t + phase[:, i, k])
-            out.append(amp[:, i] * acc)
-        return out[0], out[1]
+    def form(self) -> DisturbanceForm:
+        return self._form
 
 
-class NoDisturbance:
+class NoDisturbance(_Process):
     """``T_dx = 0``."""
+
+    _FORM = _form(*_NO_SINUSOID)
 
     def reset(self, rng: np.random.Generator) -> None:
         pass
 
-    def __call__(self, t: float):
-        return (0.0, 0.0)
-
-    def evaluate(self, t) -> np.ndarray:
-        return np.zeros(np.shape(t) + (2,))
-
-    def random_parts(self) -> dict:
-        return {}
-
-    def evaluate_batch(self, t, parts: dict):
-        zero = np.zeros(np.shape(t))
-        return zero, zero
+    def form(self) -> DisturbanceForm:
+        return self._FORM
 
 
 DISTURBANCES = {"sinusoid": Sinusoid, "step": Step, "impulse": Impulse,
                 "band_limited_noise": BandLimitedNoise, "none": NoDisturbance}
-
-
-class DisturbanceBatch:
-    """``n`` independent copies of one disturbance process, for the vector env.
-
-    Sub-env ``i`` draws its random parts with its own generator through the process's own
-    :meth:`reset` (so exactly as a single env would) and keeps them in row ``i`` of :attr:`parts`;
-    calling the batch with times ``t`` of shape ``(n,)`` evaluates every sub-env at once with the
-    process's ``evaluate_batch``, which equals its scalar ``__call__`` row by row.
-    """
-
-    def __init__(self, process, n: int) -> None:
-        self.process = process
-        self.n = int(n)
-        self.parts: dict[str, np.ndarray] = {}
-
-    def reset_one(self, i: int, rng: np.random.Generator) -> None:
-        """Draw sub-env ``i``'s random parts from ``rng`` (the process's own ``reset``)."""
-        self.process.reset(rng)
-        for key, value in self.process.random_parts().items():
-            if key not in self.parts:
-                self.parts[key] = np.zeros((self.n,) + np.shape(value))
-            self.parts[key][i] = value
-
-    def __call__(self, t):
-        """``(fx, fy)``, arrays of shape ``(n,)``, at the sub-envs' times ``t``."""
-        return self.process.evaluate_batch(t, self.parts)
 
 
 MAX_COMPONENTS = 1024  # band-limited noise: sinusoids per axis (each costs a sin per RK4 stage)

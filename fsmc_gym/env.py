@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import struct
 from collections import deque
-from math import hypot, isfinite
-from operator import itemgetter
+from math import isfinite
 from typing import Any
 
 import gymnasium as gym
@@ -16,22 +14,16 @@ from gymnasium.envs.registration import EnvSpec
 from gymnasium.error import ResetNeeded
 
 from fsmc_gym.backends import make_backend
-from fsmc_gym.episode import RESET_OPTIONS, TERMINATION_REASONS, EpisodeRules, action_array
-from fsmc_gym.model import task_state
+from fsmc_gym.episode import RESET_OPTIONS, EpisodeRules, action_array
+from fsmc_gym.functional import (INFO_FIELDS, ROW_SIZE, TERMINATION_REASONS, Core, JointState, begin, conclude,
+                                 transition)
 from fsmc_gym.observation import OBS_SIZE
 from fsmc_gym.rendering import ArmRenderer, frame_rate, steps_per_frame
 from fsmc_gym.scenario import Scenario, load_scenario
 
-__all__ = ["INFO_PAIRS", "RESET_OPTIONS", "TaskSpaceTwoLinkEnv"]
+__all__ = ["INFO_FIELDS", "RESET_OPTIONS", "TaskSpaceTwoLinkEnv"]
 
-INFO_PAIRS = ("q", "dq", "x", "dx", "x_ref", "dx_ref", "ddx_ref", "torque", "disturbance")
-"""The info's arrays of two entries, in their order in the step's new array (after the observation)."""
-assert OBS_SIZE % 2 == 1  # the step's new array: the observation, one pad entry, the info's pairs
-_ROWS = (OBS_SIZE + 1) // 2 + len(INFO_PAIRS)  # ... as rows of two
-_SIZE = 2 * _ROWS
-_pack = struct.Struct(f"{_SIZE}d").pack_into  # a step's floats into its new array, exactly (native float64)
-_info_rows = itemgetter(*range((OBS_SIZE + 1) // 2, _ROWS))  # the pairs' rows (views) of that array as (_ROWS, 2)
-_empty, _observation = np.empty, EpisodeRules.observation  # the hot path's names, bound once
+_NO_DRAWS = np.zeros(0)
 
 
 class TaskSpaceTwoLinkEnv(gym.Env):
@@ -183,35 +175,18 @@ class TaskSpaceTwoLinkEnv(gym.Env):
 
     def __init__(self, scenario: Scenario | str | dict | None = None, backend: str = "analytic",
                  render_mode: str | None = None, **overrides: Any) -> None:
-        self.scenario = load_scenario(scenario, **overrides)
-        sc = self.scenario
+        self.scenario = sc = load_scenario(scenario, **overrides)
         self.backend = make_backend(backend, sc.substeps, lag=sc.actuators.lag)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
         self.rules = rules = EpisodeRules(sc)
-        self.reference = rules.reference
-        self.disturbance = sc.make_disturbance()
-        self.dt = rules.dt
-        self.max_episode_steps = rules.max_episode_steps
-        self.torque_limit = rules.torque_limit
-        self.action_space = rules.action_space
-        self.observation_space = rules.observation_space
-        # sensors and actuators: chosen once here, so that the default step runs the same code as without
-        if rules.measuring:
-            self._observe = self._observe_measured
-        self._command = self._actuate if rules.actuated else rules.torques
-        self._delayed: deque = deque(maxlen=rules.delay + 1)  # the last delay + 1 measurements
-        self._cmd = (0.0, 0.0)  # the actuators' last command (after the rate limit)
-        self.true_arm = sc.true_arm
-        self._dc = self.true_arm.constants()
-        self._t = 0.0
-        self._steps = 0
-        self._u = (0.0, 0.0)
-        self._clip_count = 0
+        self.core = Core(rules, 1)
+        self.reference, self.true_arm = rules.reference, sc.true_arm
+        self.dt, self.max_episode_steps, self.torque_limit = rules.dt, rules.max_episode_steps, rules.torque_limit
+        self.action_space, self.observation_space = rules.action_space, rules.observation_space
         self._ready = False  # a reset has succeeded
-        self._state = (0.0, 0.0, 0.0, 0.0)  # the backend's state (kept here: no property call per step)
-        self._obs = np.zeros(OBS_SIZE)
+        self._row = np.zeros(ROW_SIZE)
         self._renderer = None
         self._trace: deque = deque(maxlen=4000)
         #: the real-time frame rule: one frame every render_every steps, at metadata["render_fps"]
@@ -238,42 +213,30 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         """Start an episode (see Starting State). Atomic: a bad option or a true arm that cannot start
         raises :class:`~fsmc_gym.episode.ResetError` and leaves the env, its generator included,
         exactly as it was (the previous episode goes on)."""
-        rules = self.rules
+        rules, core = self.rules, self.core
         pinned = rules.reset_arm(options)  # bad options fail here, before anything changes
-        # the generator draws the arm or the reference before the initial state can fail
-        draws = (pinned is None and bool(self.scenario.randomize)) or rules.random_reference
         saved = (self._np_random, self._np_random_seed,
-                 self._np_random.bit_generator.state if draws and self._np_random is not None else None)
+                 None if self._np_random is None else self._np_random.bit_generator.state)
         super().reset(seed=seed)
         try:
-            arm = pinned or self.scenario.sample_true_arm(self.np_random)
-            reference = rules.episode_reference(self.np_random)
-            state = rules.initial_state(arm, reference)
+            arm, reference, q = rules.draw_episode(self.np_random, pinned)
         except BaseException:  # put the generator back as it was
             self._np_random, self._np_random_seed = saved[0], saved[1]
             if saved[2] is not None:
                 saved[0].bit_generator.state = saved[2]
             raise
-        self.true_arm = arm
-        self.reference = reference
-        self._dc = arm.constants()
-        self.disturbance.reset(self.np_random)
-        self.backend.reset(arm, state)
-        self._t, self._steps, self._u, self._clip_count, self._cmd = 0.0, 0, (0.0, 0.0), 0, (0.0, 0.0)
+        core.set_episode(0, arm, reference, self.np_random)
+        row = self._row = np.empty(ROW_SIZE)
+        core.start(0, q, self._draws(), row)
+        self.true_arm, self.reference = arm, reference
+        if rules.random_reference and self._renderer is not None:  # another path: draw it anew
+            self.close()
+        if not self.backend.compiled:
+            self.backend.reset(arm, (q[0], q[1], 0.0, 0.0))
         self._ready = True
         self._trace.clear()
-        if self._renderer is not None and rules.random_reference:  # another path: draw it anew
-            self._renderer.close()
-            self._renderer = None
-        if self._renderer is not None:  # a randomized arm is drawn with its own lengths
-            self._renderer.L1, self._renderer.L2 = float(arm.L1), float(arm.L2)
-        self._state = state = self.backend.state
-        obs = self._observe(state)
-        info = self._info(0.0, 0.0, False)
         self._frames = []
-        if self.render_mode is not None:
-            self._render_frame_if_due()
-        return obs, info
+        return self._outputs(row, 0.0, 0.0, False, 0)
 
     def step(self, action):
         if not self._ready:
@@ -284,108 +247,54 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             a0, a1 = action_array(action, (2,)).tolist()
         if not (isfinite(a0) and isfinite(a1)):
             raise ValueError(f"action {[a0, a1]} is not finite; the env's state is unchanged")
-        u1, u2, clipped = self._command(a0, a1)
-        if clipped:
-            self._clip_count += 1
-        backend, dt = self.backend, self.dt
-        steps = self._steps + 1
-        t = steps * dt
-        try:
-            state = backend.advance((u1, u2), self._t, dt, self.disturbance, self._last_force, t)
-            force = backend.force_at_end
-        except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
-            state, force = (math.nan,) * 4, None
-        pu1, pu2 = self._u
-        self._steps, self._t, self._u = steps, t, (u1, u2)
-        rules = self.rules
-        bounded = rules.in_bounds(*state)
-        if bounded:
-            finite = True
-            self._state = state
-        else:  # the episode ends with the last state inside the bound
-            finite = isfinite(state[0]) and isfinite(state[1]) and isfinite(state[2]) and isfinite(state[3])
-            state = self._state
-            backend.reset(self.true_arm, state, (u1, u2))
-            self._state = backend.state
-        obs = self._observe(state, force)
-        ex, ey = self._true_error
-        code, tracking, chattering, reward, truncated = rules.outcome(bounded, finite, self._sin_q2, hypot(ex, ey),
-                                                                      hypot(u1 - pu1, u2 - pu2), steps)
-        info = self._info(tracking, chattering, clipped)
-        if code:
-            info["termination_reason"] = TERMINATION_REASONS[code]
-        if self.render_mode is not None:
-            self._render_frame_if_due()
+        core, row = self.core, np.empty(ROW_SIZE)
+        if self.backend.compiled:
+            reward, tracking, chattering, code, truncated, clipped = transition(
+                core.config, core.params, core.omega, core.phase, core.state, 0, a0, a1, self._draws(), core.lines[0],
+                row)
+        else:
+            reward, tracking, chattering, code, truncated, clipped = self._step_backend(a0, a1, row)
+        self._row = row
+        obs, info = self._outputs(row, tracking, chattering, clipped, code)
         return obs, reward, code != 0, truncated, info
 
     # -------------------------------------------------------------- internals
-    def _actuate(self, a0, a1) -> tuple:
-        """``rules.torques`` then the scenario's actuators (:meth:`EpisodeRules.actuate`): the torque
-        applied at the period's end, which the backend reaches along the lag."""
-        u1, u2, clipped = self.rules.torques(a0, a1)
-        self._cmd, (e1, e2) = self.rules.actuate(self._cmd, self._u, u1, u2)
-        return e1, e2, clipped
+    def _draws(self) -> np.ndarray:
+        """This observation's standard normal draws from ``np_random`` (``noise_width`` of them)."""
+        width = self.rules.noise_width
+        return self.np_random.normal(size=width) if width else _NO_DRAWS
 
-    def _observe(self, state, force=None) -> np.ndarray:
-        """The observation of ``state`` now (exact measurement); keeps the true error, the disturbance
-        force and ``sin q2`` for the rules, and the step's values for :meth:`_info`; ``force`` is the
-        disturbance now if the backend has evaluated it."""
-        q1, q2, dq1, dq2 = state
-        x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
-        t = self._t
-        ref = self.reference.at(t)
-        self._true_error = (x - ref[0], y - ref[1])
-        fx, fy = self._last_force = self.disturbance(t) if force is None else force
-        if self.render_mode is not None:
-            self._trace.append((x, y))
-        u1, u2 = self._u
-        # one new array a step: the observation, a pad, then the info's pairs as rows (no overlap)
-        flat = _empty(_SIZE)
-        _pack(flat, 0, *_observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t), 0.0,
-              q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy)
-        self._info_rows = _info_rows(flat.reshape(_ROWS, 2))
-        self._obs = obs = flat[:OBS_SIZE]
-        return obs
+    def _step_backend(self, a0: float, a1: float, row: np.ndarray) -> tuple:
+        """A step on a backend of its own (pymunk): the compiled rules before and after its ``advance``."""
+        core, backend = self.core, self.backend
+        p, s = core.params[0], core.state[0]
+        u1, u2, clipped = begin(core.config, s, a0, a1)
+        t, t_end = float(s["t"]), (int(s["steps"]) + 1) * self.dt
+        disturbance = self.core.disturbance
+        try:
+            x = JointState(*backend.advance((u1, u2), t, self.dt, disturbance, tuple(s["force"]), t_end))
+        except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
+            x = JointState(math.nan, math.nan, math.nan, math.nan)
+        outcome = conclude(core.config, p, s, x, disturbance(t_end), u1, u2, self._draws(), core.lines[0], row)
+        if outcome[5]:  # restored: the backend goes on from the last state inside the bound
+            backend.reset(self.true_arm, (*s["q"], *s["dq"]), (u1, u2))
+        return (*outcome[:5], clipped)
 
-    def _observe_measured(self, state, force=None) -> np.ndarray:
-        """:meth:`_observe` through the scenario's sensors (:meth:`EpisodeRules.measure`): the noise
-        drawn from ``np_random`` (``noise_width`` standard normals per observation), then the delay
-        (the measurement of ``delay`` steps ago; at reset the first one fills the line)."""
-        q1, q2, dq1, dq2 = state
-        x, y, vx, vy, self._sin_q2 = task_state(self._dc, q1, q2, dq1, dq2)
-        t = self._t
-        ref = self.reference.at(t)
-        self._true_error = (x - ref[0], y - ref[1])
-        fx, fy = self._last_force = self.disturbance(t) if force is None else force
-        rules = self.rules
-        draws = self.np_random.normal(size=rules.noise_width).tolist() if rules.noise_width else ()
-        measured = rules.measure(q1, q2, dq1, dq2, x, y, vx, vy, draws, self._dc)
-        if rules.delay:
-            line = self._delayed
-            if self._steps == 0:
-                line.clear()
-                line.extend([measured] * (rules.delay + 1))
-            else:
-                line.append(measured)
-            measured = line[0]
-        if self.render_mode is not None:
-            self._trace.append((x, y))
-        u1, u2 = self._u
-        flat = _empty(_SIZE)
-        _pack(flat, 0, *_observation(*measured, ref, u1, u2, t), 0.0,
-              q1, q2, dq1, dq2, x, y, vx, vy, *ref, u1, u2, fx, fy)
-        self._info_rows = _info_rows(flat.reshape(_ROWS, 2))
-        self._obs = obs = flat[:OBS_SIZE]
-        return obs
-
-    def _info(self, tracking: float, chattering: float, clipped: bool) -> dict:
-        """The step's info; its arrays (:data:`INFO_PAIRS`) are views of the step's new array that do not
-        overlap the observation's, shared with nothing returned before."""
-        q, dq, x, dx, x_ref, dx_ref, ddx_ref, torque, disturbance = self._info_rows
-        return {"t": self._t, "q": q, "dq": dq, "x": x, "dx": dx, "x_ref": x_ref, "dx_ref": dx_ref,
+    def _outputs(self, row: np.ndarray, tracking: float, chattering: float, clipped: bool, code: int) -> tuple:
+        """``(observation, info)`` of the step's row: views of one new array, none shared with an
+        earlier step's."""
+        s = self.core.state[0]
+        q, dq, x, dx, x_ref, dx_ref, ddx_ref, torque, disturbance = row[OBS_SIZE:].reshape(len(INFO_FIELDS), 2)
+        info = {"t": row[OBS_SIZE - 1], "q": q, "dq": dq, "x": x, "dx": dx, "x_ref": x_ref, "dx_ref": dx_ref,
                 "ddx_ref": ddx_ref, "torque": torque, "disturbance": disturbance,
                 "reward_terms": {"tracking": tracking, "chattering": chattering},
-                "action_clipped": clipped, "clip_count": self._clip_count}
+                "action_clipped": clipped, "clip_count": int(s["clip_count"])}
+        if code:
+            info["termination_reason"] = TERMINATION_REASONS[code]
+        if self.render_mode is not None:
+            self._trace.append((x[0], x[1]))
+            self._render_frame_if_due()
+        return row[:OBS_SIZE], info
 
     # -------------------------------------------------------------- rendering
     def render(self):  # pragma: no mutate block (drawing: see tests/MUTANTS.md)
@@ -400,7 +309,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     def _render_frame_if_due(self) -> None:  # pragma: no mutate block (drawing: see tests/MUTANTS.md)
         """The real-time frame rule: at reset and every ``render_every``-th step, ``"human"`` shows a
         frame and ``"rgb_array_list"`` keeps one (``"rgb_array"`` draws only when asked)."""
-        if self.render_mode in ("human", "rgb_array_list") and self._steps % self.render_every == 0:
+        if self.render_mode in ("human", "rgb_array_list") and self.core.state[0]["steps"] % self.render_every == 0:
             frame = self._draw()
             if self.render_mode == "rgb_array_list":
                 self._frames.append(frame)
@@ -413,8 +322,10 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             self._renderer = ArmRenderer(mode, float(self.true_arm.L1), float(self.true_arm.L2), path,
                                          fps=self.metadata["render_fps"])
         trace = np.asarray(self._trace) if self._trace else np.zeros((0, 2))
-        error = getattr(self, "_true_error", None)  # None before the first reset: no error shown
-        return self._renderer.draw(self._obs[0:2], trace, self._obs[12:14], t=self._t, error=error,
+        row = self._row
+        true_x, x_ref = row[OBS_SIZE + 4:OBS_SIZE + 6], row[OBS_SIZE + 8:OBS_SIZE + 10]
+        error = tuple(true_x - x_ref) if self._ready else None  # before the first reset: no error shown
+        return self._renderer.draw(row[0:2], trace, row[12:14], t=float(row[OBS_SIZE - 1]), error=error,
                                    agent_name=self.agent_name)
 
     def close(self) -> None:  # pragma: no mutate block (drawing: see tests/MUTANTS.md)

@@ -1,34 +1,17 @@
-"""The episode's rules of ``TaskSpaceTwoLink-v0``, written once for the single and the vector env.
+"""The scenario's episode rules that run in Python: spaces, the reset's draws and checks, the constants.
 
-In the style of Gymnasium's functional envs (``gymnasium/envs/phys2d/pendulum.py``): the rules are
-pure functions of the state, run on plain floats by :class:`~fsmc_gym.env.TaskSpaceTwoLinkEnv` (one
-arm) and elementwise on numpy arrays by :class:`~fsmc_gym.vector_env.TaskSpaceTwoLinkVectorEnv`
-(``N`` arms), through the ``xp`` namespace of :mod:`fsmc_gym.elementwise`. The two envs are thin
-adapters: they hold the state, call a backend and these rules, and shape ``info``.
-
-=================  ===========================================================================
-rule               :class:`EpisodeRules` method
-=================  ===========================================================================
-reset              :meth:`~EpisodeRules.reset_arm` (options), :meth:`~EpisodeRules.initial_state`
-                   (inverse kinematics of the true arm; :class:`ResetError` before any change)
-action             :func:`action_array` (structure), :meth:`~EpisodeRules.torques` (clip, scale)
-state bound        :meth:`~EpisodeRules.in_bounds` (finite, ``|q| <= q_max``, ``|q'| <= max_joint_speed``)
-step outcome       :meth:`~EpisodeRules.outcome`: termination (order and codes of
-                   :data:`TERMINATION_REASONS`), reward (terms of :func:`fsmc_gym.metrics.reward_terms`,
-                   penalty), truncation (the scenario's horizon)
-observation        :meth:`~EpisodeRules.observation` (the layout of :mod:`fsmc_gym.observation`),
-                   :meth:`~EpisodeRules.measure` (the scenario's ``sensors``: noise on every channel,
-                   the task-space source), :attr:`~EpisodeRules.delay`, :attr:`~EpisodeRules.observation_space`
-actuators          :meth:`~EpisodeRules.actuate` (the scenario's ``actuators``: rate limit, then the
-                   torque at the period's end through the lag)
-reference          :meth:`~EpisodeRules.episode_reference` (a random reference's draw per episode)
-=================  ===========================================================================
+The compiled rules of a step live in :mod:`fsmc_gym.functional`; :class:`EpisodeRules` gives them
+their constants (:meth:`EpisodeRules.config`, a :data:`~fsmc_gym.functional.CONFIG` record) and does
+what a reset needs before any state changes: it validates the options
+(:meth:`~EpisodeRules.reset_arm`), draws an episode from a generator (:meth:`~EpisodeRules.draw_episode`:
+the true arm, the reference, the initial joint angles by inverse kinematics; :class:`ResetError`
+before anything changed) and declares the spaces.
 
 The declared observation space always contains the observation: its bounds come from the scenario
-(the largest arm it can draw, the reference's values at every control instant, the torque limit,
-the horizon, the noise, which is limited to :data:`NOISE_CLIP` standard deviations) and from the
-state bound, and a step whose new state would leave the bound ends the episode
-(``"state_bound"``, or ``"state_not_finite"``) with the last state inside it.
+(the largest arm it can draw, the reference's largest values, the torque limit, the horizon, the
+noise, which is limited to :data:`~fsmc_gym.functional.NOISE_CLIP` standard deviations) and from the
+state bound, and a step whose new state would leave the bound ends the episode (``"state_bound"``,
+or ``"state_not_finite"``) with the last state inside it.
 """
 
 from __future__ import annotations
@@ -39,28 +22,17 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from fsmc_gym.elementwise import FLOATS
-from fsmc_gym.inline import inline
-from fsmc_gym.metrics import reward_terms
-from fsmc_gym.model import ArmParams, inverse_kinematics, task_state
+from fsmc_gym.functional import CONFIG, NOISE_CLIP
+from fsmc_gym.model import ArmParams, inverse_kinematics
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.scenario import Scenario
 from fsmc_gym.trajectories import RandomReference
 
-__all__ = ["EpisodeRules", "LEFT_WORKSPACE", "MAX_JOINT_SPEED", "NEAR_SINGULARITY", "NOISE_CLIP", "NOT_TERMINATED",
-           "RESET_OPTIONS", "ResetError", "STATE_BOUND", "STATE_NOT_FINITE", "TERMINATION_REASONS", "action_array"]
-
-TERMINATION_REASONS = (None, "state_not_finite", "state_bound", "near_singularity", "left_workspace")
-"""``info["termination_reason"]`` by code, in the order the checks take precedence (0: not terminated)."""
-NOT_TERMINATED, STATE_NOT_FINITE, STATE_BOUND, NEAR_SINGULARITY, LEFT_WORKSPACE = range(5)
+__all__ = ["EpisodeRules", "MAX_JOINT_SPEED", "RESET_OPTIONS", "ResetError", "action_array"]
 
 MAX_JOINT_SPEED = 100.0
 """rad/s: the declared bound of ``|q'_i|`` (about 950 rpm; the paper's task needs ~1 rad/s). A step
 that would exceed it ends the episode (``"state_bound"``). It is not a scenario key."""
-
-NOISE_CLIP = 8.0
-"""Observation noise draws are limited to +-8 standard deviations (a draw beyond has probability
-1e-15), so that the noisy channels stay inside their declared bounds."""
 
 RESET_OPTIONS = frozenset({"true_arm"})
 
@@ -72,7 +44,7 @@ class ResetError(ValueError):
 def action_array(action: Any, shape: tuple, what: str = "action") -> np.ndarray:
     """``action`` as a float64 array of ``shape``, or ``ValueError`` before any state changes.
 
-    Finiteness and the range ``[-1, 1]`` are :meth:`EpisodeRules.torques`' business."""
+    Finiteness is the caller's check, the range ``[-1, 1]`` the actuators' (:func:`fsmc_gym.functional.actuate`)."""
     if not (isinstance(action, np.ndarray) and action.dtype.kind == "f"):
         try:
             arr = np.asarray(action)
@@ -109,16 +81,12 @@ class EpisodeRules:
         self.max_joint_angle = 2.0 * math.pi + self.max_joint_speed * (sc.horizon + self.dt)
         sensors = self.sensors = sc.sensors
         self.noise = (sensors.x, sensors.dx)  # the task-space channels' standard deviations [m, m/s]
-        self.measuring = sensors.active  # anything but the exact state in the observation
-        self._joint_noise = (sensors.q, sensors.dq) if sensors.joint_noise else None
-        self._camera_noise = self.noise if sensors.camera_noise else None
         self.from_joints = sensors.task_space == "from_joints"
-        self.noise_width = 4 * (self._joint_noise is not None) + 4 * (self._camera_noise is not None)
+        self.noise_width = 4 * sensors.joint_noise + 4 * sensors.camera_noise
         """Standard normal draws per observation: (q1, q2, q1', q2') if the joints are noisy, then
         (x, y, x', y') if a camera is noisy."""
         self.delay = sensors.delay
         actuators = sc.actuators
-        self.actuated = actuators.active
         self.lag_decay = math.exp(-self.dt / actuators.lag) if actuators.lag else None
         self.rate_step = None if actuators.rate_limit is None else tuple(r * self.dt for r in actuators.rate_limit)
         self.random_reference = isinstance(self.reference, RandomReference)
@@ -171,88 +139,34 @@ class EpisodeRules:
                              f"{x0.tolist()} m ({exc}); the env is unchanged") from None
         return float(q[0]), float(q[1]), 0.0, 0.0
 
-    # ------------------------------------------------------------------ step
-    def torques(self, a0, a1, xp=FLOATS) -> tuple:
-        """``(u1, u2, clipped)``: ``u_i = clip(a_i, -1, 1) * torque_limit_i`` [N m] and whether an
-        action was outside ``[-1, 1]`` (the caller has checked that the actions are finite)."""
-        clipped = (abs(a0) > 1.0) | (abs(a1) > 1.0)
-        return xp.clip(a0, -1.0, 1.0) * self.umax[0], xp.clip(a1, -1.0, 1.0) * self.umax[1], clipped
+    # ------------------------------------------------------------- constants
+    def config(self) -> np.record:
+        """The :data:`~fsmc_gym.functional.CONFIG` record of the scenario (what the compiled step reads)."""
+        sc, sensors = self.scenario, self.sensors
+        c = np.zeros(1, CONFIG)[0]
+        c["dt"], c["substeps"], c["max_steps"] = self.dt, sc.substeps or 1, self.max_episode_steps
+        c["time_limit"] = np.iinfo(np.int64).max
+        c["umax"] = self.torque_limit
+        c["rate_limited"] = self.rate_step is not None
+        c["rate_step"] = self.rate_step if self.rate_step is not None else (math.inf, math.inf)
+        c["lag"], c["lag_decay"] = sc.actuators.lag, self.lag_decay or 0.0
+        c["max_joint_speed"], c["max_joint_angle"] = self.max_joint_speed, self.max_joint_angle
+        c["min_abs_sin_q2"], c["max_error"] = self.min_abs_sin_q2, self.max_error
+        r = self.reward_config
+        c["tracking_weight"], c["chattering_weight"] = r.tracking_weight, r.chattering_weight
+        c["error_scale"], c["torque_rate_scale"], c["penalty"] = r.error_scale, r.torque_rate_scale, self.penalty
+        c["joint_noise"], c["noise_q"], c["noise_dq"] = sensors.joint_noise, sensors.q, sensors.dq
+        c["camera_noise"], c["noise_x"], c["noise_dx"] = sensors.camera_noise, sensors.x, sensors.dx
+        c["from_joints"], c["delay"] = self.from_joints, self.delay
+        return c
 
-    def in_bounds(self, q1, q2, dq1, dq2):
-        """Whether the state is finite and inside the declared bound (``|q_i| <= max_joint_angle``,
-        ``|q'_i| <= max_joint_speed``); NaN is outside."""
-        w, a = self.max_joint_speed, self.max_joint_angle
-        return (abs(dq1) <= w) & (abs(dq2) <= w) & (abs(q1) <= a) & (abs(q2) <= a)
-
-    @inline(reward_terms)
-    def outcome(self, bounded, finite, sin_q2, error_norm, torque_change_norm, steps, xp=FLOATS) -> tuple:
-        """``(code, tracking, chattering, reward, truncated)`` of a step.
-
-        * termination ``code`` (:data:`TERMINATION_REASONS`), checks in this order: the new state not
-          ``finite``, not ``bounded`` (:meth:`in_bounds`), ``|sin q2| < min_abs_sin_q2``,
-          ``|e| > max_error``;
-        * the reward terms of the env's docstring (:func:`fsmc_gym.metrics.reward_terms`) and the
-          reward, the termination penalty included if ``code``;
-        * ``truncated``: at the horizon (``steps >= max_episode_steps``) and not terminated.
-
-        Run as a flat copy (:mod:`fsmc_gym.inline`: the reward terms without a call).
-        """
-        # the first check that fails gives the code; selections by 0/1 products of the checks (booleans
-        # or boolean arrays), which cost no call on floats
-        singular = abs(sin_q2) < self.min_abs_sin_q2
-        inside = NEAR_SINGULARITY * singular + LEFT_WORKSPACE * (error_norm > self.max_error) * (1 - singular)
-        code = inside * bounded + (STATE_NOT_FINITE + (STATE_BOUND - STATE_NOT_FINITE) * finite) * (1 - bounded)
-        tracking, chattering, reward = reward_terms(error_norm, torque_change_norm, self.reward_config, xp.exp, xp.tanh)
-        return (code, tracking, chattering, reward - self.penalty * (code != NOT_TERMINATED),
-                (steps >= self.max_episode_steps) & (code == NOT_TERMINATED))
-
-    def actuate(self, command, applied, u1, u2, xp=FLOATS) -> tuple:
-        """``((c1, c2), (e1, e2))``: the actuators' command and the torque applied at the period's end
-        for the clipped torques ``(u1, u2)`` (:meth:`torques`), given the last period's ``command`` and
-        ``applied`` torque. In order: the change of the command is limited to ``rate_limit *
-        control_period`` per joint, ``c = c_prev + clip(u - c_prev, -r dt, r dt)``; then the lag
-        ``lag u' = c - u`` takes the torque from ``applied`` towards ``c``, ``e = c + (applied - c)
-        exp(-dt / lag)`` (without a lag ``e = c``)."""
-        c1, c2 = u1, u2
-        if self.rate_step is not None:
-            (p1, p2), (r1, r2) = command, self.rate_step
-            c1, c2 = p1 + xp.clip(u1 - p1, -r1, r1), p2 + xp.clip(u2 - p2, -r2, r2)
-        if self.lag_decay is None:
-            return (c1, c2), (c1, c2)
-        a1, a2 = applied
-        decay = self.lag_decay
-        return (c1, c2), (c1 + (a1 - c1) * decay, c2 + (a2 - c2) * decay)
-
-    # ------------------------------------------------------------ observation
-    def measure(self, q1, q2, dq1, dq2, x, y, vx, vy, draws, dc, xp=FLOATS) -> tuple:
-        """The measured ``(q1, q2, q1', q2', x, y, x', y')`` of the true ones, with the scenario's
-        ``sensors``: ``draws`` are :attr:`noise_width` standard normal draws (limited to
-        :data:`NOISE_CLIP`), joint channels first; ``task_space: from_joints`` measures ``X = FK(q_m)``,
-        ``X' = J(q_m) q_m'`` with the true arm's kinematics ``dc`` (a calibrated kinematic model;
-        the nominal arm's would put a constant 10 cm error in ``X``), ``camera`` adds its own noise."""
-        c = NOISE_CLIP
-        k = 0
-        if self._joint_noise is not None:
-            sq, sdq = self._joint_noise
-            q1, q2 = q1 + sq * xp.clip(draws[0], -c, c), q2 + sq * xp.clip(draws[1], -c, c)
-            dq1, dq2 = dq1 + sdq * xp.clip(draws[2], -c, c), dq2 + sdq * xp.clip(draws[3], -c, c)
-            k = 4
-        if self.from_joints:
-            x, y, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2, xp)
-        elif self._camera_noise is not None:
-            sx, sdx = self._camera_noise
-            x, y = x + sx * xp.clip(draws[k], -c, c), y + sx * xp.clip(draws[k + 1], -c, c)
-            vx, vy = vx + sdx * xp.clip(draws[k + 2], -c, c), vy + sdx * xp.clip(draws[k + 3], -c, c)
-        return q1, q2, dq1, dq2, x, y, vx, vy
-
-    @staticmethod
-    def observation(q1, q2, dq1, dq2, x, y, vx, vy, ref, u1, u2, t) -> tuple:
-        """The observation's entries in :data:`~fsmc_gym.observation.OBS_FIELDS` order: the joint
-        state, the measured ``X``, ``X'``, the errors ``e = X - X_d``, ``e' = X' - X_d'`` (paper
-        eq. 14), the reference ``ref = (x_d, y_d, x_d', y_d', x_d'', y_d'')``, the torque, the time."""
-        rx, ry, rvx, rvy, rax, ray = ref
-        return (q1, q2, dq1, dq2, x, y, vx, vy, x - rx, y - ry, vx - rvx, vy - rvy,
-                rx, ry, rvx, rvy, rax, ray, u1, u2, t)
+    def draw_episode(self, rng: np.random.Generator, pinned: ArmParams | None) -> tuple:
+        """``(arm, reference, q)``: an episode drawn from ``rng`` in this order: the true arm (``pinned``,
+        or the scenario's with ``randomize``), the reference (if random), then the initial joint angles
+        (:meth:`initial_state`); :class:`ResetError` if the arm cannot start there."""
+        arm = pinned or self.scenario.sample_true_arm(rng)
+        reference = self.episode_reference(rng)
+        return arm, reference, self.initial_state(arm, reference)[:2]
 
     @staticmethod
     def _largest_reach(sc: Scenario) -> float:

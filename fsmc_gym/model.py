@@ -14,17 +14,12 @@ Each link is a body of mass ``m_i`` whose centre of mass lies ``lc_i`` from its 
 (default ``lc_i = L_i``: the paper's point mass at the distal end) with moment of inertia ``I_i``
 about that centre of mass (default 0: the paper's point mass).
 
-**Written once, on floats and on arrays.** Each formula is one *term function* of the arm's
-constants ``dc`` (:func:`dynamics_constants`), the angles' ``cos``/``sin`` (:func:`angles`) and the
-joint velocities, in plain arithmetic, so it runs on Python floats (one arm: the single env's
-backend, a classical agent's ``predict`` on one observation) and elementwise on numpy arrays of any
-shape (the vector env, a batch of observations); only :func:`angles` calls the ``xp`` namespace of
-:mod:`fsmc_gym.elementwise`. Three composites take the joint state ``(q1, q2, dq1, dq2)`` and
-``xp``: :func:`forward_dynamics` (the analytic backends, with the true arm), :func:`task_state`
-(the envs' observation, true arm) and :func:`computed_task_force` (the agents' feed-forward, with
-the nominal arm). They are written as compositions of the term functions and run as flat copies
-made by :func:`fsmc_gym.inline.inline` (the same operations without the calls; tested bitwise
-equal to the composition, ``f.__wrapped__``):
+**Written once, compiled.** Each formula is one *term function* of the arm's constants ``dc``
+(:class:`ArmConstants`), the angles' ``cos``/``sin`` (:func:`angles`) and the joint velocities, in
+plain arithmetic, compiled by numba (:data:`fsmc_gym.jit.kernel`). The compiled code calls them on
+floats, one arm at a time, inside the integrator and the controllers' laws; the matrix functions
+below call them on flat numpy arrays. This module is the two-link arm's implementation of the arm
+model the rest of the package reads (:mod:`fsmc_gym.arm_model`):
 
 ====================================  ===============================================  =========
 term function                         value                                            paper
@@ -50,14 +45,14 @@ They serve as the readable API and as test oracles' inputs.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from fsmc_gym.elementwise import ARRAYS, FLOATS
-from fsmc_gym.inline import inline
+from fsmc_gym.jit import kernel
 
 __all__ = [
+    "ArmConstants",
     "ArmParams",
     "angles",
     "computed_task_force",
@@ -155,89 +150,100 @@ class ArmParams:
         """:meth:`fields` as plain floats (one arm)."""
         return tuple(float(v) for v in self.fields())
 
-    def constants(self) -> tuple:
-        """:func:`dynamics_constants` of this arm (floats for one arm, arrays for a batch)."""
-        fields = self.fields()
-        return dynamics_constants(fields if any(np.ndim(v) for v in fields) else self.floats())
+    def constants(self) -> "ArmConstants":
+        """:class:`ArmConstants` of this one arm (plain floats)."""
+        return dynamics_constants(*self.floats())
 
 
 # ------------------------------------------------------------------------------------ term functions
-def dynamics_constants(pf: tuple) -> tuple:
-    """The parameter-only products every term function takes, from ``pf = ArmParams.floats()``
-    (floats, or arrays for a batch of arms), computed once per arm instead of at every evaluation.
+class ArmConstants(NamedTuple):
+    """The parameter-only products the term functions read, computed once per arm
+    (:func:`dynamics_constants`); floats for one arm, arrays of one shape for a batch of arms."""
 
-    ``(L1, L2, a, m22, m11_0, g1, g2)`` with ``a = m2 L1 r2``, ``m22 = m2 r2^2 + I2``,
-    ``m11_0 = m1 r1^2 + I1 + m2 L1^2 + m22``, ``g1 = (m1 r1 + m2 L1) g``, ``g2 = m2 g r2``.
-    """
-    L1, L2, m1, m2, g, I1, I2, r1, r2 = pf
+    L1: Any
+    L2: Any
+    a: Any  # m2 L1 r2: the coupling of the links' inertia, Coriolis and centrifugal terms
+    m22: Any  # m2 r2^2 + I2
+    m11_0: Any  # m1 r1^2 + I1 + m2 L1^2 + m22: M11 at q2 = pi/2
+    g1: Any  # (m1 r1 + m2 L1) g
+    g2: Any  # m2 g r2
+
+
+@kernel
+def dynamics_constants(L1, L2, m1, m2, g, I1, I2, r1, r2) -> ArmConstants:
+    """:class:`ArmConstants` of the arm with the fields of :meth:`ArmParams.fields`."""
     m22 = m2 * r2 * r2 + I2
-    return (L1, L2, m2 * L1 * r2, m22, m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22, (m1 * r1 + m2 * L1) * g,
-            m2 * g * r2)
+    return ArmConstants(L1, L2, m2 * L1 * r2, m22, m1 * r1 * r1 + I1 + m2 * L1 * L1 + m22, (m1 * r1 + m2 * L1) * g,
+                        m2 * g * r2)
 
 
-def angles(q1, q2, xp=FLOATS) -> tuple:
+@kernel
+def angles(q1, q2):
     """``(c1, s1, c2, s2, c12, s12)``: cos/sin of ``q1``, ``q2`` and ``q1 + q2`` (the last two by the
-    angle-sum identities: four calls of ``xp.cos``/``xp.sin``, not six)."""
-    c1, s1 = xp.cos(q1), xp.sin(q1)
-    c2, s2 = xp.cos(q2), xp.sin(q2)
+    angle-sum identities: four trigonometric calls, not six)."""
+    c1, s1 = np.cos(q1), np.sin(q1)
+    c2, s2 = np.cos(q2), np.sin(q2)
     return c1, s1, c2, s2, c1 * c2 - s1 * s2, s1 * c2 + c1 * s2
 
 
-def mass_terms(dc: tuple, c2) -> tuple:
+@kernel
+def mass_terms(dc, c2):
     """``(M11, M12, M22)`` of the joint-space inertia matrix ``M(q)`` (paper eq. 1; ``M21 = M12``)."""
-    ac2 = dc[2] * c2
-    m22 = dc[3]
-    return dc[4] + 2.0 * ac2, m22 + ac2, m22
+    ac2 = dc.a * c2
+    return dc.m11_0 + 2.0 * ac2, dc.m22 + ac2, dc.m22
 
 
-def velocity_torques(dc: tuple, s2, dq1, dq2) -> tuple:
+@kernel
+def velocity_torques(dc, s2, dq1, dq2):
     """Centrifugal and Coriolis torques ``V(q, q') q'`` (paper eq. 1)."""
-    h = dc[2] * s2
+    h = dc.a * s2
     return -h * (2.0 * dq1 * dq2 + dq2 * dq2), h * dq1 * dq1
 
 
-def gravity_torques(dc: tuple, c1, c12) -> tuple:
+@kernel
+def gravity_torques(dc, c1, c12):
     """Gravity torques ``G(q)`` (paper eq. 1), the gradient of :func:`potential_energy`."""
-    g2 = dc[6] * c12
-    return dc[5] * c1 + g2, g2
+    g2 = dc.g2 * c12
+    return dc.g1 * c1 + g2, g2
 
 
-def potential_energy(dc: tuple, s1, s12):
+@kernel
+def potential_energy(dc, s1, s12):
     """``g (m1 y_c1 + m2 y_c2)`` [J], zero at ``y = 0``."""
-    return dc[5] * s1 + dc[6] * s12
+    return dc.g1 * s1 + dc.g2 * s12
 
 
-def jacobian_terms(dc: tuple, c1, s1, c12, s12) -> tuple:
+@kernel
+def jacobian_terms(dc, c1, s1, c12, s12):
     """``(J11, J12, J21, J22)`` of the base-frame Jacobian ``J = dX/dq`` (paper eq. 5).
 
     Its columns hold the forward kinematics: ``X = FK(q) = (L1 c1 + L2 c12, L1 s1 + L2 s12) = (J21, -J11)``.
     """
-    L1, L2 = dc[0], dc[1]
-    j12, j22 = -L2 * s12, L2 * c12
-    return -L1 * s1 + j12, j12, L1 * c1 + j22, j22
+    j12, j22 = -dc.L2 * s12, dc.L2 * c12
+    return -dc.L1 * s1 + j12, j12, dc.L1 * c1 + j22, j22
 
 
-def jacobian_dot_qdot_terms(dc: tuple, c1, s1, c12, s12, dq1, dq2) -> tuple:
+@kernel
+def jacobian_dot_qdot_terms(dc, c1, s1, c12, s12, dq1, dq2):
     """``J'(q, q') q'``, the velocity-product part of ``X''`` (paper eq. 6)."""
-    L1, L2 = dc[0], dc[1]
     w1, w12 = dq1 * dq1, (dq1 + dq2) * (dq1 + dq2)
-    return -L1 * c1 * w1 - L2 * c12 * w12, -L1 * s1 * w1 - L2 * s12 * w12
+    return -dc.L1 * c1 * w1 - dc.L2 * c12 * w12, -dc.L1 * s1 * w1 - dc.L2 * s12 * w12
 
 
-@inline(angles, jacobian_terms)
-def task_state(dc: tuple, q1, q2, dq1, dq2, xp=FLOATS) -> tuple:
+@kernel
+def task_state(dc, q1, q2, dq1, dq2):
     """``(x, y, x', y', sin q2)``: the end effector's ``X = FK(q)`` and ``X' = J q'`` (paper eq. 5), and
     ``sin q2`` (for the singularity check: ``det J = L1 L2 sin q2``)."""
-    c1, s1, c2, s2, c12, s12 = angles(q1, q2, xp)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
     j11, j12, j21, j22 = jacobian_terms(dc, c1, s1, c12, s12)
     return j21, -j11, j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2, s2
 
 
-@inline(angles, mass_terms, velocity_torques, gravity_torques, jacobian_terms)
-def forward_dynamics(dc: tuple, q1, q2, dq1, dq2, u1, u2, fx=0.0, fy=0.0, xp=FLOATS) -> tuple:
+@kernel
+def forward_dynamics(dc, q1, q2, dq1, dq2, u1, u2, fx, fy):
     """``q'' = M^-1 (u - V q' - G - J^T T_dx)`` (paper eq. 4; E6): the joint accelerations under the
     torques ``u`` and the task-space disturbance force ``T_dx = (fx, fy)`` [N]."""
-    c1, s1, c2, s2, c12, s12 = angles(q1, q2, xp)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
     m11, m12, m22 = mass_terms(dc, c2)
     v1, v2 = velocity_torques(dc, s2, dq1, dq2)
     g1, g2 = gravity_torques(dc, c1, c12)
@@ -248,8 +254,8 @@ def forward_dynamics(dc: tuple, q1, q2, dq1, dq2, u1, u2, fx=0.0, fy=0.0, xp=FLO
     return (m22 * b1 - m12 * b2) / det, (m11 * b2 - m12 * b1) / det
 
 
-@inline(angles, jacobian_terms, jacobian_dot_qdot_terms, mass_terms, velocity_torques, gravity_torques)
-def computed_task_force(dc: tuple, q1, q2, dq1, dq2, ax, ay, xp=FLOATS) -> tuple:
+@kernel
+def computed_task_force(dc, q1, q2, dq1, dq2, ax, ay):
     """``(Fx, Fy, J11, J12, J21, J22)``: the task force ``F = Mx(q) a + Hx(q, q')`` that gives the end
     effector the acceleration ``a = (ax, ay)`` without disturbance (paper eq. 11-13; with the
     nominal arm and ``a = x_r''`` it is the controllers' ``F_hat``, eq. 20), and ``J`` (eq. 5) that
@@ -259,7 +265,7 @@ def computed_task_force(dc: tuple, q1, q2, dq1, dq2, ax, ay, xp=FLOATS) -> tuple
 
     with the closed-form inverse of the 2x2 Jacobian (``det J = L1 L2 sin q2``).
     """
-    c1, s1, c2, s2, c12, s12 = angles(q1, q2, xp)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
     j11, j12, j21, j22 = jacobian_terms(dc, c1, s1, c12, s12)
     p1, p2 = jacobian_dot_qdot_terms(dc, c1, s1, c12, s12, dq1, dq2)
     det = j11 * j22 - j12 * j21
@@ -276,73 +282,78 @@ def computed_task_force(dc: tuple, q1, q2, dq1, dq2, ax, ay, xp=FLOATS) -> tuple
 
 
 # ------------------------------------------------------------------------------ matrix functions
+def _batch(p: ArmParams, q, *pairs) -> tuple:
+    """``(shape, dc, q1, q2, a1, a2, ...)``: ``q`` and the other ``(..., 2)`` arrays ``pairs`` split into
+    their components and broadcast with the arm's fields, all flattened to one axis (so each term
+    function compiles once, for 1-D arrays), and the arm's :class:`ArmConstants` over that axis."""
+    columns = [c for a in (q, *pairs) for c in _split(a)]
+    fields = [np.asarray(v, dtype=float) for v in p.fields()]
+    arrays = np.broadcast_arrays(*columns, *fields)
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
+    return (shape, dynamics_constants(*flat[len(columns):]), *flat[:len(columns)])
+
+
 def _split(q):
     q = np.asarray(q, dtype=float)
     return q[..., 0], q[..., 1]
 
 
-def _terms(p: ArmParams, q):
-    q1, q2 = _split(q)
-    return p.constants(), angles(q1, q2, ARRAYS)
+def _vector(shape, a, b) -> np.ndarray:
+    return np.stack([a.reshape(shape), b.reshape(shape)], -1)
 
 
-def _state(p: ArmParams, q, dq) -> tuple:
-    return (p.constants(), *_split(q), *_split(dq))
-
-
-def _vector(a, b) -> np.ndarray:
-    return np.stack(np.broadcast_arrays(a, b), -1)
-
-
-def _matrix(a11, a12, a21, a22) -> np.ndarray:
-    a11, a12, a21, a22 = np.broadcast_arrays(a11, a12, a21, a22)
-    return np.stack([np.stack([a11, a12], -1), np.stack([a21, a22], -1)], -2)
+def _matrix(shape, a11, a12, a21, a22) -> np.ndarray:
+    rows = [np.stack([a11.reshape(shape), a12.reshape(shape)], -1), np.stack([a21.reshape(shape), a22.reshape(shape)], -1)]
+    return np.stack(rows, -2)
 
 
 def mass_matrix(p: ArmParams, q) -> np.ndarray:
     """Joint-space inertia matrix ``M(q)`` (paper eq. 1), shape ``(..., 2, 2)``."""
-    dc, tr = _terms(p, q)
-    m11, m12, m22 = mass_terms(dc, tr[2])
-    return _matrix(m11, m12, m12, m22)
+    shape, dc, q1, q2 = _batch(p, q)
+    m11, m12, m22 = mass_terms(dc, np.cos(q2))
+    return _matrix(shape, m11, m12, m12, m22 + 0.0 * m11)
 
 
 def coriolis_matrix(p: ArmParams, q, dq) -> np.ndarray:
     """Christoffel-form Coriolis matrix ``C(q, q')`` with ``C q' = V q'`` and ``M' - 2C`` skew."""
-    dc, tr = _terms(p, q)
-    dq1, dq2 = _split(dq)
-    h = dc[2] * tr[3]
-    return _matrix(-h * dq2, -h * (dq1 + dq2), h * dq1, np.zeros_like(h * dq1))
+    shape, dc, q1, q2, dq1, dq2 = _batch(p, q, dq)
+    h = dc.a * np.sin(q2)
+    return _matrix(shape, -h * dq2, -h * (dq1 + dq2), h * dq1, np.zeros_like(h))
 
 
 def velocity_terms(p: ArmParams, q, dq) -> np.ndarray:
     """Centrifugal and Coriolis torques ``V(q, q') q'`` (paper eq. 1), shape ``(..., 2)``."""
-    dc, tr = _terms(p, q)
-    return _vector(*velocity_torques(dc, tr[3], *_split(dq)))
+    shape, dc, q1, q2, dq1, dq2 = _batch(p, q, dq)
+    return _vector(shape, *velocity_torques(dc, np.sin(q2), dq1, dq2))
 
 
 def gravity_terms(p: ArmParams, q) -> np.ndarray:
     """Gravity torques ``G(q)`` (paper eq. 1), shape ``(..., 2)``."""
-    dc, tr = _terms(p, q)
-    return _vector(*gravity_torques(dc, tr[0], tr[4]))
+    shape, dc, q1, q2 = _batch(p, q)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
+    return _vector(shape, *gravity_torques(dc, c1, c12))
 
 
 def forward_kinematics(p: ArmParams, q) -> np.ndarray:
     """End-effector position ``X = FK(q)`` in the base frame [m], shape ``(..., 2)``."""
-    dc, tr = _terms(p, q)
-    j11, _, j21, _ = jacobian_terms(dc, tr[0], tr[1], tr[4], tr[5])
-    return _vector(j21, -j11)
+    shape, dc, q1, q2 = _batch(p, q)
+    x, y, _, _, _ = task_state(dc, q1, q2, 0.0 * q1, 0.0 * q2)
+    return _vector(shape, x, y)
 
 
 def jacobian(p: ArmParams, q) -> np.ndarray:
     """Base-frame Jacobian ``J(q) = dX/dq`` (paper eq. 5), shape ``(..., 2, 2)``."""
-    dc, tr = _terms(p, q)
-    return _matrix(*jacobian_terms(dc, tr[0], tr[1], tr[4], tr[5]))
+    shape, dc, q1, q2 = _batch(p, q)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
+    return _matrix(shape, *jacobian_terms(dc, c1, s1, c12, s12))
 
 
 def jacobian_dot_qdot(p: ArmParams, q, dq) -> np.ndarray:
     """``J'(q, q') q'`` (paper eq. 6), shape ``(..., 2)``."""
-    dc, tr = _terms(p, q)
-    return _vector(*jacobian_dot_qdot_terms(dc, tr[0], tr[1], tr[4], tr[5], *_split(dq)))
+    shape, dc, q1, q2, dq1, dq2 = _batch(p, q, dq)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
+    return _vector(shape, *jacobian_dot_qdot_terms(dc, c1, s1, c12, s12, dq1, dq2))
 
 
 def task_mass_matrix(p: ArmParams, q) -> np.ndarray:
@@ -354,8 +365,10 @@ def task_mass_matrix(p: ArmParams, q) -> np.ndarray:
 def task_bias(p: ArmParams, q, dq, disturbance=None) -> np.ndarray:
     """Task-space bias ``Hx = J^-T (V q' + G) - Mx J' q' + T_dx`` (paper eq. 11-12; E6), shape ``(..., 2)``:
     :func:`computed_task_force` at zero task acceleration, plus the disturbance force ``T_dx`` [N]."""
-    fx, fy = computed_task_force(*_state(p, q, dq), 0.0, 0.0, ARRAYS)[:2]
-    hx = _vector(fx, fy)
+    shape, dc, q1, q2, dq1, dq2 = _batch(p, q, dq)
+    zero = np.zeros_like(q1)
+    fx, fy = computed_task_force(dc, q1, q2, dq1, dq2, zero, zero)[:2]
+    hx = _vector(shape, fx, fy)
     if disturbance is not None:
         hx = hx + np.asarray(disturbance, dtype=float)
     return hx
@@ -363,17 +376,18 @@ def task_bias(p: ArmParams, q, dq, disturbance=None) -> np.ndarray:
 
 def joint_acceleration(p: ArmParams, q, dq, u, disturbance=None) -> np.ndarray:
     """:func:`forward_dynamics` batched, ``q''`` of shape ``(..., 2)``."""
-    fx, fy = (0.0, 0.0) if disturbance is None else _split(disturbance)
-    return _vector(*forward_dynamics(*_state(p, q, dq), *_split(u), fx, fy, ARRAYS))
+    force = np.zeros(2) if disturbance is None else disturbance
+    shape, dc, q1, q2, dq1, dq2, u1, u2, fx, fy = _batch(p, q, dq, u, force)
+    return _vector(shape, *forward_dynamics(dc, q1, q2, dq1, dq2, u1, u2, fx, fy))
 
 
 def total_energy(p: ArmParams, q, dq) -> np.ndarray:
     """Kinetic plus potential energy [J] (zero potential at y = 0), shape ``(...)``."""
-    dc, tr = _terms(p, q)
-    dq1, dq2 = _split(dq)
-    m11, m12, m22 = mass_terms(dc, tr[2])
+    shape, dc, q1, q2, dq1, dq2 = _batch(p, q, dq)
+    c1, s1, c2, s2, c12, s12 = angles(q1, q2)
+    m11, m12, m22 = mass_terms(dc, c2)
     kinetic = 0.5 * (m11 * dq1 * dq1 + 2.0 * m12 * dq1 * dq2 + m22 * dq2 * dq2)
-    return kinetic + potential_energy(dc, tr[1], tr[5])
+    return (kinetic + potential_energy(dc, s1, s12)).reshape(shape)
 
 
 def inverse_kinematics(p: ArmParams, x, elbow_up: bool = True) -> np.ndarray:

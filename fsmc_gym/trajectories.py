@@ -1,8 +1,9 @@
 """Reference trajectories with analytic ``X_d``, ``X_d'`` and ``X_d''`` (the paper's ``x_d``, eq. 14).
 
 The paper gives no reference (DESIGN erratum E8); the paper scenario uses a circle. Each reference
-has a scalar :meth:`at` (plain floats, for one env's hot path) and a batched :meth:`evaluate` over
-an array of times, tested equal. :func:`check_reachable` verifies, before an episode, that the whole
+is a kind and a parameter vector (:meth:`~Circle.params`) read by one compiled formula,
+:func:`reference_at`, which the envs' step calls, :meth:`~Circle.at` (one time) and
+:meth:`~Circle.evaluate` (an array of times) too. :func:`check_reachable` verifies, before an episode, that the whole
 path lies in the arm's workspace away from the singularity ``sin q2 = 0``.
 
 Reachability depends on the distance ``rho = |X_d|`` from the base only: with ``c2 = cos q2 =
@@ -20,13 +21,12 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from types import SimpleNamespace
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
 from fsmc_gym.config import At, check_fields, checked, flag, mapping, nonnegative, pair, positive, real
-from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.jit import kernel
 from fsmc_gym.model import ArmParams
 
 _POINT = checked(pair(real(), scalar=False))
@@ -49,36 +49,87 @@ def _rho2(point) -> float:
     return float(point[0]) ** 2 + float(point[1]) ** 2
 
 
+CIRCLE, FIGURE_EIGHT, QUINTIC = range(3)
+"""The reference kinds of :func:`reference_at` (the ``kind`` of each reference class)."""
+REFERENCE_WIDTH = 8
+"""Numbers of a reference's parameter vector (:meth:`Circle.params` and the others)."""
+
+
+@kernel
+def reference_at(kind, p, t):
+    """``(x_d, y_d, x_d', y_d', x_d'', y_d'')`` at time ``t`` of the reference of ``kind`` with the
+    parameter vector ``p`` (each class's :meth:`params`): the one formula of each path."""
+    if kind == CIRCLE:
+        cx, cy, r, rw, rww, w, phase = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+        a = w * t + phase
+        c, s = np.cos(a), np.sin(a)
+        return cx + r * c, cy + r * s, -rw * s, rw * c, -rww * c, -rww * s
+    if kind == FIGURE_EIGHT:
+        cx, cy, a, b, w = p[0], p[1], p[2], p[3], p[4]
+        s1, c1 = np.sin(w * t), np.cos(w * t)
+        s2, c2 = np.sin(2 * w * t), np.cos(2 * w * t)
+        return cx + a * s1, cy + 0.5 * b * s2, a * w * c1, b * w * c2, -a * w * w * s1, -2.0 * b * w * w * s2
+    sx, sy, gx, gy, d, back, hold = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    second = back != 0.0 and t > d + hold  # on the way back
+    ox, oy = (gx, gy) if second else (sx, sy)
+    dx, dy = (sx - gx, sy - gy) if second else (gx - sx, gy - sy)
+    tau = min(max((t - (d + hold) if second else t) / d, 0.0), 1.0)
+    poly = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)
+    dp = 30 * tau * tau * ((1 - tau) * (1 - tau)) / d
+    ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / (d * d)
+    return ox + dx * poly, oy + dy * poly, dx * dp, dy * dp, dx * ddp, dy * ddp
+
+
+@kernel
+def reference_table(kind, p, times):
+    """:func:`reference_at` at every time of the 1-D array ``times``, shape ``(len(times), 6)``."""
+    out = np.empty((times.shape[0], 6))
+    for k in range(times.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3], out[k, 4], out[k, 5] = reference_at(kind, p, times[k])
+    return out
+
+
+class _Path:
+    """What every reference class shares: :meth:`at` and :meth:`evaluate` through :func:`reference_at`."""
+
+    kind: ClassVar[int]
+
+    def params_tuple(self) -> tuple:  # pragma: no cover - each class has its own
+        raise NotImplementedError
+
+    def params(self) -> np.ndarray:
+        """The parameter vector :func:`reference_at` reads, ``(REFERENCE_WIDTH,)`` floats."""
+        return self._p.copy()
+
+    def at(self, t: float) -> tuple:
+        """``(x, y, x', y', x'', y'')`` at time ``t`` as plain floats."""
+        return reference_at(self.kind, self._p, float(t))
+
+    def evaluate(self, t):
+        """``(X_d, X_d', X_d'')`` at times ``t`` (any shape), each of shape ``t.shape + (2,)``."""
+        t = np.asarray(t, dtype=float)
+        table = reference_table(self.kind, self._p, np.ascontiguousarray(t.reshape(-1))).reshape(t.shape + (3, 2))
+        return table[..., 0, :], table[..., 1, :], table[..., 2, :]
+
+    def __post_init__(self) -> None:
+        p = np.zeros(REFERENCE_WIDTH)
+        p[:len(self.params_tuple())] = self.params_tuple()
+        object.__setattr__(self, "_p", p)
+
+
 @dataclass(frozen=True)
-class Circle:
+class Circle(_Path):
     """``X_d = c + r [cos(w t + p), sin(w t + p)]``: the paper scenario's reference (DESIGN section 2)."""
 
-    _xp: ClassVar = FLOATS  # at() on floats; a ReferenceBatch stack runs it on arrays
+    kind: ClassVar[int] = CIRCLE
     center: tuple = field(default=(1.0, 0.8), metadata=_POINT)
     radius: float = field(default=0.2, metadata=_LENGTH)
     omega: float = field(default=1.0, metadata=_REAL)
     phase: float = field(default=0.0, metadata=_REAL)
 
-    def __post_init__(self) -> None:
+    def params_tuple(self) -> tuple:
         r, w = self.radius, self.omega
-        object.__setattr__(self, "_k", (self.center[0], self.center[1], r, r * w, r * w * w, w, self.phase))
-
-    def at(self, t: float):
-        """``(x, y, x', y', x'', y'')`` at time ``t`` as plain floats."""
-        cx, cy, r, rw, rww, w, p = self._k
-        a = w * t + p
-        xp = self._xp
-        c, s = xp.cos(a), xp.sin(a)
-        return (cx + r * c, cy + r * s, -rw * s, rw * c, -rww * c, -rww * s)
-
-    def evaluate(self, t):
-        """``(X_d, X_d', X_d'')`` at times ``t`` (any shape), each of shape ``t.shape + (2,)``."""
-        a = self.omega * np.asarray(t, dtype=float) + self.phase
-        c, s = np.cos(a), np.sin(a)
-        r, w = self.radius, self.omega
-        x = np.stack([self.center[0] + r * c, self.center[1] + r * s], -1)
-        dx = np.stack([-r * w * s, r * w * c], -1)
-        return x, dx, np.stack([-r * w * w * c, -r * w * w * s], -1)
+        return (self.center[0], self.center[1], r, r * w, r * w * w, w, self.phase)
 
     def radius_squared_range(self, horizon: float) -> RadiusRange:
         """Exact: the arc swept over ``[0, horizon]`` is nearest to and farthest from the base at
@@ -98,31 +149,17 @@ class Circle:
 
 
 @dataclass(frozen=True)
-class FigureEight:
+class FigureEight(_Path):
     """Lissajous figure eight ``X_d = c + [a sin(w t), b sin(2 w t) / 2]``."""
 
-    _xp: ClassVar = FLOATS
+    kind: ClassVar[int] = FIGURE_EIGHT
     center: tuple = field(default=(1.0, 0.8), metadata=_POINT)
     width: float = field(default=0.2, metadata=_LENGTH)
     height: float = field(default=0.2, metadata=_LENGTH)
     omega: float = field(default=1.0, metadata=_REAL)
 
-    def at(self, t: float):
-        a, b, w = self.width, self.height, self.omega
-        xp = self._xp
-        s1, c1 = xp.sin(w * t), xp.cos(w * t)
-        s2, c2 = xp.sin(2 * w * t), xp.cos(2 * w * t)
-        return (self.center[0] + a * s1, self.center[1] + 0.5 * b * s2,
-                a * w * c1, b * w * c2, -a * w * w * s1, -2.0 * b * w * w * s2)
-
-    def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
-        a, b, w = self.width, self.height, self.omega
-        s1, c1 = np.sin(w * t), np.cos(w * t)
-        s2, c2 = np.sin(2 * w * t), np.cos(2 * w * t)
-        x = np.stack([self.center[0] + a * s1, self.center[1] + 0.5 * b * s2], -1)
-        dx = np.stack([a * w * c1, b * w * c2], -1)
-        return x, dx, np.stack([-a * w * w * s1, -2.0 * b * w * w * s2], -1)
+    def params_tuple(self) -> tuple:
+        return (self.center[0], self.center[1], self.width, self.height, self.omega)
 
     def radius_squared_range(self, horizon: float, tolerance: float = SAMPLING_TOLERANCE) -> RadiusRange:
         """Sampled over one period of ``theta = omega t`` at most (the path is ``2 pi``-periodic in
@@ -145,7 +182,7 @@ class FigureEight:
 
 
 @dataclass(frozen=True)
-class QuinticPointToPoint:
+class QuinticPointToPoint(_Path):
     """Rest-to-rest move from ``start`` to ``goal`` in ``duration`` s along a quintic time law,
     ``X_d = start + (goal - start) (10 tau^3 - 15 tau^4 + 6 tau^5)``, then holding ``goal``.
 
@@ -153,38 +190,15 @@ class QuinticPointToPoint:
     ``start`` along the same quintic law (``X_d = goal + (start - goal) p(tau)``, ``tau`` counted from
     ``duration + hold``) and holds ``start``."""
 
-    _xp: ClassVar = FLOATS
+    kind: ClassVar[int] = QUINTIC
     start: tuple = field(default=(1.2, 0.8), metadata=_POINT)
     goal: tuple = field(default=(0.9, 1.0), metadata=_POINT)
     duration: float = field(default=2.0, metadata=_LENGTH)
     back: bool = field(default=False, metadata=checked(flag()))
     hold: float = field(default=1.0, metadata=checked(nonnegative()))
 
-    def at(self, t: float):
-        xp, (sx, sy), (gx, gy), d = self._xp, self.start, self.goal, self.duration
-        second = (t > d + self.hold) & self.back  # on the way back
-        ox, oy = xp.where(second, gx, sx), xp.where(second, gy, sy)
-        dx, dy = xp.where(second, sx - gx, gx - sx), xp.where(second, sy - gy, gy - sy)
-        tau = xp.clip(xp.where(second, t - (d + self.hold), t) / d, 0.0, 1.0)
-        p = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)  # products, not pow: at == evaluate bitwise
-        dp = 30 * tau * tau * ((1 - tau) * (1 - tau)) / d
-        ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / (d * d)
-        return (ox + dx * p, oy + dy * p, dx * dp, dy * dp, dx * ddp, dy * ddp)
-
-    def evaluate(self, t):
-        t = np.asarray(t, dtype=float)
-        origin = np.broadcast_to(np.asarray(self.start, dtype=float), t.shape + (2,))
-        d = np.broadcast_to(np.subtract(self.goal, self.start), t.shape + (2,))
-        if self.back:
-            second = t > self.duration + self.hold
-            t = np.where(second, t - (self.duration + self.hold), t)
-            origin = np.where(second[..., None], np.asarray(self.goal, dtype=float), origin)
-            d = np.where(second[..., None], np.subtract(self.start, self.goal), d)
-        tau = np.clip(t / self.duration, 0.0, 1.0)
-        p = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau)  # products, not pow: at == evaluate bitwise
-        dp = 30 * tau * tau * ((1 - tau) * (1 - tau)) / self.duration
-        ddp = 60 * tau * (1 - tau) * (1 - 2 * tau) / (self.duration * self.duration)
-        return (origin + p[..., None] * d, dp[..., None] * d, ddp[..., None] * d)
+    def params_tuple(self) -> tuple:
+        return (self.start[0], self.start[1], self.goal[0], self.goal[1], self.duration, float(self.back), self.hold)
 
     def radius_squared_range(self, horizon: float) -> RadiusRange:
         """Exact: the path over ``[0, horizon]`` is the segment from ``start`` to ``X_d(min(horizon,
@@ -359,68 +373,6 @@ def _box_distance(box) -> tuple:
     (x0, x1), (y0, y1) = box
     near = math.hypot(max(x0, 0.0, -x1), max(y0, 0.0, -y1))
     return near, max(math.hypot(a, b) for a in (x0, x1) for b in (y0, y1))
-
-
-class ReferenceBatch:
-    """One reference per sub-env (the vector env's, for a random reference), evaluated at once.
-
-    Per reference class a stack of ``(n,)`` parameter arrays (rows of the sub-envs of other classes
-    hold the class's defaults) runs the class's own :meth:`at` with ``xp = ARRAYS``, so row ``i``
-    equals ``refs[i].at(t_i)`` bitwise; the rows of each sub-env's class are then selected.
-    """
-
-    _FIELDS = {Circle: ("_k",), FigureEight: ("center", "width", "height", "omega"),
-               QuinticPointToPoint: ("start", "goal", "duration", "back", "hold")}
-
-    def __init__(self, n: int) -> None:
-        self.n = int(n)
-        self.kind = np.zeros(self.n, dtype=np.int64)
-        self._classes = tuple(REFERENCES.values())
-        self._stacks = {}
-        for cls in self._classes:
-            default = cls()
-            stack = SimpleNamespace(_xp=ARRAYS)
-            for name in self._FIELDS[cls]:
-                value = getattr(default, name)
-                if isinstance(value, tuple):
-                    setattr(stack, name, tuple(np.full(self.n, v) for v in value))
-                else:
-                    setattr(stack, name, np.full(self.n, value))
-            self._stacks[cls] = stack
-        self._used = np.zeros(len(self._classes), dtype=bool)
-
-    def set(self, i: int, ref: Reference) -> None:
-        """Sub-env ``i`` follows ``ref`` from now on."""
-        cls = type(ref)
-        k = self._classes.index(cls)
-        self.kind[i] = k
-        self._used[k] = True
-        stack = self._stacks[cls]
-        for name in self._FIELDS[cls]:
-            value = getattr(ref, name)
-            if isinstance(value, tuple):
-                for column, v in zip(getattr(stack, name), value):
-                    column[i] = v
-            else:
-                getattr(stack, name)[i] = value
-
-    def rows(self, t, index=None) -> tuple:
-        """``(x_d, y_d, x_d', y_d', x_d'', y_d'')`` of the sub-envs ``index`` (default all) at their times
-        ``t`` (a float or an array over ``index``), arrays of shape ``(len(index),)``."""
-        out = None
-        kind = self.kind if index is None else self.kind[index]
-        for k, cls in enumerate(self._classes):
-            if not self._used[k]:
-                continue
-            stack = self._stacks[cls]
-            if index is not None:
-                stack = SimpleNamespace(**{name: (tuple(c[index] for c in v) if isinstance(v, tuple) else
-                                                  (v if name == "_xp" else v[index]))
-                                           for name, v in vars(stack).items()})
-            values = cls.at(stack, t)
-            values = [np.broadcast_to(v, kind.shape) for v in values]
-            out = values if out is None else [np.where(kind == k, v, o) for v, o in zip(values, out)]
-        return tuple(out)
 
 
 def _as_range(default):

@@ -81,6 +81,7 @@ class PymunkBackend:
     """
 
     name = "pymunk"
+    compiled = False  # the envs call advance() between the compiled halves of a step
 
     def __init__(self, substeps: int = DEFAULT_SUBSTEPS, iterations: int = DEFAULT_ITERATIONS,
                  lag: float = 0.0) -> None:

@@ -1,0 +1,453 @@
+"""The functional core of ``TaskSpaceTwoLink-v0``: a named state and pure, compiled rules.
+
+In the pattern of Gymnasium's ``FuncEnv``, gymnax and Brax, an episode is data and functions:
+
+* :data:`CONFIG` (one record): the scenario's constants, built by
+  :meth:`fsmc_gym.episode.EpisodeRules.config`;
+* :data:`PARAMS` (one record per env) and the disturbance's sinusoid arrays ``omega``, ``phase``
+  ``(N, 2, K)``: what an episode's reset drew (the true arm's constants, the reference, the
+  disturbance); :class:`Episode` bundles them;
+* :data:`STATE` (one record per env): the joint state, time, step count, the actuators' command
+  and applied torque, the disturbance force now, the clip count; with the sensors' delay line
+  ``(N, delay + 1, 8)``.
+
+Every array has a leading batch axis, so one definition serves one arm (``N = 1``, the single env)
+and ``N`` arms (the vector env). The rules, each written once and compiled by numba
+(:data:`fsmc_gym.jit.kernel`):
+
+==================  ==========================================================================
+rule                kernel
+==================  ==========================================================================
+actuators           :func:`actuate`: clip, scale (action space), rate limit, lag (end torque)
+integration         :func:`advance`: classic RK4 (paper eq. 1-4) over the control period, the
+                    lag's torque and the disturbance at every stage's time
+state bound         :func:`in_bounds`
+sensors             :func:`measure` (noise, the task-space source) and the delay line in
+                    :func:`observe`
+observation, info   :func:`observe` (the layout of :mod:`fsmc_gym.observation`, :data:`INFO_FIELDS`)
+reward, terminal    :func:`outcome` (the termination order of :data:`TERMINATION_REASONS`, the
+                    reward's terms, the penalty, truncation at the horizon)
+transition          :func:`transition` (one env: actuate, advance, conclude) and
+                    :func:`transition_all` (a compiled loop of it over the batch)
+==================  ==========================================================================
+
+``initial`` (a reset) draws from each env's generator in Python
+(:meth:`fsmc_gym.episode.EpisodeRules.draw_episode`) and writes the rows with :func:`start`.
+:class:`Core` holds the arrays and is what both envs adapt.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from fsmc_gym.disturbances import disturbance_at
+from fsmc_gym.jit import kernel, prange
+from fsmc_gym.model import ArmConstants, task_state, forward_dynamics
+from fsmc_gym.observation import OBS_SIZE
+from fsmc_gym.trajectories import REFERENCE_WIDTH, reference_at
+
+__all__ = ["CONFIG", "Core", "Episode", "INFO_FIELDS", "INFO_SIZE", "NOISE_CLIP", "OUTCOME", "PARAMS", "STATE",
+           "TERMINATION_REASONS", "JointState", "advance", "actuate", "in_bounds", "measure", "observe",
+           "outcome", "transition", "transition_all"]
+
+TERMINATION_REASONS = (None, "state_not_finite", "state_bound", "near_singularity", "left_workspace")
+"""``info["termination_reason"]`` by code, in the order the checks take precedence (0: not terminated)."""
+NOT_TERMINATED, STATE_NOT_FINITE, STATE_BOUND, NEAR_SINGULARITY, LEFT_WORKSPACE = range(5)
+
+NOISE_CLIP = 8.0
+"""Observation noise draws are limited to +-8 standard deviations (a draw beyond has probability
+1e-15), so that the noisy channels stay inside their declared bounds."""
+
+INFO_FIELDS = ("q", "dq", "x", "dx", "x_ref", "dx_ref", "ddx_ref", "torque", "disturbance")
+"""The info's arrays of two entries, in their order in a row of the info block ``(N, 18)``."""
+INFO_SIZE = 2 * len(INFO_FIELDS)
+
+_F8, _I8, _B1 = np.float64, np.int64, np.bool_
+
+CONFIG = np.dtype([
+    ("dt", _F8), ("substeps", _I8), ("max_steps", _I8), ("time_limit", _I8),
+    ("umax", _F8, (2,)), ("rate_limited", _B1), ("rate_step", _F8, (2,)), ("lag", _F8), ("lag_decay", _F8),
+    ("max_joint_speed", _F8), ("max_joint_angle", _F8), ("min_abs_sin_q2", _F8), ("max_error", _F8),
+    ("tracking_weight", _F8), ("chattering_weight", _F8), ("error_scale", _F8), ("torque_rate_scale", _F8),
+    ("penalty", _F8),
+    ("joint_noise", _B1), ("noise_q", _F8), ("noise_dq", _F8), ("camera_noise", _B1), ("noise_x", _F8),
+    ("noise_dx", _F8), ("from_joints", _B1), ("delay", _I8),
+])
+"""The scenario's constants (one record): time step and horizon, actuators, state bound, termination,
+reward, sensors."""
+
+PARAMS = np.dtype([
+    ("L1", _F8), ("L2", _F8), ("a", _F8), ("m22", _F8), ("m11_0", _F8), ("g1", _F8), ("g2", _F8),
+    ("ref_kind", _I8), ("ref", _F8, (REFERENCE_WIDTH,)),
+    ("scale", _F8, (2,)), ("window", _F8, (2,)), ("t_on", _F8), ("t_off", _F8),
+])
+"""One episode's draws per env: the true arm's :class:`~fsmc_gym.model.ArmConstants`, the reference
+(:func:`~fsmc_gym.trajectories.reference_at`), the disturbance's form without its sinusoid arrays
+(:class:`~fsmc_gym.disturbances.DisturbanceForm`)."""
+
+STATE = np.dtype([
+    ("q", _F8, (2,)), ("dq", _F8, (2,)), ("t", _F8), ("steps", _I8),
+    ("torque", _F8, (2,)), ("command", _F8, (2,)), ("force", _F8, (2,)), ("clip_count", _I8),
+])
+"""Each env's state: joints [rad, rad/s], time [s], steps, the torque applied at the end of the
+last period [N m], the actuators' command after the rate limit [N m], the disturbance now [N]."""
+
+OUTCOME = np.dtype([("reward", _F8), ("tracking", _F8), ("chattering", _F8), ("code", _I8),
+                    ("truncated", _B1), ("clipped", _B1)])
+"""A step's result per env."""
+
+
+class JointState(NamedTuple):
+    """``(q1, q2, q1', q2')`` [rad, rad/s]."""
+
+    q1: float
+    q2: float
+    dq1: float
+    dq2: float
+
+
+class Episode(NamedTuple):
+    """An episode's draws for ``N`` envs: :data:`PARAMS` rows and the disturbance's sinusoids."""
+
+    params: np.ndarray
+    omega: np.ndarray
+    phase: np.ndarray
+
+
+# ------------------------------------------------------------------------------------------ rules
+@kernel
+def _clip(x, lo, hi):
+    """``x`` limited to ``[lo, hi]`` (NaN stays NaN)."""
+    return lo if x < lo else (hi if x > hi else x)
+
+
+@kernel
+def arm_of(p) -> ArmConstants:
+    """The true arm's :class:`~fsmc_gym.model.ArmConstants` of a :data:`PARAMS` record."""
+    return ArmConstants(p.L1, p.L2, p.a, p.m22, p.m11_0, p.g1, p.g2)
+
+
+@kernel
+def force_at(p, omega, phase, t):
+    """The disturbance ``T_dx(t)`` [N] of the episode with :data:`PARAMS` record ``p``."""
+    return disturbance_at(p.scale, omega, phase, p.window, p.t_on, p.t_off, t)
+
+
+@kernel
+def actuate(cfg, s, a1, a2):
+    """``(u1, u2, c1, c2, clipped)`` for the action ``(a1, a2)`` in state ``s``: ``u`` is the torque applied
+    at the period's end [N m], ``c`` the actuators' new command.
+
+    In order: ``u_cmd = clip(a, -1, 1) * torque_limit`` (``clipped``: an action outside ``[-1, 1]``);
+    the command's change is limited to ``rate_limit * dt`` per joint, ``c = c_prev + clip(u_cmd -
+    c_prev, -r dt, r dt)``; the lag ``lag u' = c - u`` takes the torque from the last period's towards
+    ``c``, ``u = c + (u_prev - c) exp(-dt / lag)`` (without a lag ``u = c``)."""
+    clipped = abs(a1) > 1.0 or abs(a2) > 1.0
+    c1 = _clip(a1, -1.0, 1.0) * cfg.umax[0]
+    c2 = _clip(a2, -1.0, 1.0) * cfg.umax[1]
+    if cfg.rate_limited:
+        p1, p2 = s.command[0], s.command[1]
+        r1, r2 = cfg.rate_step[0], cfg.rate_step[1]
+        c1, c2 = p1 + _clip(c1 - p1, -r1, r1), p2 + _clip(c2 - p2, -r2, r2)
+    if cfg.lag > 0.0:
+        decay = cfg.lag_decay
+        return c1 + (s.torque[0] - c1) * decay, c2 + (s.torque[1] - c2) * decay, c1, c2, clipped
+    return c1, c2, c1, c2, clipped
+
+
+@kernel
+def lag_fraction(lag, dt, s):
+    """``g(s) = (1 - exp(-s / lag)) / (1 - exp(-dt / lag))``: how far a first-order lag under a held
+    command has moved from the period's first torque to its last by ``s`` [s] into the period
+    (``u(s) = u_0 + (u_end - u_0) g(s)``; ``g(0) = 0``, ``g(dt) = 1``)."""
+    return -math.expm1(-s / lag) / -math.expm1(-dt / lag)
+
+
+@kernel
+def rk4_step(dc, x, u0, um, u1, f0, fm, f1, h):
+    """One classic RK4 step of ``h`` from ``x`` (:class:`JointState`) with the torques ``u0``, ``um``,
+    ``u1`` (pairs [N m]) and the disturbance forces ``f0``, ``fm``, ``f1`` (pairs [N]) at its start,
+    middle and end (paper eq. 4 through :func:`~fsmc_gym.model.forward_dynamics`)."""
+    q1, q2, w1, w2 = x
+    a1, b1 = forward_dynamics(dc, q1, q2, w1, w2, u0[0], u0[1], f0[0], f0[1])
+    qa1 = q1 + 0.5 * h * w1
+    qa2 = q2 + 0.5 * h * w2
+    wa1 = w1 + 0.5 * h * a1
+    wa2 = w2 + 0.5 * h * b1
+    a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, um[0], um[1], fm[0], fm[1])
+    qb1 = q1 + 0.5 * h * wa1
+    qb2 = q2 + 0.5 * h * wa2
+    wb1 = w1 + 0.5 * h * a2
+    wb2 = w2 + 0.5 * h * b2
+    a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, um[0], um[1], fm[0], fm[1])
+    qc1 = q1 + h * wb1
+    qc2 = q2 + h * wb2
+    wc1 = w1 + h * a3
+    wc2 = w2 + h * b3
+    a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, u1[0], u1[1], f1[0], f1[1])
+    step = h / 6.0
+    return JointState(q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1), q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2),
+                      w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4), w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
+
+
+@kernel
+def _stage_torque(cfg, start, end, s):
+    """The applied torque ``s`` [s] into the period: held (``end``) or along the lag from ``start``."""
+    if cfg.lag == 0.0:
+        return end
+    g = lag_fraction(cfg.lag, cfg.dt, s)
+    return (start[0] + (end[0] - start[0]) * g, start[1] + (end[1] - start[1]) * g)
+
+
+@kernel
+def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_start):
+    """``(x, force_end)``: the joint state ``x`` advanced over the control period ``[t, t_end]`` by
+    ``substeps`` classic RK4 steps (:func:`rk4_step`), with the torque held at ``torque_end`` (or,
+    with a lag, following it from ``torque_start``: :func:`lag_fraction`) and the disturbance at every
+    stage's time; ``force_start`` is the disturbance at ``t``, ``force_end`` the one at ``t_end``."""
+    dc = arm_of(p)
+    n = cfg.substeps
+    h = cfg.dt / n
+    f0 = force_start
+    for k in range(n):
+        t0 = t + k * h
+        t1 = t_end if k == n - 1 else t0 + h
+        fm = force_at(p, omega, phase, t0 + 0.5 * h)
+        f1 = force_at(p, omega, phase, t1)
+        u0 = _stage_torque(cfg, torque_start, torque_end, k * h) if k > 0 else (
+            torque_end if cfg.lag == 0.0 else torque_start)
+        um = _stage_torque(cfg, torque_start, torque_end, k * h + 0.5 * h)
+        u1 = torque_end if k == n - 1 else _stage_torque(cfg, torque_start, torque_end, (k + 1) * h)
+        x = rk4_step(dc, x, u0, um, u1, f0, fm, f1, h)
+        f0 = f1
+    return x, f0
+
+
+@kernel
+def in_bounds(cfg, x):
+    """Whether ``x`` is finite and inside the declared bound (``|q_i| <= max_joint_angle``,
+    ``|q'_i| <= max_joint_speed``); NaN is outside."""
+    w, a = cfg.max_joint_speed, cfg.max_joint_angle
+    return abs(x.dq1) <= w and abs(x.dq2) <= w and abs(x.q1) <= a and abs(x.q2) <= a
+
+
+@kernel
+def measure(cfg, dc, x, task, draws):
+    """The measured ``(q1, q2, q1', q2', x, y, x', y')`` of the true joint state ``x`` and end-effector
+    state ``task = (x, y, x', y')``, with the scenario's sensors: ``draws`` are standard normal draws
+    (limited to :data:`NOISE_CLIP`), four for the joints first if they are noisy, then four for a noisy
+    camera; ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'`` with the true arm's
+    kinematics ``dc`` (a calibrated kinematic model)."""
+    c = NOISE_CLIP
+    q1, q2, dq1, dq2 = x
+    px, py, vx, vy = task
+    k = 0
+    if cfg.joint_noise:
+        sq, sdq = cfg.noise_q, cfg.noise_dq
+        q1, q2 = q1 + sq * _clip(draws[0], -c, c), q2 + sq * _clip(draws[1], -c, c)
+        dq1, dq2 = dq1 + sdq * _clip(draws[2], -c, c), dq2 + sdq * _clip(draws[3], -c, c)
+        k = 4
+    if cfg.from_joints:
+        px, py, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2)
+    elif cfg.camera_noise:
+        sx, sdx = cfg.noise_x, cfg.noise_dx
+        px, py = px + sx * _clip(draws[k], -c, c), py + sx * _clip(draws[k + 1], -c, c)
+        vx, vy = vx + sdx * _clip(draws[k + 2], -c, c), vy + sdx * _clip(draws[k + 3], -c, c)
+    return q1, q2, dq1, dq2, px, py, vx, vy
+
+
+@kernel
+def observe(cfg, p, s, draws, line, row):
+    """Write the observation of the state ``s`` into ``row[:21]`` and its info into ``row[21:]``
+    (:data:`INFO_FIELDS`); returns ``(sin q2, e_x, e_y)`` of the true state, for :func:`outcome`.
+
+    The observation (:mod:`fsmc_gym.observation`): the measured joints and end effector
+    (:func:`measure`), seen ``delay`` steps late through the delay ``line`` ``(delay + 1, 8)`` (at step
+    0 the first measurement fills it), the errors ``e = X_m - X_d``, ``e' = X_m' - X_d'`` (paper
+    eq. 14), the reference now, the applied torque, the time. The info holds the true values."""
+    dc = arm_of(p)
+    x = JointState(s.q[0], s.q[1], s.dq[0], s.dq[1])
+    px, py, vx, vy, sin_q2 = task_state(dc, x.q1, x.q2, x.dq1, x.dq2)
+    rx, ry, rvx, rvy, rax, ray = reference_at(p.ref_kind, p.ref, s.t)
+    m = measure(cfg, dc, x, (px, py, vx, vy), draws)
+    if cfg.delay > 0:
+        rows = line.shape[0]
+        for j in range(8):
+            line[s.steps % rows, j] = m[j]
+        if s.steps == 0:
+            for k in range(rows):
+                for j in range(8):
+                    line[k, j] = m[j]
+        old = line[(s.steps + 1) % rows]
+        m = (old[0], old[1], old[2], old[3], old[4], old[5], old[6], old[7])
+    u1, u2 = s.torque[0], s.torque[1]
+    values = (m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[4] - rx, m[5] - ry, m[6] - rvx, m[7] - rvy,
+              rx, ry, rvx, rvy, rax, ray, u1, u2, s.t)
+    for j in range(OBS_SIZE):
+        row[j] = values[j]
+    true = (x.q1, x.q2, x.dq1, x.dq2, px, py, vx, vy, rx, ry, rvx, rvy, rax, ray, u1, u2, s.force[0], s.force[1])
+    for j in range(INFO_SIZE):
+        row[OBS_SIZE + j] = true[j]
+    return sin_q2, px - rx, py - ry
+
+
+@kernel
+def outcome(cfg, bounded, finite, sin_q2, error_norm, torque_change_norm, steps):
+    """``(code, tracking, chattering, reward, truncated)`` of a step.
+
+    * termination ``code`` (:data:`TERMINATION_REASONS`), checks in this order: the new state not
+      ``finite``, not ``bounded`` (:func:`in_bounds`), ``|sin q2| < min_abs_sin_q2``, ``|e| > max_error``;
+    * ``tracking = exp(-|e| / error_scale)``, ``chattering = tanh(|du| / torque_rate_scale)``, ``reward
+      = tracking_weight tracking - chattering_weight chattering - penalty [terminated]``;
+    * ``truncated``: at the horizon (``steps >= max_steps``) and not terminated, or at the time limit.
+    """
+    if not bounded:
+        code = STATE_BOUND if finite else STATE_NOT_FINITE
+    elif abs(sin_q2) < cfg.min_abs_sin_q2:
+        code = NEAR_SINGULARITY
+    elif error_norm > cfg.max_error:
+        code = LEFT_WORKSPACE
+    else:
+        code = NOT_TERMINATED
+    tracking = math.exp(-error_norm / cfg.error_scale)
+    chattering = math.tanh(torque_change_norm / cfg.torque_rate_scale)
+    reward = cfg.tracking_weight * tracking - cfg.chattering_weight * chattering
+    if code != NOT_TERMINATED:
+        reward -= cfg.penalty
+    truncated = (steps >= cfg.max_steps and code == NOT_TERMINATED) or steps >= cfg.time_limit
+    return code, tracking, chattering, reward, truncated
+
+
+@kernel
+def conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row):
+    """The second half of a step, after the backend moved the arm to ``x_new`` with the disturbance
+    ``force`` at the period's end [N]: the state bound (an env that would leave it ends with its last
+    state inside), the observation and info into ``row`` (:func:`observe`), the outcome. Returns
+    ``(reward, tracking, chattering, code, truncated, restored)``; ``restored``: the state was kept
+    (a backend with a state of its own must be put back to it)."""
+    du1, du2 = u1 - s.torque[0], u2 - s.torque[1]
+    s.steps += 1
+    s.t = s.steps * cfg.dt
+    s.torque[0], s.torque[1] = u1, u2
+    s.force[0], s.force[1] = force[0], force[1]
+    bounded = in_bounds(cfg, x_new)
+    finite = True
+    if bounded:
+        s.q[0], s.q[1], s.dq[0], s.dq[1] = x_new.q1, x_new.q2, x_new.dq1, x_new.dq2
+    else:
+        finite = (math.isfinite(x_new.q1) and math.isfinite(x_new.q2) and math.isfinite(x_new.dq1)
+                  and math.isfinite(x_new.dq2))
+    sin_q2, ex, ey = observe(cfg, p, s, draws, line, row)
+    code, tracking, chattering, reward, truncated = outcome(cfg, bounded, finite, sin_q2, math.hypot(ex, ey),
+                                                           math.hypot(du1, du2), s.steps)
+    return reward, tracking, chattering, code, truncated, not bounded
+
+
+@kernel
+def begin(cfg, s, a1, a2):
+    """The first half of a step: the actuators (:func:`actuate`) update the command and the clip count;
+    returns ``(u1, u2, clipped)``, the torque applied at the period's end."""
+    u1, u2, c1, c2, clipped = actuate(cfg, s, a1, a2)
+    s.command[0], s.command[1] = c1, c2
+    if clipped:
+        s.clip_count += 1
+    return u1, u2, clipped
+
+
+@kernel
+def transition(cfg, params, omega, phase, state, i, a1, a2, draws, line, row):
+    """One step of env ``i`` with the action ``(a1, a2)`` (finite), on the analytic backend: :func:`begin`,
+    :func:`advance`, :func:`conclude`. Returns ``(reward, tracking, chattering, code, truncated, clipped)``
+    and writes the observation and info into ``row``."""
+    p, s = params[i], state[i]
+    u1, u2, clipped = begin(cfg, s, a1, a2)
+    x = JointState(s.q[0], s.q[1], s.dq[0], s.dq[1])
+    x_new, force = advance(cfg, p, omega[i], phase[i], x, (s.torque[0], s.torque[1]), (u1, u2), s.t,
+                           (s.steps + 1) * cfg.dt, (s.force[0], s.force[1]))
+    reward, tracking, chattering, code, truncated, _ = conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row)
+    return reward, tracking, chattering, code, truncated, clipped
+
+
+@kernel(parallel=True)
+def transition_all(cfg, params, omega, phase, state, actions, active, draws, lines, rows, out):
+    """:func:`transition` of every ``active`` env, in parallel over the batch; the outcomes into ``out``
+    (:data:`OUTCOME` rows)."""
+    for i in prange(state.shape[0]):
+        if active[i]:
+            r = transition(cfg, params, omega, phase, state, i, actions[i, 0], actions[i, 1], draws[i], lines[i],
+                           rows[i])
+            o = out[i]
+            o.reward, o.tracking, o.chattering, o.code, o.truncated, o.clipped = r
+
+
+@kernel
+def start(cfg, params, omega, phase, state, i, q1, q2, draws, line, row):
+    """Start env ``i``'s episode (its :data:`PARAMS` row written) at rest at ``(q1, q2)``: time and torques
+    zero, the disturbance at ``t = 0``; writes the first observation and info into ``row``."""
+    p, s = params[i], state[i]
+    s.q[0], s.q[1], s.dq[0], s.dq[1] = q1, q2, 0.0, 0.0
+    s.t, s.steps, s.clip_count = 0.0, 0, 0
+    s.torque[0], s.torque[1], s.command[0], s.command[1] = 0.0, 0.0, 0.0, 0.0
+    s.force[0], s.force[1] = force_at(p, omega[i], phase[i], 0.0)
+    observe(cfg, p, s, draws, line, row)
+
+
+# ------------------------------------------------------------------------------------ the arrays
+ROW_SIZE = OBS_SIZE + INFO_SIZE
+"""A step's row per env: the observation, then the info's pairs (:data:`INFO_FIELDS`)."""
+
+
+class Core:
+    """The arrays of ``n`` envs of one scenario and the entry points both envs adapt.
+
+    ``rules`` is the scenario's :class:`~fsmc_gym.episode.EpisodeRules`. Attributes: ``config``
+    (the :data:`CONFIG` record), ``params``, ``omega``, ``phase`` (the :class:`Episode` arrays),
+    ``state`` (:data:`STATE` rows), ``lines`` (the sensors' delay lines), ``true_arms`` and
+    ``references`` (each env's episode, as objects), ``disturbance`` (the scenario's process, whose
+    ``reset`` draws each episode's random parts).
+    """
+
+    def __init__(self, rules, n: int) -> None:
+        self.rules, self.n = rules, int(n)
+        self.config = rules.config()
+        self.disturbance = rules.scenario.make_disturbance()
+        k = self.disturbance.form().omega.shape[1]
+        self.params = np.zeros(self.n, PARAMS)
+        self.omega, self.phase = np.zeros((self.n, 2, k)), np.zeros((self.n, 2, k))
+        self.state = np.zeros(self.n, STATE)
+        self.lines = np.zeros((self.n, rules.delay + 1, 8))
+        self.true_arms = [rules.scenario.true_arm] * self.n
+        self.references = [rules.reference] * self.n
+
+    @property
+    def episode(self) -> Episode:
+        return Episode(self.params, self.omega, self.phase)
+
+    def set_episode(self, i: int, arm, reference, rng: np.random.Generator) -> None:
+        """Env ``i``'s episode: the true ``arm`` on ``reference``, the disturbance's random parts drawn
+        from ``rng``; :meth:`start` begins it."""
+        self.disturbance.reset(rng)
+        form = self.disturbance.form()
+        p = self.params[i]
+        p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"] = arm.constants()
+        p["ref_kind"], p["ref"] = reference.kind, reference.params()
+        p["scale"], p["window"], p["t_on"], p["t_off"] = form.scale, form.window, form.t_on, form.t_off
+        self.omega[i], self.phase[i] = form.omega, form.phase
+        self.true_arms[i], self.references[i] = arm, reference
+
+    def start(self, i: int, q: tuple, draws: np.ndarray, row: np.ndarray) -> None:
+        """Begin env ``i``'s episode at rest at the joint angles ``q`` (:func:`start`): its first
+        observation (noise ``draws``) and info into ``row``."""
+        start(self.config, self.params, self.omega, self.phase, self.state, i, float(q[0]), float(q[1]), draws,
+              self.lines[i], row)
+
+    def step(self, actions: np.ndarray, active: np.ndarray, draws: np.ndarray) -> tuple:
+        """:func:`transition_all`: ``(rows, outcomes)`` of a new ``(n, ROW_SIZE)`` block and :data:`OUTCOME`."""
+        rows = np.empty((self.n, ROW_SIZE))
+        out = np.zeros(self.n, OUTCOME)
+        transition_all(self.config, self.params, self.omega, self.phase, self.state, actions, active, draws,
+                       self.lines, rows, out)
+        return rows, out
