@@ -372,12 +372,13 @@ def transition(cfg, params, omega, phase, state, i, a1, a2, draws, line, row):
 
 
 @kernel(parallel=True)
-def transition_all(cfg, params, omega, phase, state, actions, active, draws, lines, rows, out):
+def transition_all(config, params, omega, phase, state, actions, active, draws, lines, rows, out):
     """:func:`transition` of every ``active`` env, in parallel over the batch; the outcomes into ``out``
-    (:data:`OUTCOME` rows)."""
+    (:data:`OUTCOME` rows). ``config`` is the :data:`CONFIG` record as an array of one (numba's parallel
+    loops take a record by reference only)."""
     for i in prange(state.shape[0]):
         if active[i]:
-            r = transition(cfg, params, omega, phase, state, i, actions[i, 0], actions[i, 1], draws[i], lines[i],
+            r = transition(config[0], params, omega, phase, state, i, actions[i, 0], actions[i, 1], draws[i], lines[i],
                            rows[i])
             o = out[i]
             o.reward, o.tracking, o.chattering, o.code, o.truncated, o.clipped = r
@@ -412,7 +413,8 @@ class Core:
 
     def __init__(self, rules, n: int) -> None:
         self.rules, self.n = rules, int(n)
-        self.config = rules.config()
+        self._config = np.array([rules.config()], dtype=CONFIG)
+        self.config = self._config[0]  # a view: a change (the vector env's time limit) is seen by both
         self.disturbance = rules.scenario.make_disturbance()
         k = self.disturbance.form().omega.shape[1]
         self.params = np.zeros(self.n, PARAMS)
@@ -448,6 +450,6 @@ class Core:
         """:func:`transition_all`: ``(rows, outcomes)`` of a new ``(n, ROW_SIZE)`` block and :data:`OUTCOME`."""
         rows = np.empty((self.n, ROW_SIZE))
         out = np.zeros(self.n, OUTCOME)
-        transition_all(self.config, self.params, self.omega, self.phase, self.state, actions, active, draws,
+        transition_all(self._config, self.params, self.omega, self.phase, self.state, actions, active, draws,
                        self.lines, rows, out)
         return rows, out
