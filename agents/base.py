@@ -195,8 +195,8 @@ class TaskSpaceAgent:
         s2 = de2 + l2 * e2
         xr1 = o[_DDXR] - l1 * de1                     # eq. 17, E2
         xr2 = o[_DDXR + 1] - l2 * de2
-        fh1, fh2, j11, j12, j21, j22 = computed_task_force(self._dc, q1, q2, o[_DQ], o[_DQ + 1], xr1, xr2,
-                                                           xp)  # eq. 20, nominal arm
+        fh1, fh2, j11, j12, j21, j22 = computed_task_force(self._dc, q1, q2, o[_DQ], o[_DQ + 1], xr1,
+                                                           xr2)  # eq. 20, nominal arm
         a11, a12, a21, a22 = self._A4
         fe1 = fh1 - (a11 * s1 + a12 * s2)
         fe2 = fh2 - (a21 * s1 + a22 * s2)

@@ -184,22 +184,22 @@ def cases(args) -> list[Case]:
         out.append(Case("Reacher-v5 (gym.make)", lambda: single_env(lambda: gym.make("Reacher-v5"), "sample")))
     except ImportError:
         out.append(Case("Reacher-v5 (gym.make)", lambda: None, note="skipped: mujoco is not installed"))
-    for backend, target in (("analytic", 1.0), ("pymunk", None)):
+    for backend, target in (("analytic", 1.5), ("pymunk", None)):
         out.append(Case(f"{ENV_ID} {backend} (gym.make)",
                         (lambda b=backend: single_env(lambda: gym.make(ENV_ID, backend=b))), target=target))
     for n in args.sizes:
-        out.append(Case(f"vector env N={n}", (lambda n=n: vector_env(n)), target=30.0 if n == 4096 else None,
+        out.append(Case(f"vector env N={n}", (lambda n=n: vector_env(n)), target=50.0 if n == 4096 else None,
                         note="env steps/s = N x vector steps/s"))
     agents_error = _agents_error()
     if agents_error:
         out.append(Case("fuzzy SMC + single env", lambda: None, note=f"skipped: {agents_error}"))
         out.append(Case("batched fuzzy SMC + vector env N=4096", lambda: None, note=f"skipped: {agents_error}"))
     else:
-        out.append(Case("fuzzy SMC + single env", lambda: agent_single_env("fsmc"), target=0.5,
+        out.append(Case("fuzzy SMC + single env", lambda: agent_single_env("fsmc"), target=1.0,
                         note="agents.make('fsmc', env).predict in the loop"))
         for n in args.agent_sizes:
             out.append(Case(f"batched fuzzy SMC + vector env N={n}", (lambda n=n: vector_env(n, "fsmc")),
-                            target=20.0 if n == 4096 else None, note="predict on (N, 21) observations"))
+                            target=40.0 if n == 4096 else None, note="predict on (N, 21) observations"))
     if args.ppo_steps > 0:
         for n_envs in args.n_envs:
             for kind in ("adapter", "DummyVecEnv"):

@@ -4,11 +4,11 @@ Importing the package registers ``TaskSpaceTwoLink-v0`` (Gymnasium 1.x loads no 
 points), so ``gym.make("TaskSpaceTwoLink-v0")`` works after ``import fsmc_gym`` and
 ``gym.make("fsmc_gym:TaskSpaceTwoLink-v0")`` works without it.
 
-The registered spec carries the default scenario's step limit, ``max_episode_steps = 10 000``
-(10 s at 1 ms), so ``gym.make`` adds the matching ``TimeLimit`` and wrappers that read the spec
-(``TimeAwareObservation``) work. A scenario with another horizon has its own limit
-(``scenario.max_episode_steps``, which the env's ``spec`` reports): :func:`make_env` passes it to
-``gym.make`` (as ``gym.make(ENV_ID, scenario=..., max_episode_steps=...)`` would).
+The env truncates its episodes itself, at its scenario's horizon (``horizon / control_period``
+steps), so the registered spec carries no step limit of its own and ``gym.make`` adds no
+``TimeLimit`` that could cut a longer horizon short; the env's ``spec.max_episode_steps`` reports its
+scenario's limit, for wrappers that read it (``TimeAwareObservation``). ``gym.make(...,
+max_episode_steps=k)`` still adds a ``TimeLimit`` of ``k`` steps.
 """
 
 from __future__ import annotations
@@ -25,12 +25,11 @@ from fsmc_gym.scenario import Scenario, ScenarioError, load_scenario
 __version__ = "0.1.0"
 ENV_ID = "TaskSpaceTwoLink-v0"
 MAX_EPISODE_STEPS = 10_000
-"""The default scenario's ``horizon / control_period`` (10 s / 1 ms), carried by the registered spec."""
+"""The default (paper) scenario's ``horizon / control_period`` (10 s / 1 ms)."""
 
 if ENV_ID not in registry:
     register(id=ENV_ID, entry_point="fsmc_gym.env:TaskSpaceTwoLinkEnv",
-             vector_entry_point="fsmc_gym.vector_env:TaskSpaceTwoLinkVectorEnv",
-             max_episode_steps=MAX_EPISODE_STEPS)
+             vector_entry_point="fsmc_gym.vector_env:TaskSpaceTwoLinkVectorEnv")
 
 
 def make_env(scenario: Scenario | str | dict | None = None, **kwargs: Any) -> gym.Env:

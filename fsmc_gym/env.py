@@ -197,6 +197,11 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.agent_name: str | None = None
 
     @property
+    def disturbance(self):
+        """The scenario's disturbance process, with the random parts of the current episode."""
+        return self.core.disturbance
+
+    @property
     def spec(self) -> EnvSpec | None:
         """The registered spec with this scenario's own step limit (``horizon / control_period``)."""
         spec = self._spec

@@ -176,19 +176,10 @@ class EpisodeRules:
                 + float(np.max(arm.L2)) * (1.0 + width.get("L2", 0.0)))
 
     def reference_bounds(self) -> np.ndarray:
-        """``max_k |X_d(t_k)|``, ``|X_d'(t_k)|``, ``|X_d''(t_k)|`` per axis over every control instant
-        ``t_k = k dt`` of the horizon (the only times observed), shape ``(6,)``, with a relative margin
-        of 1e-9 for the rounding of the scalar and the batched evaluations (a random reference: the
-        bounds of every draw at any time, :meth:`~fsmc_gym.trajectories.RandomReference.bounds`)."""
-        if self.random_reference:
-            return self.reference.bounds() * (1.0 + 1e-9) + 1e-12
-        out = np.zeros(6)
-        n = self.max_episode_steps + 1
-        for start in range(0, n, 100_000):
-            t = np.arange(start, min(n, start + 100_000)) * self.dt
-            x, dx, ddx = self.reference.evaluate(t)
-            out = np.maximum(out, np.abs(np.concatenate([x, dx, ddx], -1)).max(0))
-        return out * (1.0 + 1e-9) + 1e-12
+        """``max |X_d|``, ``|X_d'|``, ``|X_d''|`` per axis at any time, shape ``(6,)``, in closed form
+        (:meth:`~fsmc_gym.trajectories.Circle.bounds`, or a random reference's bounds of every draw),
+        with a relative margin of 1e-9 for rounding: the cost does not grow with the horizon."""
+        return self.reference.bounds() * (1.0 + 1e-9) + 1e-12
 
     def _observation_space(self) -> spaces.Box:
         r, w = self.max_reach, self.max_joint_speed

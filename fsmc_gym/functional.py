@@ -127,13 +127,13 @@ def _clip(x, lo, hi):
 @kernel
 def arm_of(p) -> ArmConstants:
     """The true arm's :class:`~fsmc_gym.model.ArmConstants` of a :data:`PARAMS` record."""
-    return ArmConstants(p.L1, p.L2, p.a, p.m22, p.m11_0, p.g1, p.g2)
+    return ArmConstants(p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"])
 
 
 @kernel
 def force_at(p, omega, phase, t):
     """The disturbance ``T_dx(t)`` [N] of the episode with :data:`PARAMS` record ``p``."""
-    return disturbance_at(p.scale, omega, phase, p.window, p.t_on, p.t_off, t)
+    return disturbance_at(p["scale"], omega, phase, p["window"], p["t_on"], p["t_off"], t)
 
 
 @kernel
@@ -146,15 +146,15 @@ def actuate(cfg, s, a1, a2):
     c_prev, -r dt, r dt)``; the lag ``lag u' = c - u`` takes the torque from the last period's towards
     ``c``, ``u = c + (u_prev - c) exp(-dt / lag)`` (without a lag ``u = c``)."""
     clipped = abs(a1) > 1.0 or abs(a2) > 1.0
-    c1 = _clip(a1, -1.0, 1.0) * cfg.umax[0]
-    c2 = _clip(a2, -1.0, 1.0) * cfg.umax[1]
-    if cfg.rate_limited:
-        p1, p2 = s.command[0], s.command[1]
-        r1, r2 = cfg.rate_step[0], cfg.rate_step[1]
+    c1 = _clip(a1, -1.0, 1.0) * cfg["umax"][0]
+    c2 = _clip(a2, -1.0, 1.0) * cfg["umax"][1]
+    if cfg["rate_limited"]:
+        p1, p2 = s["command"][0], s["command"][1]
+        r1, r2 = cfg["rate_step"][0], cfg["rate_step"][1]
         c1, c2 = p1 + _clip(c1 - p1, -r1, r1), p2 + _clip(c2 - p2, -r2, r2)
-    if cfg.lag > 0.0:
-        decay = cfg.lag_decay
-        return c1 + (s.torque[0] - c1) * decay, c2 + (s.torque[1] - c2) * decay, c1, c2, clipped
+    if cfg["lag"] > 0.0:
+        decay = cfg["lag_decay"]
+        return c1 + (s["torque"][0] - c1) * decay, c2 + (s["torque"][1] - c2) * decay, c1, c2, clipped
     return c1, c2, c1, c2, clipped
 
 
@@ -196,9 +196,9 @@ def rk4_step(dc, x, u0, um, u1, f0, fm, f1, h):
 @kernel
 def _stage_torque(cfg, start, end, s):
     """The applied torque ``s`` [s] into the period: held (``end``) or along the lag from ``start``."""
-    if cfg.lag == 0.0:
+    if cfg["lag"] == 0.0:
         return end
-    g = lag_fraction(cfg.lag, cfg.dt, s)
+    g = lag_fraction(cfg["lag"], cfg["dt"], s)
     return (start[0] + (end[0] - start[0]) * g, start[1] + (end[1] - start[1]) * g)
 
 
@@ -209,8 +209,8 @@ def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_s
     with a lag, following it from ``torque_start``: :func:`lag_fraction`) and the disturbance at every
     stage's time; ``force_start`` is the disturbance at ``t``, ``force_end`` the one at ``t_end``."""
     dc = arm_of(p)
-    n = cfg.substeps
-    h = cfg.dt / n
+    n = cfg["substeps"]
+    h = cfg["dt"] / n
     f0 = force_start
     for k in range(n):
         t0 = t + k * h
@@ -218,7 +218,7 @@ def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_s
         fm = force_at(p, omega, phase, t0 + 0.5 * h)
         f1 = force_at(p, omega, phase, t1)
         u0 = _stage_torque(cfg, torque_start, torque_end, k * h) if k > 0 else (
-            torque_end if cfg.lag == 0.0 else torque_start)
+            torque_end if cfg["lag"] == 0.0 else torque_start)
         um = _stage_torque(cfg, torque_start, torque_end, k * h + 0.5 * h)
         u1 = torque_end if k == n - 1 else _stage_torque(cfg, torque_start, torque_end, (k + 1) * h)
         x = rk4_step(dc, x, u0, um, u1, f0, fm, f1, h)
@@ -230,7 +230,7 @@ def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_s
 def in_bounds(cfg, x):
     """Whether ``x`` is finite and inside the declared bound (``|q_i| <= max_joint_angle``,
     ``|q'_i| <= max_joint_speed``); NaN is outside."""
-    w, a = cfg.max_joint_speed, cfg.max_joint_angle
+    w, a = cfg["max_joint_speed"], cfg["max_joint_angle"]
     return abs(x.dq1) <= w and abs(x.dq2) <= w and abs(x.q1) <= a and abs(x.q2) <= a
 
 
@@ -245,15 +245,15 @@ def measure(cfg, dc, x, task, draws):
     q1, q2, dq1, dq2 = x
     px, py, vx, vy = task
     k = 0
-    if cfg.joint_noise:
-        sq, sdq = cfg.noise_q, cfg.noise_dq
+    if cfg["joint_noise"]:
+        sq, sdq = cfg["noise_q"], cfg["noise_dq"]
         q1, q2 = q1 + sq * _clip(draws[0], -c, c), q2 + sq * _clip(draws[1], -c, c)
         dq1, dq2 = dq1 + sdq * _clip(draws[2], -c, c), dq2 + sdq * _clip(draws[3], -c, c)
         k = 4
-    if cfg.from_joints:
+    if cfg["from_joints"]:
         px, py, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2)
-    elif cfg.camera_noise:
-        sx, sdx = cfg.noise_x, cfg.noise_dx
+    elif cfg["camera_noise"]:
+        sx, sdx = cfg["noise_x"], cfg["noise_dx"]
         px, py = px + sx * _clip(draws[k], -c, c), py + sx * _clip(draws[k + 1], -c, c)
         vx, vy = vx + sdx * _clip(draws[k + 2], -c, c), vy + sdx * _clip(draws[k + 3], -c, c)
     return q1, q2, dq1, dq2, px, py, vx, vy
@@ -269,26 +269,26 @@ def observe(cfg, p, s, draws, line, row):
     0 the first measurement fills it), the errors ``e = X_m - X_d``, ``e' = X_m' - X_d'`` (paper
     eq. 14), the reference now, the applied torque, the time. The info holds the true values."""
     dc = arm_of(p)
-    x = JointState(s.q[0], s.q[1], s.dq[0], s.dq[1])
+    x = JointState(s["q"][0], s["q"][1], s["dq"][0], s["dq"][1])
     px, py, vx, vy, sin_q2 = task_state(dc, x.q1, x.q2, x.dq1, x.dq2)
-    rx, ry, rvx, rvy, rax, ray = reference_at(p.ref_kind, p.ref, s.t)
+    rx, ry, rvx, rvy, rax, ray = reference_at(p["ref_kind"], p["ref"], s["t"])
     m = measure(cfg, dc, x, (px, py, vx, vy), draws)
-    if cfg.delay > 0:
+    if cfg["delay"] > 0:
         rows = line.shape[0]
         for j in range(8):
-            line[s.steps % rows, j] = m[j]
-        if s.steps == 0:
+            line[s["steps"] % rows, j] = m[j]
+        if s["steps"] == 0:
             for k in range(rows):
                 for j in range(8):
                     line[k, j] = m[j]
-        old = line[(s.steps + 1) % rows]
+        old = line[(s["steps"] + 1) % rows]
         m = (old[0], old[1], old[2], old[3], old[4], old[5], old[6], old[7])
-    u1, u2 = s.torque[0], s.torque[1]
+    u1, u2 = s["torque"][0], s["torque"][1]
     values = (m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[4] - rx, m[5] - ry, m[6] - rvx, m[7] - rvy,
-              rx, ry, rvx, rvy, rax, ray, u1, u2, s.t)
+              rx, ry, rvx, rvy, rax, ray, u1, u2, s["t"])
     for j in range(OBS_SIZE):
         row[j] = values[j]
-    true = (x.q1, x.q2, x.dq1, x.dq2, px, py, vx, vy, rx, ry, rvx, rvy, rax, ray, u1, u2, s.force[0], s.force[1])
+    true = (x.q1, x.q2, x.dq1, x.dq2, px, py, vx, vy, rx, ry, rvx, rvy, rax, ray, u1, u2, s["force"][0], s["force"][1])
     for j in range(INFO_SIZE):
         row[OBS_SIZE + j] = true[j]
     return sin_q2, px - rx, py - ry
@@ -306,18 +306,18 @@ def outcome(cfg, bounded, finite, sin_q2, error_norm, torque_change_norm, steps)
     """
     if not bounded:
         code = STATE_BOUND if finite else STATE_NOT_FINITE
-    elif abs(sin_q2) < cfg.min_abs_sin_q2:
+    elif abs(sin_q2) < cfg["min_abs_sin_q2"]:
         code = NEAR_SINGULARITY
-    elif error_norm > cfg.max_error:
+    elif error_norm > cfg["max_error"]:
         code = LEFT_WORKSPACE
     else:
         code = NOT_TERMINATED
-    tracking = math.exp(-error_norm / cfg.error_scale)
-    chattering = math.tanh(torque_change_norm / cfg.torque_rate_scale)
-    reward = cfg.tracking_weight * tracking - cfg.chattering_weight * chattering
+    tracking = math.exp(-error_norm / cfg["error_scale"])
+    chattering = math.tanh(torque_change_norm / cfg["torque_rate_scale"])
+    reward = cfg["tracking_weight"] * tracking - cfg["chattering_weight"] * chattering
     if code != NOT_TERMINATED:
-        reward -= cfg.penalty
-    truncated = (steps >= cfg.max_steps and code == NOT_TERMINATED) or steps >= cfg.time_limit
+        reward -= cfg["penalty"]
+    truncated = (steps >= cfg["max_steps"] and code == NOT_TERMINATED) or steps >= cfg["time_limit"]
     return code, tracking, chattering, reward, truncated
 
 
@@ -328,21 +328,21 @@ def conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row):
     state inside), the observation and info into ``row`` (:func:`observe`), the outcome. Returns
     ``(reward, tracking, chattering, code, truncated, restored)``; ``restored``: the state was kept
     (a backend with a state of its own must be put back to it)."""
-    du1, du2 = u1 - s.torque[0], u2 - s.torque[1]
-    s.steps += 1
-    s.t = s.steps * cfg.dt
-    s.torque[0], s.torque[1] = u1, u2
-    s.force[0], s.force[1] = force[0], force[1]
+    du1, du2 = u1 - s["torque"][0], u2 - s["torque"][1]
+    s["steps"] += 1
+    s["t"] = s["steps"] * cfg["dt"]
+    s["torque"][0], s["torque"][1] = u1, u2
+    s["force"][0], s["force"][1] = force[0], force[1]
     bounded = in_bounds(cfg, x_new)
     finite = True
     if bounded:
-        s.q[0], s.q[1], s.dq[0], s.dq[1] = x_new.q1, x_new.q2, x_new.dq1, x_new.dq2
+        s["q"][0], s["q"][1], s["dq"][0], s["dq"][1] = x_new.q1, x_new.q2, x_new.dq1, x_new.dq2
     else:
         finite = (math.isfinite(x_new.q1) and math.isfinite(x_new.q2) and math.isfinite(x_new.dq1)
                   and math.isfinite(x_new.dq2))
     sin_q2, ex, ey = observe(cfg, p, s, draws, line, row)
     code, tracking, chattering, reward, truncated = outcome(cfg, bounded, finite, sin_q2, math.hypot(ex, ey),
-                                                           math.hypot(du1, du2), s.steps)
+                                                           math.hypot(du1, du2), s["steps"])
     return reward, tracking, chattering, code, truncated, not bounded
 
 
@@ -351,9 +351,9 @@ def begin(cfg, s, a1, a2):
     """The first half of a step: the actuators (:func:`actuate`) update the command and the clip count;
     returns ``(u1, u2, clipped)``, the torque applied at the period's end."""
     u1, u2, c1, c2, clipped = actuate(cfg, s, a1, a2)
-    s.command[0], s.command[1] = c1, c2
+    s["command"][0], s["command"][1] = c1, c2
     if clipped:
-        s.clip_count += 1
+        s["clip_count"] += 1
     return u1, u2, clipped
 
 
@@ -364,9 +364,9 @@ def transition(cfg, params, omega, phase, state, i, a1, a2, draws, line, row):
     and writes the observation and info into ``row``."""
     p, s = params[i], state[i]
     u1, u2, clipped = begin(cfg, s, a1, a2)
-    x = JointState(s.q[0], s.q[1], s.dq[0], s.dq[1])
-    x_new, force = advance(cfg, p, omega[i], phase[i], x, (s.torque[0], s.torque[1]), (u1, u2), s.t,
-                           (s.steps + 1) * cfg.dt, (s.force[0], s.force[1]))
+    x = JointState(s["q"][0], s["q"][1], s["dq"][0], s["dq"][1])
+    x_new, force = advance(cfg, p, omega[i], phase[i], x, (s["torque"][0], s["torque"][1]), (u1, u2), s["t"],
+                           (s["steps"] + 1) * cfg["dt"], (s["force"][0], s["force"][1]))
     reward, tracking, chattering, code, truncated, _ = conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row)
     return reward, tracking, chattering, code, truncated, clipped
 
@@ -381,7 +381,7 @@ def transition_all(config, params, omega, phase, state, actions, active, draws, 
             r = transition(config[0], params, omega, phase, state, i, actions[i, 0], actions[i, 1], draws[i], lines[i],
                            rows[i])
             o = out[i]
-            o.reward, o.tracking, o.chattering, o.code, o.truncated, o.clipped = r
+            o["reward"], o["tracking"], o["chattering"], o["code"], o["truncated"], o["clipped"] = r
 
 
 @kernel
@@ -389,10 +389,10 @@ def start(cfg, params, omega, phase, state, i, q1, q2, draws, line, row):
     """Start env ``i``'s episode (its :data:`PARAMS` row written) at rest at ``(q1, q2)``: time and torques
     zero, the disturbance at ``t = 0``; writes the first observation and info into ``row``."""
     p, s = params[i], state[i]
-    s.q[0], s.q[1], s.dq[0], s.dq[1] = q1, q2, 0.0, 0.0
-    s.t, s.steps, s.clip_count = 0.0, 0, 0
-    s.torque[0], s.torque[1], s.command[0], s.command[1] = 0.0, 0.0, 0.0, 0.0
-    s.force[0], s.force[1] = force_at(p, omega[i], phase[i], 0.0)
+    s["q"][0], s["q"][1], s["dq"][0], s["dq"][1] = q1, q2, 0.0, 0.0
+    s["t"], s["steps"], s["clip_count"] = 0.0, 0, 0
+    s["torque"][0], s["torque"][1], s["command"][0], s["command"][1] = 0.0, 0.0, 0.0, 0.0
+    s["force"][0], s["force"][1] = force_at(p, omega[i], phase[i], 0.0)
     observe(cfg, p, s, draws, line, row)
 
 

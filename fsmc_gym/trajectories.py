@@ -111,6 +111,17 @@ class _Path:
         table = reference_table(self.kind, self._p, np.ascontiguousarray(t.reshape(-1))).reshape(t.shape + (3, 2))
         return table[..., 0, :], table[..., 1, :], table[..., 2, :]
 
+    def bounds(self) -> np.ndarray:
+        """``max |X_d|, |X_d'|, |X_d''|`` per axis at any time, in closed form, shape ``(6,)``: the
+        bounds of :meth:`RandomReference.bounds` for the one path (a box around it, its peak speed
+        and acceleration), so that no horizon costs more than another."""
+        name = next(key for key, cls in REFERENCES.items() if cls is type(self))
+        choice: dict = {"type": name}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            choice[f.name] = v if isinstance(v, bool) else (tuple((a, a) for a in v) if isinstance(v, tuple) else (v, v))
+        return RandomReference([choice]).bounds()
+
     def __post_init__(self) -> None:
         p = np.zeros(REFERENCE_WIDTH)
         p[:len(self.params_tuple())] = self.params_tuple()

@@ -68,16 +68,28 @@ class AgentRun:
 
 
 class _Recorder:
-    """Wraps an agent's ``predict`` to keep each observation and the diagnostics that followed."""
+    """Wraps an agent's ``predict`` to keep each observation it saw."""
 
     def __init__(self, agent) -> None:
-        self.agent, self.obs, self.diagnostics = agent, [], []
+        self.agent, self.obs = agent, []
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        out = self.agent.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
         self.obs.append(np.array(observation, dtype=float).reshape(-1))
-        self.diagnostics.append(self.agent.diagnostics)
-        return out
+        return self.agent.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
+
+
+def replay_diagnostics(agent, obs: np.ndarray) -> dict:
+    """The agent's diagnostics at every observation of an episode, ``(T, 2)`` per key, computed once
+    from the array: one batched ``predict`` over the rows for a memoryless law, the episode replayed
+    observation by observation for an agent with an internal state (super-twisting's integral)."""
+    if not getattr(agent, "stateful", False):
+        agent.predict(obs, deterministic=True)
+        return {k: np.asarray(v) for k, v in agent.diagnostics.items()}
+    rows, state = [], None
+    for k, o in enumerate(obs):
+        _, state = agent.predict(o, state=state, episode_start=np.array([k == 0]), deterministic=True)
+        rows.append(agent.diagnostics)
+    return {key: np.asarray([d[key] for d in rows]) for key in rows[0]}
 
 
 def record_run(agent, env, seed: int | None = None, options: dict | None = None) -> AgentRun:
@@ -87,8 +99,7 @@ def record_run(agent, env, seed: int | None = None, options: dict | None = None)
     base = env.unwrapped
     obs = np.asarray(rec.obs)
     t = unpack(obs)["t"][:, 0]
-    diagnostics = {k: np.asarray([d[k] for d in rec.diagnostics]) for k in rec.diagnostics[0]}
-    return AgentRun(episode=episode, t=t, obs=obs, diagnostics=diagnostics,
+    return AgentRun(episode=episode, t=t, obs=obs, diagnostics=replay_diagnostics(agent, obs),
                     disturbance=base.disturbance.evaluate(t), true_arm=base.true_arm,
                     nominal_arm=agent.nominal_arm, gains=agent.gains)
 
