@@ -1,22 +1,13 @@
 """The agent interface (stable-baselines3's ``predict``) and the common part of the paper's
 task-space controllers, written once (paper eq. 9, 14-20; DESIGN errata E2, E6).
 
-For one observation every controller computes, with the measured ``X``, ``X'`` of the observation
-and the **nominal** arm only (never the true one)::
-
-    e = X - X_d,  s = e' + lam e                          (eq. 14 with n = 2; E2)
-    x_r'' = x_d'' - lam e'                                (eq. 16-17; E2)
-    F_hat = Mx_hat(q) x_r'' + Hx_hat(q, q')               (eq. 20; Hx_hat without disturbance)
-    F = F_hat - A s + w(s, F_hat - A s)                   (eq. 19, 34, 36-43: w is the switching term)
-    u = J_hat(q)^T F                                      (eq. 9)
-    action = clip(u / torque_limit, -1, 1)
-
-Subclasses supply only the switching term per task axis (:meth:`TaskSpaceAgent._axis_force`).
-The code of :meth:`TaskSpaceAgent._control` runs on plain Python floats for one observation (no
-numpy, ~µs) and on numpy arrays for a batch ``(N, 21)`` (no Python loop over the batch); the two
-differ only in the ``xp`` namespace they are handed (:data:`fsmc_gym.elementwise.FLOATS`,
-:data:`~fsmc_gym.elementwise.ARRAYS`: the project's one convention) and are tested equal. The
-feed-forward is the model's :func:`fsmc_gym.model.computed_task_force` with the nominal arm.
+The law itself, ``s = e' + lam e``, ``F_hat = Mx_hat x_r'' + Hx_hat``, ``F = F_hat - A s + w``,
+``u = J_hat^T F``, ``action = clip(u / torque_limit, -1, 1)``, is compiled: :mod:`agents.law`. An
+agent holds its named state for it (the :class:`~agents.law.Gains`, the nominal arm's
+:class:`~fsmc_gym.model.ArmConstants`, the fuzzy rules' tables) and hands one observation ``(21,)``
+to :func:`~agents.law.control_one` or a batch ``(N, 21)`` to :func:`~agents.law.control_batch`, a
+compiled loop over the same scalar kernel. Subclasses name their law (:attr:`TaskSpaceAgent.law`)
+and add their gains (:meth:`TaskSpaceAgent.law_gains`), which the agent reads at its first ``predict``.
 
 Bad input: an observation with a non-finite entry that the law reads raises ``ValueError`` naming
 the entries (never a NaN action); gains must be numbers (no strings, no booleans) and ``A`` must be
@@ -29,38 +20,23 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from agents.law import DIAGNOSTIC_KEYS, FUZZY_FALLBACK, READ, SATURATED, Gains, control_batch, control_one, smooth_sign
 from agents.nominal import NominalSpec, gain_pair
-from fsmc_gym.elementwise import ARRAYS, FLOATS
-from fsmc_gym.model import computed_task_force
+from agents.tsk import rule_table
 from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES
 
 __all__ = ["DIAGNOSTIC_KEYS", "NominalSpec", "TaskSpaceAgent", "gain_pair", "smooth_sign"]
 
-_Q, _DQ = OBS_SLICES["q"].start, OBS_SLICES["dq"].start
-_E, _DE = OBS_SLICES["e"].start, OBS_SLICES["de"].start
-_DDXR = OBS_SLICES["ddx_ref"].start
-_READ = np.array([j for name in ("q", "dq", "e", "de", "ddx_ref") for j in range(OBS_SLICES[name].start,
-                                                                                 OBS_SLICES[name].stop)])
-"""The observation entries the law reads."""
-
-DIAGNOSTIC_KEYS = ("s", "xr_ddot", "F_hat", "switching", "F", "u", "saturated", "fuzzy_fallback")
-"""Per-axis (``s`` ... ``F``) or per-joint (``u``, ``saturated``) values of the last ``predict``."""
+_READ = np.array(READ)
+_FLAGS = (SATURATED, FUZZY_FALLBACK)
+_NO_RULES = np.stack([rule_table(3), rule_table(3)])
+"""The rule tables of a controller without fuzzy rules: two axes of none."""
 
 
 def _entry_names(index) -> str:
     names = [f"{name}[{j - OBS_SLICES[name].start}]" for name, _ in OBS_FIELDS
              for j in range(OBS_SLICES[name].start, OBS_SLICES[name].stop) if j in set(index)]
     return ", ".join(names)
-
-
-def smooth_sign(s, gamma: float, xp=FLOATS):
-    """``phi(s) = smf(s) - zmf(s)`` on ``[-gamma, gamma]`` in closed form (DESIGN erratum E4).
-
-    ``phi = 2 s / gamma - s |s| / gamma^2`` for ``|s| <= gamma`` and ``sign(s)`` beyond, written as
-    ``z (2 - |z|)`` with ``z = clip(s / gamma, -1, 1)``: odd, C1, slope ``2 / gamma`` at 0.
-    """
-    z = xp.clip(s / gamma, -1.0, 1.0)
-    return z * (2.0 - xp.abs(z))
 
 
 def _gain_matrix(value: Any, name: str) -> np.ndarray:
@@ -102,9 +78,12 @@ class TaskSpaceAgent:
     """
 
     kind: ClassVar[str] = ""
+    law: ClassVar[int | None] = None  # the code of agents.law.LAWS
     parameters: ClassVar[tuple[str, ...]] = ("lam", "A")
 
     def __init__(self, env: Any, *, lam, A) -> None:
+        if self.law is None:
+            raise TypeError(f"{type(self).__name__} names no law (a subclass sets TaskSpaceAgent.law)")
         self.nominal = spec = NominalSpec.of(env)
         self.nominal_arm = spec.nominal_arm
         self.torque_limit = spec.torque_limit
@@ -112,16 +91,24 @@ class TaskSpaceAgent:
         self.lam = gain_pair(lam, "lam", positive=True)
         self.A = _gain_matrix(A, "A")
         self.config_name: str | None = None
-        self._dc = spec.constants
-        self._A4 = tuple(float(v) for v in self.A.ravel())
-        self._raw: tuple | None = None
-        self._batch: int | None = None
+        self._arm = tuple(float(v) for v in spec.constants)
+        self._values: tuple | None = None  # the Gains as a plain tuple (law_gains), set at the first predict
+        self._tables = _NO_RULES
+        self._one = np.zeros((1, len(DIAGNOSTIC_KEYS), 2))  # the diagnostics row of a single observation
+        self._out: np.ndarray | None = None  # the diagnostics of the last predict (one row: the single one)
+        self._single = False  # whether the last predict was of a single observation
+        self._scratch = np.zeros((1, 2))  # the integral row of a law without one
 
     # ------------------------------------------------------------------ interface
     @property
     def gains(self) -> dict:
         """The controller's gains by the paper's names (``lam``, ``K``, ``A``, ``phi``, ``gamma``)."""
         return {name: np.array(getattr(self, name)) for name in self.parameters}
+
+    def law_gains(self) -> Gains:
+        """The :class:`~agents.law.Gains` of this controller's law (subclasses add their own)."""
+        (a11, a12), (a21, a22) = self.A.tolist()
+        return Gains(self.law, *self.lam, a11, a12, a21, a22, *self.torque_limit)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = False):
         """Actions for one observation ``(21,)`` or a batch ``(N, 21)``, as in stable-baselines3.
@@ -131,18 +118,49 @@ class TaskSpaceAgent:
         stateless). ``episode_start`` and ``deterministic`` are accepted and ignored.
         ``ValueError`` if an entry the law reads (``q``, ``dq``, ``e``, ``de``, ``ddx_ref``) is not finite.
         """
-        if type(observation) is np.ndarray and observation.shape == (OBS_SIZE,):
-            out = self._control(observation.tolist(), FLOATS)
-            self._raw, self._batch = out, None
-            return np.array((out[0], out[1])), state
-        obs = np.asarray(observation, dtype=float)
-        if obs.shape == (OBS_SIZE,):
-            return self.predict(obs, state, episode_start, deterministic)
-        if obs.ndim != 2 or obs.shape[1] != OBS_SIZE:
-            raise ValueError(f"observation has shape {obs.shape}; expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
-        out = self._control(np.ascontiguousarray(obs.T), ARRAYS)
-        self._raw, self._batch = out, obs.shape[0]
-        return np.stack((out[0], out[1]), -1), state
+        if not (type(observation) is np.ndarray and observation.dtype == np.float64
+                and observation.shape == (OBS_SIZE,)):
+            observation = np.asarray(observation, dtype=float)
+        if observation.shape == (OBS_SIZE,):
+            return self._predict_one(observation, episode_start), state
+        if observation.ndim != 2 or observation.shape[1] != OBS_SIZE:
+            raise ValueError(f"observation has shape {observation.shape}; expected ({OBS_SIZE},) or (N, {OBS_SIZE})")
+        return self._predict_batch(np.ascontiguousarray(observation), episode_start), state
+
+    def _predict_one(self, obs: np.ndarray, episode_start) -> np.ndarray:
+        if self._values is None:
+            self._values = tuple(self.law_gains())
+        v = self._integral_one(obs, episode_start)
+        action = np.empty((1, 2))
+        if not control_one(self._arm, self._values, self._tables, obs.reshape(1, OBS_SIZE), v, self._one, action):
+            self._check_finite(obs[None])
+        self._out, self._single = self._one, True
+        self._keep_integral(v)
+        return action[0]
+
+    def _predict_batch(self, obs: np.ndarray, episode_start) -> np.ndarray:
+        if self._values is None:
+            self._values = tuple(self.law_gains())
+        n = obs.shape[0]
+        v = self._integral_batch(obs, episode_start)
+        out, actions = np.empty((n, len(DIAGNOSTIC_KEYS), 2)), np.empty((n, 2))
+        if control_batch(self._arm, self._values, self._tables, obs, v, out, actions) >= 0:
+            self._check_finite(obs)
+        self._out, self._single = out, False
+        self._keep_integral(v)
+        return actions
+
+    # ------------------------------------------------------------ the law's state (super-twisting's integral)
+    def _integral_one(self, obs: np.ndarray, episode_start) -> np.ndarray:
+        """The integral row ``(1, 2)`` the law of one observation reads and advances (none here: scratch)."""
+        return self._scratch
+
+    def _integral_batch(self, obs: np.ndarray, episode_start) -> np.ndarray:
+        """The integral rows ``(N, 2)`` the law of a batch reads and advances (none here: scratch)."""
+        return np.zeros((obs.shape[0], 2))
+
+    def _keep_integral(self, v: np.ndarray) -> None:
+        """Keep the integral the law advanced (after a successful predict)."""
 
     @staticmethod
     def _check_finite(obs: np.ndarray) -> None:
@@ -160,52 +178,12 @@ class TaskSpaceAgent:
         (one observation) or ``(N, 2)`` (a batch): ``s``, ``x_r''``, ``F_hat``, the switching term
         ``F - (F_hat - A s)``, ``F``, ``u``, the saturation flag ``|u| > torque_limit`` per joint
         and, per axis, whether the fuzzy SMC's fallback was used (always False for the others)."""
-        if self._raw is None:
+        if self._out is None:
             return {}
-        shape = () if self._batch is None else (self._batch,)
-        out = {}
-        for n, key in enumerate(DIAGNOSTIC_KEYS):
-            a, b = self._raw[2 + 2 * n], self._raw[3 + 2 * n]
-            dtype = bool if key in ("saturated", "fuzzy_fallback") else float
-            out[key] = np.stack([np.broadcast_to(np.asarray(a, dtype=dtype), shape),
-                                 np.broadcast_to(np.asarray(b, dtype=dtype), shape)], -1)
-        return out
+        out = self._out[0] if self._single else self._out
+        return {key: (out[..., n, :] != 0.0) if n in _FLAGS else out[..., n, :].copy()
+                for n, key in enumerate(DIAGNOSTIC_KEYS)}
 
     def __repr__(self) -> str:
         gains = ", ".join(f"{k}={np.array2string(v, separator=', ')}" for k, v in self.gains.items())
         return f"{type(self).__name__}({gains})"
-
-    # ---------------------------------------------------------------- the law
-    def _axis_force(self, i: int, s, f_eq, xp):
-        """``(F_i, fallback_used)`` of task axis ``i`` from ``s_i`` and ``f_eq = (F_hat - A s)_i``."""
-        raise NotImplementedError
-
-    def _control(self, o, xp) -> tuple:
-        """The common law of the module docstring on the columns ``o[k]`` of the observation.
-
-        Returns ``(a1, a2)`` followed by the pairs of :data:`DIAGNOSTIC_KEYS`.
-        """
-        l1, l2 = self.lam
-        e1, e2, de1, de2 = o[_E], o[_E + 1], o[_DE], o[_DE + 1]
-        q1, q2 = o[_Q], o[_Q + 1]
-        # every entry the law reads is finite iff their sum is (or the sum overflowed: checked one by one)
-        if not xp.all(xp.isfinite(e1 + e2 + de1 + de2 + q1 + q2 + o[_DQ] + o[_DQ + 1] + o[_DDXR] + o[_DDXR + 1])):
-            self._check_finite(np.atleast_2d(np.asarray(o, dtype=float).T))
-        s1 = de1 + l1 * e1                            # eq. 14, E2
-        s2 = de2 + l2 * e2
-        xr1 = o[_DDXR] - l1 * de1                     # eq. 17, E2
-        xr2 = o[_DDXR + 1] - l2 * de2
-        fh1, fh2, j11, j12, j21, j22 = computed_task_force(self._dc, q1, q2, o[_DQ], o[_DQ + 1], xr1, xr2,
-                                                           xp)  # eq. 20, nominal arm
-        a11, a12, a21, a22 = self._A4
-        fe1 = fh1 - (a11 * s1 + a12 * s2)
-        fe2 = fh2 - (a21 * s1 + a22 * s2)
-        f1, fb1 = self._axis_force(0, s1, fe1, xp)
-        f2, fb2 = self._axis_force(1, s2, fe2, xp)
-        u1 = j11 * f1 + j21 * f2                      # eq. 9, u = J_hat^T F
-        u2 = j12 * f1 + j22 * f2
-        lim1, lim2 = self.torque_limit
-        v1, v2 = u1 / lim1, u2 / lim2
-        return (xp.clip(v1, -1.0, 1.0), xp.clip(v2, -1.0, 1.0),
-                s1, s2, xr1, xr2, fh1, fh2, f1 - fe1, f2 - fe2, f1, f2, u1, u2,
-                xp.abs(v1) > 1.0, xp.abs(v2) > 1.0, fb1, fb2)

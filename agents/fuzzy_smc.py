@@ -15,14 +15,19 @@ average (eq. 42). When both rules fire this is ``F = F_hat - A s - K phi(s)``,
 of bounds: both bound tests are antecedents of both rules), the agent falls back to
 ``clip(F_hat - A s - K phi(s), -force_bound, force_bound)`` and flags it in its diagnostics.
 
+The law (:func:`agents.law.fuzzy_force`) runs the general TSK engine of :mod:`agents.tsk` on the
+two systems' rule tables, inside the compiled law.
+
 ``gamma`` is taken per task axis, like BL-SMC's ``phi`` (the paper's ``gamma_1``, ``gamma_2`` of
 eq. 38-39 are both 0.5 in Table 2, where the two readings coincide).
 """
 
 from __future__ import annotations
 
-from agents.base import gain_pair, smooth_sign
-from fsmc_gym.elementwise import FLOATS
+import numpy as np
+
+from agents.base import gain_pair
+from agents.law import FSMC, Gains
 from agents.sliding_mode import SlidingModeControl
 from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -49,6 +54,7 @@ class FuzzySMC(SlidingModeControl):
     """
 
     kind = "fsmc"
+    law = FSMC
     parameters = ("lam", "K", "A", "gamma")
 
     def __init__(self, env, *, lam, K, A, gamma, force_bound=None) -> None:
@@ -57,14 +63,8 @@ class FuzzySMC(SlidingModeControl):
         if force_bound is not None:
             self.force_bound = gain_pair(force_bound, "force_bound", positive=True)
         self.tsk = tuple(fuzzy_smc_axis(g, b) for g, b in zip(self.gamma, self.force_bound))
+        self._tables = np.stack([system.table for system in self.tsk])
 
-    def _axis_force(self, i, s, f_eq, xp):
-        k = self.K[i]
-        tsk = self.tsk[i]
-        x = (s, f_eq + k, f_eq - k)
-        y, strength = tsk.evaluate_floats(x) if xp is FLOATS else tsk.evaluate(x)
-        fallback = strength <= 0.0
-        if xp.any(fallback):  # no rule fired (E5)
-            bound = self.force_bound[i]
-            y = xp.where(fallback, xp.clip(f_eq - k * smooth_sign(s, self.gamma[i], xp), -bound, bound), y)
-        return y, fallback
+    def law_gains(self) -> Gains:
+        return super().law_gains()._replace(width_x=self.gamma[0], width_y=self.gamma[1],
+                                            bound_x=self.force_bound[0], bound_y=self.force_bound[1])

@@ -2,7 +2,7 @@
 space (paper section 4, eq. 19, 34; DESIGN errata E2, E7).
 
 All three share :class:`~agents.base.TaskSpaceAgent`'s law ``F = F_hat - A s + w`` and differ in
-the switching term ``w`` per task axis ``i``:
+the switching term ``w`` per task axis ``i`` (compiled in :func:`agents.law.axis_force`):
 
 =================  ======================================  =============
 controller         ``w_i``                                 paper
@@ -16,6 +16,7 @@ controller         ``w_i``                                 paper
 from __future__ import annotations
 
 from agents.base import TaskSpaceAgent, gain_pair
+from agents.law import BL_SMC, CTC, SMC, Gains
 
 __all__ = ["BoundaryLayerSMC", "ComputedTorqueControl", "SlidingModeControl"]
 
@@ -27,10 +28,8 @@ class ComputedTorqueControl(TaskSpaceAgent):
     """
 
     kind = "ctc"
+    law = CTC
     parameters = ("lam", "A")
-
-    def _axis_force(self, i, s, f_eq, xp):
-        return f_eq, False
 
 
 class SlidingModeControl(TaskSpaceAgent):
@@ -43,14 +42,15 @@ class SlidingModeControl(TaskSpaceAgent):
     """
 
     kind = "smc"
+    law = SMC
     parameters = ("lam", "K", "A")
 
     def __init__(self, env, *, lam, K, A) -> None:
         super().__init__(env, lam=lam, A=A)
         self.K = gain_pair(K, "K", nonnegative=True)
 
-    def _axis_force(self, i, s, f_eq, xp):
-        return f_eq - self.K[i] * xp.sign(s), False
+    def law_gains(self) -> Gains:
+        return super().law_gains()._replace(K_x=self.K[0], K_y=self.K[1])
 
 
 class BoundaryLayerSMC(SlidingModeControl):
@@ -63,11 +63,12 @@ class BoundaryLayerSMC(SlidingModeControl):
     """
 
     kind = "bl-smc"
+    law = BL_SMC
     parameters = ("lam", "K", "A", "phi")
 
     def __init__(self, env, *, lam, K, A, phi) -> None:
         super().__init__(env, lam=lam, K=K, A=A)
         self.phi = gain_pair(phi, "phi", positive=True)
 
-    def _axis_force(self, i, s, f_eq, xp):
-        return f_eq - self.K[i] * xp.clip(s / self.phi[i], -1.0, 1.0), False
+    def law_gains(self) -> Gains:
+        return super().law_gains()._replace(width_x=self.phi[0], width_y=self.phi[1])

@@ -55,24 +55,13 @@ from typing import Any
 import numpy as np
 
 from agents.base import TaskSpaceAgent, gain_pair
-from fsmc_gym.elementwise import FLOATS
+from agents.law import STA_SMC, Gains, super_twisting
 from fsmc_gym.observation import OBS_SLICES
 from fsmc_gym.scenario import Scenario
 
 __all__ = ["SuperTwistingSMC", "moreno_osorio_k2", "reaching_time_bound", "super_twisting"]
 
 _T = OBS_SLICES["t"].start
-
-
-def super_twisting(s, v, k1: float, k2: float, h: float, xp=FLOATS) -> tuple:
-    """One sample of the super-twisting law: ``(w, v_next)`` for the sliding variable ``s`` and the
-    integral ``v`` (floats with ``xp=FLOATS``, arrays with ``ARRAYS``).
-
-    ``w = -k1 |s|^(1/2) sgn(s) + v`` (Levant 1993) and ``v_next = v - h k2 sgn(s)``: ``v' = -k2 sgn(s)``
-    integrated by explicit Euler over the sampling period ``h``; ``sgn(0) = 0`` (E7).
-    """
-    sg = xp.sign(s)
-    return v - k1 * xp.sqrt(xp.abs(s)) * sg, v - (h * k2) * sg
 
 
 def moreno_osorio_k2(k1: float, L: float) -> float:
@@ -126,7 +115,7 @@ def _control_period(env: Any, control_period) -> float:
 
 class SuperTwistingSMC(TaskSpaceAgent):
     """Super-twisting SMC ``F = F_hat - A s - k1 |s|^(1/2) sgn(s) + v``, ``v' = -k2 sgn(s)`` per task
-    axis (module docstring).
+    axis (module docstring; the law is :func:`super_twisting` in :func:`agents.law.axis_force`).
 
     Args:
         k1: the square-root gains per task axis [N / (m/s)^(1/2)].
@@ -137,6 +126,7 @@ class SuperTwistingSMC(TaskSpaceAgent):
     """
 
     kind = "sta-smc"
+    law = STA_SMC
     parameters = ("lam", "A", "k1", "k2")
 
     def __init__(self, env, *, lam, A, k1, k2, control_period=None) -> None:
@@ -144,47 +134,43 @@ class SuperTwistingSMC(TaskSpaceAgent):
         self.k1 = gain_pair(k1, "k1", positive=True)
         self.k2 = gain_pair(k2, "k2", positive=True)
         self.control_period = _control_period(env, control_period)
-        self._v: Any = None   # [v1, v2] floats (one env) or an (N, 2) array (a batch); None: at rest
-        self._now: list = [0.0, 0.0]
-        self._next: list = [0.0, 0.0]
+        self._v: np.ndarray | None = None   # (1, 2) of one env's stream or (N, 2) of a batch; None: at rest
+
+    def law_gains(self) -> Gains:
+        return super().law_gains()._replace(root_x=self.k1[0], root_y=self.k1[1], rate_x=self.k2[0],
+                                            rate_y=self.k2[1], period=self.control_period)
 
     @property
     def integral(self) -> np.ndarray | None:
         """The integral ``v`` [N] the next ``predict`` acts with: ``(2,)`` or ``(N, 2)``; None before the first."""
-        return None if self._v is None else np.array(self._v, dtype=float)
+        if self._v is None:
+            return None
+        return self._v[0].copy() if self._single else self._v.copy()
 
     def reset(self) -> None:
         """Forget the integral (the next ``predict`` starts every env at ``v = 0``)."""
         self._v = None
 
-    def predict(self, observation, state=None, episode_start=None, deterministic: bool = False):
-        """As :meth:`TaskSpaceAgent.predict`, one control period of ``v`` per call (module docstring)."""
-        obs = observation if type(observation) is np.ndarray else np.asarray(observation, dtype=float)
-        if obs.ndim == 1:
-            start = obs.shape == (_T + 1,) and (obs[_T] == 0.0 or (episode_start is not None
-                                                                   and bool(np.any(episode_start))))
-            v = self._v
-            if start or not isinstance(v, list):
-                v = [0.0, 0.0]
-            self._now, self._next = v, [0.0, 0.0]
-            out = super().predict(obs, state, episode_start, deterministic)
-            self._v = self._next
-            return out
-        n = obs.shape[0] if obs.ndim == 2 else 0
+    def _integral_one(self, obs, episode_start) -> np.ndarray:
+        """The stored ``(1, 2)`` integral of the single stream (a copy), or zeros at a start: ``t = 0``, a
+        marked ``episode_start``, or the last predict was not of a single observation."""
         v = self._v
-        if not isinstance(v, np.ndarray) or v.shape != (n, 2):
-            v = np.zeros((n, 2))
-        elif obs.ndim == 2 and obs.shape[1] > _T:
-            fresh = obs[:, _T] == 0.0
-            if episode_start is not None:
-                fresh = fresh | np.broadcast_to(np.asarray(episode_start, dtype=bool), (n,))
-            if fresh.any():
-                v = np.where(fresh[:, None], 0.0, v)
-        self._now, self._next = [v[:, 0], v[:, 1]], [None, None]
-        out = super().predict(obs, state, episode_start, deterministic)
-        self._v = np.stack(self._next, -1)
-        return out
+        if (v is None or not self._single or obs[_T] == 0.0
+                or (episode_start is not None and bool(np.any(episode_start)))):
+            return np.zeros((1, 2))
+        return v.copy()
 
-    def _axis_force(self, i, s, f_eq, xp):
-        w, self._next[i] = super_twisting(s, self._now[i], self.k1[i], self.k2[i], self.control_period, xp)
-        return f_eq + w, False
+    def _integral_batch(self, obs, episode_start) -> np.ndarray:
+        """The stored ``(N, 2)`` integral (a copy) with the rows at ``t = 0`` or marked by
+        ``episode_start`` at zero; all zeros if the stored one is not of this batch's size."""
+        n = obs.shape[0]
+        v = self._v
+        if v is None or self._single or v.shape != (n, 2):
+            return np.zeros((n, 2))
+        fresh = obs[:, _T] == 0.0
+        if episode_start is not None:
+            fresh = fresh | np.broadcast_to(np.asarray(episode_start, dtype=bool), (n,))
+        return np.where(fresh[:, None], 0.0, v)
+
+    def _keep_integral(self, v: np.ndarray) -> None:
+        self._v = v

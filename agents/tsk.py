@@ -10,14 +10,14 @@ When no rule fires (``sum_i f^i = 0``) the output is undefined: :meth:`TSKSystem
 NaN there together with the total strength, and the caller decides (the fuzzy SMC falls back to
 its closed form, DESIGN erratum E5).
 
-Every membership function and the engine take either plain Python floats (the single-observation
-fast path, no numpy) or numpy arrays of any shape (a batch; evaluated without Python loops over
-the batch). A membership function is written once, as a term function of ``x``, its constants and
-the ``xp`` namespace of :mod:`fsmc_gym.elementwise` (the project's one convention for floats vs
-arrays): :func:`spline_degree`, :func:`interval_degree`; :meth:`MembershipFunction.degree` calls it.
-On floats the engine runs :attr:`TSKSystem.evaluate_floats`, the rules written out over those terms
-by :meth:`TSKSystem._float_engine` and made flat by :func:`fsmc_gym.inline.inline_source` (no call
-per rule or membership); both paths are tested equal.
+**Rules as data, one compiled engine.** A system's rules are encoded as one row each of a
+:func:`rule_table` (per antecedent a membership code of :data:`MEMBERSHIP_CODES` and its two
+parameters; the consequent's coefficients), and the engine is a handful of kernels over such a table
+(:data:`fsmc_gym.jit.kernel`): :func:`membership_degree`, :func:`rule_strength`,
+:func:`rule_output` and :func:`tsk_output` for one sample; a batch is a compiled loop over the same
+kernels (:func:`tsk_outputs`, :func:`rule_strengths`). The fuzzy SMC's law calls :func:`tsk_output`
+on its table inside its own kernel; the Python classes below build the table and evaluate it on
+numbers or arrays.
 
 Membership functions (DESIGN erratum E3: the paper's eq. 38-39 are the standard Z/S shapes only
 for ``gamma = 1/2``; these are the normalized standard forms on ``[a, b]``):
@@ -26,63 +26,153 @@ for ``gamma = 1/2``; these are the normalized standard forms on ``[a, b]``):
   ``[a, (a+b)/2]``, ``2((x - b)/(b - a))^2`` on ``[(a+b)/2, b]``, 0 for ``x >= b``.
 * :class:`SShaped` ``smf = 1 - zmf`` on the same interval.
 * :class:`Interval`: crisp, 1 on ``[lo, hi]``, 0 outside (the paper's eq. 40-41).
+
+These three are the engine's vocabulary: an antecedent of another type is refused when the system
+is built (a membership the compiled engine cannot encode would need a second engine).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import Sequence, Union
+from dataclasses import dataclass
+from typing import ClassVar, Sequence
 
 import numpy as np
 
-from fsmc_gym.elementwise import ARRAYS, FLOATS
-from fsmc_gym.inline import inline_source
+from fsmc_gym.jit import kernel
 
-Value = Union[float, np.ndarray]
+__all__ = ["ANY", "INTERVAL", "Interval", "LinearConsequent", "MEMBERSHIP_CODES", "MembershipFunction", "Rule",
+           "SSHAPED", "SShaped", "TSKSystem", "ZSHAPED", "ZShaped", "interval_degree", "membership_degree",
+           "rule_output", "rule_strength", "rule_strengths", "rule_table", "spline_degree", "tsk_output",
+           "tsk_outputs"]
 
-__all__ = ["Interval", "LinearConsequent", "MembershipFunction", "Rule", "SShaped", "TSKSystem", "ZShaped",
-           "interval_degree", "spline_degree"]
+ANY, ZSHAPED, SSHAPED, INTERVAL = 0, 1, 2, 3
+MEMBERSHIP_CODES = {"any": ANY, "z-shaped": ZSHAPED, "s-shaped": SSHAPED, "interval": INTERVAL}
+"""The membership code of an antecedent in a :func:`rule_table` (``ANY``: no antecedent, "any x_j")."""
 
 
-def spline_degree(x, mid2, width, half, xp):
+def rule_table(n_inputs: int, n_rules: int = 0) -> np.ndarray:
+    """An empty table of ``n_rules`` rules over ``n_inputs`` inputs: per rule, for each input the
+    ``membership`` code and its parameters ``lo``, ``hi`` (``a``, ``b`` of a Z/S shape, the bounds of
+    an interval), and the consequent ``a0 + sum_j a[j] x_j``."""
+    n = int(n_inputs)
+    dtype = np.dtype([("membership", np.int64, (n,)), ("lo", np.float64, (n,)), ("hi", np.float64, (n,)),
+                      ("a0", np.float64), ("a", np.float64, (n,))], align=True)
+    return np.zeros(n_rules, dtype)
+
+
+# ------------------------------------------------------------------------------------ kernels
+@kernel
+def spline_degree(x, mid2, width, half):
     """The Z/S spline memberships (E3): ``1/2 + half * u (2 - |u|)`` with ``u = clip((2x - mid2) / width,
     -1, 1)``, ``mid2 = a + b``, ``width = b - a``; ``half = -1/2`` gives ``zmf``, ``+1/2`` ``smf``."""
-    u = xp.clip((2.0 * x - mid2) / width, -1.0, 1.0)
+    u = (2.0 * x - mid2) / width
+    u = -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
     return 0.5 + half * (u * (2.0 - abs(u)))
 
 
-def interval_degree(x, lo, hi, xp):
-    """The crisp interval (eq. 40-41): 1 on ``[lo, hi]``, bounds included, 0 outside (``xp`` unused)."""
-    return 1.0 * ((x >= lo) & (x <= hi))
+@kernel
+def interval_degree(x, lo, hi):
+    """The crisp interval (eq. 40-41): 1 on ``[lo, hi]``, bounds included, 0 outside."""
+    return 1.0 if lo <= x <= hi else 0.0
 
 
-def _is_scalar(x) -> bool:
-    return isinstance(x, (float, int)) and not isinstance(x, bool)
+@kernel
+def membership_degree(code, lo, hi, x):
+    """``mu(x)`` of the membership with code ``code`` (:data:`MEMBERSHIP_CODES`) on ``[lo, hi]``
+    (``ANY``: 1)."""
+    if code == ZSHAPED:
+        return spline_degree(x, lo + hi, hi - lo, -0.5)
+    if code == SSHAPED:
+        return spline_degree(x, lo + hi, hi - lo, 0.5)
+    if code == INTERVAL:
+        return interval_degree(x, lo, hi)
+    return 1.0
 
 
-def _all_floats(x: Sequence) -> bool:
-    """Whether every input is a Python float: the scalar fast path (ints and numpy go the array way)."""
-    for v in x:
-        if type(v) is not float:
-            return False
-    return True
+@kernel
+def rule_strength(rule, x):
+    """Firing strength of the table row ``rule`` at the sample ``x``: the product t-norm of its
+    antecedents' degrees (eq. 43), ``1.0 * mu_1 * ... * mu_n`` over the antecedents it has."""
+    f = 1.0
+    membership, lo, hi = rule["membership"], rule["lo"], rule["hi"]
+    for j in range(len(x)):
+        if membership[j] != ANY:
+            f = f * membership_degree(membership[j], lo[j], hi[j], x[j])
+    return f
+
+
+@kernel
+def rule_output(rule, x):
+    """The consequent ``a0 + sum_j a_j x_j`` of the table row ``rule`` (eq. 35), over its nonzero
+    coefficients (so an input a rule does not use never enters it)."""
+    y = rule["a0"]
+    a = rule["a"]
+    for j in range(len(x)):
+        if a[j] != 0.0:
+            y = y + a[j] * x[j]
+    return y
+
+
+@kernel(inline="always")
+def tsk_output(table, x):
+    """``(y, total)``: the weighted average ``y = sum_i f^i y^i / sum_i f^i`` of the rules of ``table`` at
+    the sample ``x`` (eq. 42; NaN where no rule fires) and the total strength ``sum_i f^i``."""
+    num = 0.0
+    den = 0.0
+    for i in range(table.shape[0]):
+        f = rule_strength(table[i], x)
+        num = num + f * rule_output(table[i], x)
+        den = den + f
+    return (num / den if den > 0.0 else math.nan), den
+
+
+@kernel
+def tsk_outputs(table, samples, y, total):
+    """:func:`tsk_output` of every row of ``samples`` ``(N, n)`` into ``y`` and ``total`` ``(N,)``."""
+    for k in range(samples.shape[0]):
+        y[k], total[k] = tsk_output(table, samples[k])
+
+
+@kernel
+def rule_strengths(table, samples, out):
+    """:func:`rule_strength` of every rule at every row of ``samples`` ``(N, n)`` into ``out`` ``(N, rules)``."""
+    for k in range(samples.shape[0]):
+        for i in range(table.shape[0]):
+            out[k, i] = rule_strength(table[i], samples[k])
+
+
+@kernel
+def membership_degrees(code, lo, hi, xs, out):
+    """:func:`membership_degree` of every entry of ``xs`` ``(N,)`` into ``out``."""
+    for k in range(xs.shape[0]):
+        out[k] = membership_degree(code, lo, hi, xs[k])
+
+
+# ------------------------------------------------------------------------------------ the classes
+def _is_number(x) -> bool:
+    return isinstance(x, (float, int, np.floating, np.integer)) and not isinstance(x, (bool, np.bool_))
 
 
 class MembershipFunction:
-    """A membership function ``mu(x) in [0, 1]``; ``mu(x)`` takes a float or an array."""
+    """A membership function ``mu(x) in [0, 1]`` the engine encodes as a code and two parameters;
+    ``mu(x)`` takes a number (returns a float) or an array (returns an array of its shape)."""
 
-    def __call__(self, x: Value) -> Value:
-        return self.degree(x, FLOATS) if _is_scalar(x) else self.degree(np.asarray(x, dtype=float), ARRAYS)
+    code: ClassVar[int] = ANY
 
-    def degree(self, x: Value, xp) -> Value:  # pragma: no cover - abstract
-        """``mu(x)`` elementwise, with ``xp`` = :data:`~fsmc_gym.elementwise.FLOATS` or ``ARRAYS``."""
+    def parameters(self) -> tuple[float, float]:  # pragma: no cover - abstract
+        """``(lo, hi)`` of its :func:`rule_table` entry."""
         raise NotImplementedError
 
-    def term(self) -> tuple:
-        """``(function, constants)`` with ``degree(x, xp) == function(x, *constants, xp)``; a term
-        function (:mod:`fsmc_gym.inline`) is inlined by the engine's float path, any other called."""
-        return self.degree, ()
+    def __call__(self, x):
+        lo, hi = self.parameters()
+        if _is_number(x):
+            return float(membership_degree(self.code, lo, hi, float(x)))
+        xs = np.asarray(x, dtype=float)
+        flat = np.ascontiguousarray(xs).reshape(-1)
+        out = np.empty(flat.shape)
+        membership_degrees(self.code, lo, hi, flat, out)
+        return out.reshape(xs.shape)
 
 
 @dataclass(frozen=True)
@@ -97,26 +187,21 @@ class ZShaped(MembershipFunction):
 
     a: float
     b: float
-    _half = -0.5  # zmf = 1/2 - phi/2; SShaped: smf = 1/2 + phi/2
+    code: ClassVar[int] = ZSHAPED
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.a) and math.isfinite(self.b) and self.a < self.b):
             raise ValueError(f"{type(self).__name__} needs finite a < b, got a={self.a!r}, b={self.b!r}")
-        object.__setattr__(self, "_mid2", self.a + self.b)  # u = (2x - (a + b)) / (b - a)
-        object.__setattr__(self, "_width", self.b - self.a)
 
-    def degree(self, x, xp):
-        return spline_degree(x, self._mid2, self._width, self._half, xp)
-
-    def term(self) -> tuple:
-        return spline_degree, (self._mid2, self._width, self._half)
+    def parameters(self) -> tuple[float, float]:
+        return float(self.a), float(self.b)
 
 
 @dataclass(frozen=True)
 class SShaped(ZShaped):
     """Standard S-shaped membership on ``[a, b]``: ``smf = 1 - zmf`` (E3; paper eq. 39)."""
 
-    _half = 0.5
+    code: ClassVar[int] = SSHAPED
 
 
 @dataclass(frozen=True)
@@ -125,16 +210,37 @@ class Interval(MembershipFunction):
 
     lo: float
     hi: float
+    code: ClassVar[int] = INTERVAL
 
     def __post_init__(self) -> None:
         if not self.lo <= self.hi:
             raise ValueError(f"Interval needs lo <= hi, got lo={self.lo!r}, hi={self.hi!r}")
 
-    def degree(self, x, xp):
-        return interval_degree(x, self.lo, self.hi, xp)
+    def parameters(self) -> tuple[float, float]:
+        return float(self.lo), float(self.hi)
 
-    def term(self) -> tuple:
-        return interval_degree, (self.lo, self.hi)
+
+def _samples(x, n: int) -> tuple[np.ndarray, tuple | None]:
+    """``(samples (N, n), shape)``: ``x`` as rows of ``n`` inputs and the shape of one result per sample
+    (``None``: ``x`` was one sample of numbers, the result is a float). ``x`` is an array whose last
+    axis holds the inputs, or a sequence of ``n`` values, numbers or arrays broadcast together."""
+    if isinstance(x, np.ndarray):
+        if x.shape[-1:] != (n,):
+            raise ValueError(f"inputs have shape {x.shape}; the last axis must be {n}")
+        arr, shape = x.astype(float, copy=False), x.shape[:-1]
+    else:
+        x = tuple(x)
+        if len(x) != n:
+            raise ValueError(f"got {len(x)} inputs, expected {n}")
+        if all(_is_number(v) for v in x):
+            return np.array([x], dtype=float), None
+        columns = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in x))
+        arr, shape = np.stack(columns, -1), columns[0].shape
+    return np.ascontiguousarray(arr).reshape(-1, n), shape
+
+
+def _shaped(values: np.ndarray, shape):
+    return float(values[0]) if shape is None else values.reshape(shape)
 
 
 @dataclass(frozen=True)
@@ -145,47 +251,62 @@ class LinearConsequent:
     a: tuple = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "a0", float(self.a0))
         object.__setattr__(self, "a", tuple(float(v) for v in self.a))
-        # the nonzero terms only: the consequents of the fuzzy SMC select one input (E4)
-        object.__setattr__(self, "_terms", tuple((j, c) for j, c in enumerate(self.a) if c != 0.0))
 
-    def __call__(self, x: Sequence[Value]) -> Value:
-        y = self.a0
-        for j, c in self._terms:
-            y = y + c * x[j]
-        return y
+    def __call__(self, x):
+        """``y`` at the sample(s) ``x`` (:func:`rule_output` of a rule with no antecedent)."""
+        return Rule((None,) * len(self.a), self).outputs(x)
 
 
 @dataclass(frozen=True)
 class Rule:
-    """``if x_1 is A_1 and ... then y = consequent(x)``; an antecedent ``None`` means "any x_j"."""
+    """``if x_1 is A_1 and ... then y = consequent(x)``; an antecedent ``None`` means "any x_j".
+
+    ``row``: the rule encoded as one row of a :func:`rule_table` over ``len(antecedents)`` inputs."""
 
     antecedents: tuple
     consequent: LinearConsequent
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "antecedents", tuple(self.antecedents))
-        active = tuple((j, mf) for j, mf in enumerate(self.antecedents) if mf is not None)
-        object.__setattr__(self, "_active", active)
+        antecedents = tuple(self.antecedents)
+        object.__setattr__(self, "antecedents", antecedents)
+        n = len(antecedents)
+        if len(self.consequent.a) > n:
+            raise ValueError(f"the consequent has {len(self.consequent.a)} coefficients, more than the {n} inputs")
+        row = rule_table(n, 1)
+        for j, mf in enumerate(antecedents):
+            if mf is None:
+                continue
+            if not isinstance(mf, (ZShaped, Interval)):
+                raise TypeError(f"antecedent {j} is a {type(mf).__name__}; the engine takes ZShaped, SShaped, "
+                                "Interval or None")
+            row["membership"][0, j] = mf.code
+            row["lo"][0, j], row["hi"][0, j] = mf.parameters()
+        row["a0"][0] = self.consequent.a0
+        row["a"][0, :len(self.consequent.a)] = self.consequent.a
+        object.__setattr__(self, "row", row)
 
-    def strength(self, x: Sequence[Value]) -> Value:
-        """Firing strength, the product t-norm of the membership degrees (paper eq. 43)."""
-        f = 1.0
-        for j, mf in self._active:
-            f = f * mf(x[j])
-        return f
+    def strength(self, x):
+        """Firing strength at the sample(s) ``x``, the product t-norm of the degrees (paper eq. 43)."""
+        samples, shape = _samples(x, len(self.antecedents))
+        out = np.empty((samples.shape[0], 1))
+        rule_strengths(self.row, samples, out)
+        return _shaped(out[:, 0], shape)
+
+    def outputs(self, x):
+        """The consequent's ``y`` at the sample(s) ``x``."""
+        samples, shape = _samples(x, len(self.antecedents))
+        return _shaped(np.array([rule_output(self.row[0], row) for row in samples]), shape)
 
 
 class TSKSystem:
     """A first-order TSK system of ``rules`` over ``n_inputs`` inputs (paper eq. 35, 42, 43).
 
-    :meth:`evaluate` takes the inputs as a sequence of ``n_inputs`` values, each a float (one
-    sample) or an array (a batch, broadcast together), or one array whose last axis holds the
-    inputs, and returns ``(y, total_strength)``; ``y`` is NaN where no rule fires.
-
-    ``evaluate_floats(x)``: :meth:`evaluate` of one sample given as a tuple of ``n_inputs`` Python
-    floats (unchecked), the plain-float fast path: a flat function made at construction
-    (:meth:`_float_engine`) that runs the operations of the array path, on floats.
+    :meth:`evaluate` takes one sample (a sequence of ``n_inputs`` numbers: float results), a sequence
+    of ``n_inputs`` arrays broadcast together, or one array whose last axis holds the inputs (array
+    results of the other axes' shape), and returns ``(y, total_strength)``; ``y`` is NaN where no
+    rule fires. ``table`` is the rules' :func:`rule_table`, what the compiled engine reads.
     """
 
     def __init__(self, rules: Sequence[Rule], n_inputs: int) -> None:
@@ -196,81 +317,18 @@ class TSKSystem:
         for i, rule in enumerate(self.rules):
             if len(rule.antecedents) != self.n_inputs:
                 raise ValueError(f"rule {i} has {len(rule.antecedents)} antecedents, expected {self.n_inputs}")
-            if len(rule.consequent.a) > self.n_inputs:
-                raise ValueError(f"rule {i}'s consequent has {len(rule.consequent.a)} coefficients, "
-                                 f"more than the {self.n_inputs} inputs")
-        self.evaluate_floats = self._float_engine()
-
-    def _float_engine(self):
-        """The rules written out as one function of a float sample over the membership terms
-        (:meth:`MembershipFunction.term`), in the array path's order of operations (eq. 42-43):
-        ``f^i = 1.0 * mu_1 * ... * mu_n`` over the rule's antecedents, ``y^i = a0 + a_j x_j ...`` over
-        its nonzero coefficients, ``num = 0.0 + f^1 y^1 + ...``, ``den = 0.0 + f^1 + ...``; then
-        flattened by :func:`fsmc_gym.inline.inline_source`."""
-        names = {"xp": FLOATS, "nan": math.nan}
-        terms, lines = {}, []
-        inputs = [f"x{j}" for j in range(self.n_inputs)]
-        lines.append(f"    {', '.join(inputs)}{',' if self.n_inputs == 1 else ''} = x")
-        num, den = ["0.0"], ["0.0"]
-        for i, rule in enumerate(self.rules):
-            degrees = []
-            for j, mf in rule._active:
-                function, constants = mf.term()
-                if getattr(function, "__self__", None) is not None:  # a bound degree(): called by name
-                    name = f"mu_{i}_{j}"
-                    names[name] = function
-                else:
-                    name = function.__name__
-                    terms[name] = function
-                args = []
-                for k, value in enumerate(constants):
-                    names[f"k_{i}_{j}_{k}"] = float(value)
-                    args.append(f"k_{i}_{j}_{k}")
-                lines.append(f"    d_{i}_{j} = {name}(x{j}, {', '.join([*args, 'xp'])})")
-                degrees.append(f"d_{i}_{j}")
-            lines.append(f"    f_{i} = {' * '.join(['1.0', *degrees])}")
-            names[f"a0_{i}"] = float(rule.consequent.a0)
-            y = [f"a0_{i}"]
-            for j, c in rule.consequent._terms:
-                names[f"a_{i}_{j}"] = c
-                y.append(f"a_{i}_{j} * x{j}")
-            lines.append(f"    y_{i} = {' + '.join(y)}")
-            num.append(f"f_{i} * y_{i}")
-            den.append(f"f_{i}")
-        lines.append(f"    num = {' + '.join(num)}")
-        lines.append(f"    den = {' + '.join(den)}")
-        lines.append("    return (num / den if den > 0.0 else nan), den")
-        source = "def evaluate_floats(x):\n" + "\n".join(lines) + "\n"
-        return inline_source(source, tuple(terms.values()), names, f"<TSK float engine of {len(self.rules)} rules>")
-
-    def _inputs(self, x) -> tuple:
-        if isinstance(x, np.ndarray):
-            if x.shape[-1:] != (self.n_inputs,):
-                raise ValueError(f"inputs have shape {x.shape}; the last axis must be {self.n_inputs}")
-            return tuple(x[..., j] for j in range(self.n_inputs))
-        x = tuple(x)
-        if len(x) != self.n_inputs:
-            raise ValueError(f"got {len(x)} inputs, expected {self.n_inputs}")
-        return x
+        self.table = np.concatenate([rule.row for rule in self.rules])
 
     def strengths(self, x) -> list:
         """The firing strength ``f^i(x)`` of every rule (paper eq. 43)."""
-        x = self._inputs(x)
-        return [rule.strength(x) for rule in self.rules]
+        samples, shape = _samples(x, self.n_inputs)
+        out = np.empty((samples.shape[0], len(self.rules)))
+        rule_strengths(self.table, samples, out)
+        return [_shaped(out[:, i], shape) for i in range(len(self.rules))]
 
     def evaluate(self, x):
         """``(y, sum_i f^i)`` with ``y`` the weighted average of the rule outputs (paper eq. 42)."""
-        if type(x) is tuple and len(x) == self.n_inputs and _all_floats(x):
-            return self.evaluate_floats(x)
-        x = self._inputs(x)
-        if _all_floats(x):
-            return self.evaluate_floats(x)
-        num = den = 0.0
-        for rule in self.rules:
-            f = rule.strength(x)
-            num = num + f * rule.consequent(x)
-            den = den + f
-        num, den = np.broadcast_arrays(np.asarray(num, dtype=float), np.asarray(den, dtype=float))
-        fired = den > 0.0
-        y = np.divide(num, den, out=np.full(num.shape, np.nan), where=fired)
-        return y, den
+        samples, shape = _samples(x, self.n_inputs)
+        y, total = np.empty(samples.shape[0]), np.empty(samples.shape[0])
+        tsk_outputs(self.table, samples, y, total)
+        return _shaped(y, shape), _shaped(total, shape)
