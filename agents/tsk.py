@@ -278,7 +278,7 @@ class Rule:
         for j, mf in enumerate(antecedents):
             if mf is None:
                 continue
-            if not isinstance(mf, (ZShaped, Interval)):
+            if type(mf) not in (ZShaped, SShaped, Interval):
                 raise TypeError(f"antecedent {j} is a {type(mf).__name__}; the engine takes ZShaped, SShaped, "
                                 "Interval or None")
             row["membership"][0, j] = mf.code

@@ -15,8 +15,6 @@ import yaml
 
 import agents
 import fsmc_gym
-from agents.base import smooth_sign
-from fsmc_gym.elementwise import ARRAYS, FLOATS
 from fsmc_gym import ArmParams, OBS_SIZE, OBS_SLICES, Scenario
 from fsmc_gym.metrics import run_episode
 from fsmc_gym.model import jacobian, task_bias, task_mass_matrix
@@ -143,12 +141,11 @@ def test_feedforward_equals_the_task_space_dynamics_in_matrix_form(arm):
           - np.einsum("kij,kj->ki", mx, jacobian_dot_qdot(arm, q, dq)))
     expected = np.einsum("kij,kj->ki", mx, xr) + hx
     dc = arm.constants()
-    out = computed_task_force(dc, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], xr[:, 0], xr[:, 1], ARRAYS)
+    out = computed_task_force(dc, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], xr[:, 0], xr[:, 1])
     np.testing.assert_allclose(np.stack(out[:2], -1), expected, rtol=1e-10, atol=1e-9)
     np.testing.assert_allclose(np.stack(out[2:], -1).reshape(-1, 2, 2), jacobian(arm, q), rtol=0, atol=1e-14)
-    for k in range(5):  # the plain-float path is the same arithmetic
-        one = computed_task_force(dc, *(float(v) for v in (q[k, 0], q[k, 1], dq[k, 0], dq[k, 1], xr[k, 0], xr[k, 1])),
-                                  FLOATS)
+    for k in range(5):  # on floats (the agents' kernels call it so) the same arithmetic
+        one = computed_task_force(dc, *(float(v) for v in (q[k, 0], q[k, 1], dq[k, 0], dq[k, 1], xr[k, 0], xr[k, 1])))
         assert all(type(v) is float for v in one)
         np.testing.assert_allclose(one[:2], expected[k], rtol=1e-10, atol=1e-9)
 
@@ -171,11 +168,12 @@ def test_diagnostics_follow_the_papers_equations(name):
     np.testing.assert_array_equal(action, np.clip(d["u"] / 1500.0, -1, 1))
     np.testing.assert_array_equal(d["saturated"], np.abs(d["u"]) > 1500.0)
     s = d["s"]
+    z = np.clip(s / 0.5, -1.0, 1.0)  # E4: phi(s) = z (2 - |z|), z = clip(s / gamma, -1, 1)
     switching = {"ctc": np.zeros_like(s), "smc": -K * np.sign(s),
                  "bl-smc-wide": -K * np.clip(s / (0.75, 0.25), -1, 1),
                  "bl-smc-mid": -K * np.clip(s / (0.15, 0.05), -1, 1),
                  "bl-smc-narrow": -K * np.clip(s / (0.003, 0.001), -1, 1),
-                 "fsmc": -K * np.stack([smooth_sign(s[:, i], 0.5, ARRAYS) for i in range(2)], -1)}[name]
+                 "fsmc": -K * z * (2.0 - np.abs(z))}[name]
     np.testing.assert_allclose(d["switching"], switching, rtol=1e-12, atol=1e-9)
     assert not d["fuzzy_fallback"].any()
     if name == "smc":
@@ -184,7 +182,8 @@ def test_diagnostics_follow_the_papers_equations(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_single_and_batch_predictions_agree(name):
-    """The plain-float path and the numpy path give the same actions and diagnostics (1e-10)."""
+    """One observation and the same row of a batch give the same actions and diagnostics (1e-10): the
+    batch is a loop over the one-observation law."""
     agent = agents.make(name, Scenario(), **({"force_bound": (400.0, 900.0)} if name == "fsmc" else {}))
     obs = np.concatenate([random_observations(300, seed=3), random_observations(100, seed=4, scale=30.0)])
     batch, _ = agent.predict(obs)

@@ -465,7 +465,7 @@ def test_reaching_time_bound_is_zero_at_the_origin_and_infinite_when_uncertified
     assert bound_oracle(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf
 
 
-# ------------------------------------------------------------------ the TSK engine's forms and its fast path
+# ------------------------------------------------------------------ the TSK engine's forms
 def tsk_system(mf=None):
     from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -524,27 +524,6 @@ def test_tsk_where_no_rule_fires_is_nan_without_a_warning():
         yf, wf = tsk.evaluate(tuple(float(v) for v in x[0]))
     assert np.isnan(y[[0, 2]]).all() and np.all(w[[0, 2]] == 0.0) and np.isfinite(y[1])
     assert math.isnan(yf) and wf == 0.0
-
-
-def test_a_custom_membership_function_is_called_by_the_float_engine():
-    """A membership function that is not one of the engine's term functions (its ``term`` is its bound
-    ``degree``) is called by name in the flat float engine: both paths agree."""
-    from agents.tsk import MembershipFunction
-
-    class Triangle(MembershipFunction):
-        def degree(self, x, xp):
-            return xp.maximum(0.0 * x, 1.0 - xp.abs(x - 0.5))
-
-    tsk = tsk_system(Triangle())
-    for s in (-0.4, 0.0, 0.5, 1.2, 1.45):
-        x = (s, 0.3, -0.7)
-        y_floats, w_floats = tsk.evaluate_floats(x)
-        y_arrays, w_arrays = tsk.evaluate(np.array(x))
-        tri, smf = max(0.0, 1.0 - abs(s - 0.5)), 1.0 - float(zmf(s))
-        assert w_floats == pytest.approx(tri + smf, rel=1e-12)
-        assert float(w_arrays) == pytest.approx(tri + smf, rel=1e-12)
-        expected = (tri * (0.5 + 0.3) + smf * (-1.0 + 2 * s - 0.7)) / (tri + smf)
-        assert y_floats == pytest.approx(expected, rel=1e-12) and float(y_arrays) == pytest.approx(expected, rel=1e-12)
 
 
 def test_memberships_return_python_floats_for_numbers_and_arrays_for_arrays():

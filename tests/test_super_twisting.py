@@ -14,7 +14,6 @@ from agents.nominal import NominalSpec
 from agents.super_twisting import SuperTwistingSMC, moreno_osorio_k2, reaching_time_bound, super_twisting
 from fsmc_gym import Scenario, make_env
 from fsmc_gym.chattering import high_frequency_rms
-from fsmc_gym.elementwise import ARRAYS
 from fsmc_gym.evaluation import run_episode, run_episodes
 from fsmc_gym.observation import OBS_SLICES
 
@@ -141,10 +140,11 @@ def test_sliding_accuracy_is_second_order_in_h():
     assert np.all(sta_bands < smc_bands / 100.0)
 
 
-def test_the_law_on_floats_and_arrays_is_the_same_bitwise():
+def test_the_law_equals_its_closed_form_bitwise():
+    """w = v - k1 |s|^(1/2) sgn(s), v_next = v - (h k2) sgn(s), written here with numpy."""
     s = np.array([-0.3, -1e-9, 0.0, 2e-7, 1.5])
     v = np.array([0.1, -2.0, 3.0, 0.0, -0.5])
-    w, vn = super_twisting(s, v, 2.0, 4.0, 1e-3, xp=ARRAYS)
+    w, vn = v - 2.0 * np.sqrt(np.abs(s)) * np.sign(s), v - (1e-3 * 4.0) * np.sign(s)
     for j in range(s.size):
         assert super_twisting(float(s[j]), float(v[j]), 2.0, 4.0, 1e-3) == (w[j], vn[j])
     assert super_twisting(0.0, 0.7, 2.0, 4.0, 1e-3) == (0.7, 0.7)  # sgn(0) = 0 (E7)

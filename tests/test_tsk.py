@@ -11,7 +11,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agents.base import smooth_sign
-from fsmc_gym.elementwise import ARRAYS, FLOATS
 from agents.fuzzy_smc import fuzzy_smc_axis
 from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -189,11 +188,21 @@ def test_fuzzy_smc_falls_back_to_the_clipped_closed_form(f_eq, expected, fallbac
     import agents
     from fsmc_gym import Scenario
 
+    from agents.law import axis_force
+
     agent = agents.make("fsmc", Scenario(), force_bound=(150.0, 3000.0))
-    for xp, s, fe in ((FLOATS, 0.2, f_eq), (ARRAYS, np.array([0.2]), np.array([f_eq]))):
-        f, used = agent._axis_force(0, s, fe, xp)
-        assert np.all(used == fallback)
-        np.testing.assert_allclose(f, expected, rtol=1e-12)
+    f, used, _ = axis_force(agent.law_gains(), agent.tsk[0].table, 0, 0.2, f_eq, 0.0)
+    assert used == fallback
+    assert f == pytest.approx(expected, rel=1e-12)
+    obs = np.zeros((1, 21))  # the same through predict: s_x = 0.2 (e' = 0.2), q2 = 1 rad
+    obs[0, 1], obs[0, 10] = 1.0, 0.2
+    agent.predict(obs)
+    d = agent.diagnostics
+    f_eq = d["F_hat"][0, 0] - 90.0 * 0.2  # A = diag(90, 100), s_y = 0
+    candidates_in = abs(f_eq + 100.0) <= 150.0 and abs(f_eq - 100.0) <= 150.0
+    assert d["fuzzy_fallback"][0, 0] == (not candidates_in)
+    expected = np.clip(f_eq - 64.0, -150.0, 150.0) if not candidates_in else f_eq - 64.0
+    assert d["F"][0, 0] == pytest.approx(expected, rel=1e-12, abs=1e-9)
 
 
 # ---------------------------------------------------------------- engine mechanics
@@ -226,27 +235,14 @@ def test_engine_validates_its_inputs():
     assert tsk.evaluate([0.0]) == (0.0, 0.5)  # a list of floats takes the scalar path
 
 
-@settings(max_examples=100, deadline=None)
-@given(x=st.tuples(st.floats(-3, 3), finite, finite))
-def test_float_engine_is_flat_and_equals_the_array_path_bitwise(x):
-    """evaluate_floats is one flat function (no call per rule or membership: only xp's clip) that runs
-    the array path's operations, so the two agree to the last bit on finite inputs; a membership
-    without a term function is called, with the same result."""
+def test_a_membership_the_engine_cannot_encode_is_refused_by_name():
+    """The compiled engine reads Z, S and interval memberships from a rule table; another kind (here a
+    subclass of Interval with its own shape) is refused when the rule is built, naming the antecedent."""
 
-    class Tent(Interval):  # a membership function of its own: degree() only, no term()
-        def degree(self, x, xp):
-            return xp.maximum(0.0, 1.0 - abs(x) / self.hi)
+    class Tent(Interval):
+        pass
 
-        def term(self):
-            return self.degree, ()
-
-    box = Interval(-500.0, 500.0)
-    for tsk in (fuzzy_smc_axis(0.5, 3000.0), fuzzy_smc_axis(1.7, 150.0),
-                TSKSystem([Rule((ZShaped(-1, 1), box, None), LinearConsequent(0.5, (1.0, -2.0, 0.25))),
-                           Rule((SShaped(-1, 1), None, Tent(0.0, 200.0)), LinearConsequent(-3.0, (0.0, 1.0, 1.0))),
-                           Rule((None, None, None), LinearConsequent(7.0))], 3)):
-        names = set(tsk.evaluate_floats.__code__.co_names)
-        assert not names & {"spline_degree", "interval_degree", "degree", "strength"}, names
-        y, total = tsk.evaluate_floats(x)
-        ya, ta = tsk.evaluate(np.array([x]))
-        assert total == ta[0] and (y == ya[0] or (math.isnan(y) and math.isnan(ya[0])))
+    with pytest.raises(TypeError, match=r"antecedent 1 is a Tent; the engine takes ZShaped, SShaped, Interval"):
+        Rule((ZShaped(-1, 1), Tent(0.0, 200.0), None), LinearConsequent(0.5, (1.0, -2.0, 0.25)))
+    with pytest.raises(ValueError, match="3 coefficients, more than the 2 inputs"):
+        Rule((ZShaped(-1, 1), None), LinearConsequent(0.5, (1.0, -2.0, 0.25)))
