@@ -180,16 +180,18 @@ def test_diagnostics_follow_the_papers_equations(name):
         assert np.all(d["switching"][0] == 0.0)  # s = 0 gives sgn(0) = 0 (E7)
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", NAMES + ("sta-smc",))
 def test_single_and_batch_predictions_agree(name):
     """One observation and the same row of a batch give the same actions and diagnostics (1e-10): the
-    batch is a loop over the one-observation law."""
+    batch is a loop over the one-observation law. (The super-twisting integral starts at 0 in both.)"""
     agent = agents.make(name, Scenario(), **({"force_bound": (400.0, 900.0)} if name == "fsmc" else {}))
     obs = np.concatenate([random_observations(300, seed=3), random_observations(100, seed=4, scale=30.0)])
     batch, _ = agent.predict(obs)
     batch_diag = agent.diagnostics
     assert batch.shape == (400, 2) and batch.dtype == np.float64
     for k in range(obs.shape[0]):
+        if name == "sta-smc":
+            agent.reset()
         single, state = agent.predict(obs[k])
         assert single.shape == (2,) and state is None
         np.testing.assert_allclose(single, batch[k], rtol=0, atol=1e-10)
@@ -199,20 +201,6 @@ def test_single_and_batch_predictions_agree(name):
     if name == "fsmc":  # the tight bounds exercised the fallback and both rule regimes in both paths
         assert 0 < batch_diag["fuzzy_fallback"].mean() < 1
     assert batch_diag["saturated"].any() and not batch_diag["saturated"].all()
-
-
-def test_predict_shapes_and_errors():
-    agent = agents.make("fsmc", Scenario())
-    obs = random_observations(3)
-    assert agent.predict(obs[:1])[0].shape == (1, 2)
-    assert agent.predict(obs[0].tolist())[0].shape == (2,)
-    assert agent.predict(obs[0].astype(np.float32))[0].shape == (2,)
-    state = ("anything",)
-    assert agent.predict(obs, state=state, episode_start=np.ones(3, bool), deterministic=True)[1] is state
-    with pytest.raises(ValueError):
-        agent.predict(np.zeros(20))
-    with pytest.raises(ValueError):
-        agent.predict(np.zeros((2, 3, OBS_SIZE)))
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -246,18 +234,6 @@ def test_gains_that_are_not_numbers_are_refused_by_name(gain, value):
     name = {"gamma": "fsmc", "phi": "bl-smc"}.get(gain, "smc")
     with pytest.raises(ValueError, match=rf"{gain} must be"):
         agents.make(name, Scenario(), **{gain: value})
-
-
-@pytest.mark.parametrize("A", [(90.0, -1.0), (0.0, 100.0), [[1.0, 0.0], [0.0, 0.0]], [[1.0, 3.0], [0.0, 1.0]],
-                               [[0.0, 1.0], [-1.0, 0.0]]])
-def test_a_gain_a_that_is_not_positive_definite_is_refused(A):
-    with pytest.raises(ValueError, match="A = .* is not positive definite"):
-        agents.make("ctc", Scenario(), A=A)
-
-
-def test_a_positive_definite_full_gain_a_is_accepted():
-    agent = agents.make("ctc", Scenario(), A=[[90.0, 20.0], [-10.0, 100.0]])  # s^T A s > 0, not symmetric
-    assert agent.A.tolist() == [[90.0, 20.0], [-10.0, 100.0]]
 
 
 def test_agents_read_only_a_nominal_spec():

@@ -97,7 +97,8 @@ def test_smc_with_k_zero_acts_as_ctc():
 def test_each_class_refuses_a_gain_a_that_is_not_positive_definite_naming_it(cls):
     """``A`` enters ``-A s`` (eq. 19): it must satisfy ``s^T A s > 0`` for ``s != 0``, i.e. its symmetric
     part ``(A + A^T) / 2`` positive definite, whatever its skew part."""
-    for A in ([[1.0, 3.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]], (1.0, -1e-3), (0.0, 1.0), [[1.0, 0.0], [0.0, 0.0]]):
+    for A in ([[1.0, 3.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]], (1.0, -1e-3), (0.0, 1.0), [[1.0, 0.0], [0.0, 0.0]],
+              [[0.0, 1.0], [-1.0, 0.0]]):
         with pytest.raises(ValueError, match=r"^A = .* is not positive definite"):
             build(cls, A=A)
     for A, sym_part in (([[1.0, 1.9], [0.0, 1.0]], [[1.0, 0.95], [0.95, 1.0]]),
@@ -191,13 +192,7 @@ def test_actions_are_the_clipped_torques_on_each_joint_in_each_direction(name):
             assert np.count_nonzero((v[:, j] > lo) & (v[:, j] < hi)) >= 3, (name, j, lo, hi)
     np.testing.assert_array_equal(batch, np.clip(v, -1.0, 1.0))
     np.testing.assert_array_equal(agent.diagnostics["saturated"], np.abs(u) > limits)
-    single = agents.make(name, sc)
-    for k in range(0, obs.shape[0], 7):
-        if name == "sta-smc":
-            single.reset()  # its integral starts at 0, as in the batch's first call
-        a, _ = single.predict(obs[k])
-        np.testing.assert_array_equal(a, batch[k])
-        np.testing.assert_array_equal(single.diagnostics["saturated"], np.abs(u[k]) > limits)
+    # (one observation equals its batch row: tests/test_agents.py::test_single_and_batch_predictions_agree)
 
 
 # ------------------------------------------------------------------ predict's interface
@@ -235,12 +230,20 @@ def test_list_and_float32_observations_act_as_the_float64_array():
     np.testing.assert_array_equal(agent.predict(ints[0].tolist())[0], agent.predict(ints[0].astype(float))[0])
 
 
-def test_predict_refuses_other_shapes_naming_the_shape():
-    agent = agents.make("ctc", SCENARIO)
-    for bad in (np.zeros(OBS_SIZE - 1), np.zeros((3, OBS_SIZE + 1)), np.zeros((2, 3, OBS_SIZE)), np.zeros(()),
-                np.zeros((OBS_SIZE, 1))):
-        with pytest.raises(ValueError, match=rf"observation has shape {re_shape(bad.shape)}; expected \({OBS_SIZE},\)"):
-            agent.predict(bad)
+@pytest.mark.parametrize("name", ["ctc", "sta-smc"])
+def test_predict_refuses_other_shapes_naming_the_shape(name):
+    """Before any predict, after a batch and after one observation (the super-twisting agent has a state
+    by then): the same refusal, naming the shape."""
+    agent = agents.make(name, SCENARIO)
+    for before in (None, observations(3), observations(1)[0]):
+        if before is not None:
+            agent.predict(before)
+        for bad in (np.zeros(OBS_SIZE - 1), np.zeros((3, OBS_SIZE + 1)), np.zeros((2, 3, OBS_SIZE)), np.zeros(()),
+                    np.zeros((OBS_SIZE, 1)), np.zeros((3, OBS_SIZE, OBS_SIZE))):
+            with pytest.raises(ValueError, match=rf"^observation has shape {re_shape(bad.shape)}; expected \({OBS_SIZE},\)"):
+                agent.predict(bad)
+        with pytest.raises(ValueError, match=r"^observation has shape \(\); expected"):
+            agent.predict(0.0)
 
 
 def re_shape(shape):
@@ -257,10 +260,29 @@ def test_diagnostics_are_empty_before_the_first_predict_and_shaped_after():
     assert d["saturated"].dtype == bool and d["fuzzy_fallback"].dtype == bool and d["s"].dtype == float
     np.testing.assert_array_equal(d["fuzzy_fallback"], np.zeros((5, 2), bool))
     agent.predict(obs[2])
-    d1 = agent.diagnostics
-    assert all(v.shape == (2,) for v in d1.values())
-    for key in agents.DIAGNOSTIC_KEYS:
-        np.testing.assert_allclose(d1[key], d[key][2], rtol=1e-12, atol=1e-9)
+    assert all(v.shape == (2,) for v in agent.diagnostics.values())
+    d["s"][:] = np.nan  # a copy: the agent's own record is not changed through it
+    assert np.isfinite(agent.diagnostics["s"]).all()
+
+
+@pytest.mark.parametrize("name", ["ctc", "fsmc", "sta-smc"])
+def test_a_refused_observation_changes_nothing(name):
+    """A predict that raises on a non-finite entry leaves the diagnostics and the super-twisting integral
+    of the last good predict as they were (one observation and a batch)."""
+    agent = agents.make(name, SCENARIO)
+    obs = observations(6)
+    bad = obs.copy()
+    bad[4, OBS_SLICES["de"].start] = np.nan
+    for good, refused in ((obs, bad), (obs[1], bad[4])):
+        agent.predict(good)
+        diagnostics = agent.diagnostics
+        integral = getattr(agent, "integral", None)
+        with pytest.raises(ValueError, match="not finite"):
+            agent.predict(refused)
+        for key, value in agent.diagnostics.items():
+            np.testing.assert_array_equal(value, diagnostics[key])
+        if integral is not None:
+            np.testing.assert_array_equal(agent.integral, integral)
 
 
 # ------------------------------------------------------------------ non-finite observations
@@ -547,18 +569,6 @@ def test_rules_and_consequents_keep_tuples_of_floats():
     r = Rule([Interval(0.0, 1.0), None, Interval(0.0, 2.0)], c)
     assert type(r.antecedents) is tuple and r.antecedents[1] is None
     assert r.strength((0.5, 99.0, 3.0)) == 0.0 and r.strength((0.5, 99.0, 1.0)) == 1.0
-
-
-def test_super_twisting_refuses_other_shapes_as_the_other_agents_do():
-    agent = sta_agent()
-    agent.predict(observations(3))
-    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE)), np.zeros(()), 0.0,
-                np.zeros((3, OBS_SIZE, OBS_SIZE))):
-        with pytest.raises(ValueError, match=r"^observation has shape"):
-            agent.predict(bad)
-    agent.predict(observations(1)[0])
-    with pytest.raises(ValueError, match=r"^observation has shape"):
-        agent.predict(np.zeros(OBS_SIZE - 1))
 
 
 def test_super_twisting_takes_the_period_of_an_object_holding_a_scenario():
