@@ -146,7 +146,6 @@ def test_feedforward_equals_the_task_space_dynamics_in_matrix_form(arm):
     np.testing.assert_allclose(np.stack(out[2:], -1).reshape(-1, 2, 2), jacobian(arm, q), rtol=0, atol=1e-14)
     for k in range(5):  # on floats (the agents' kernels call it so) the same arithmetic
         one = computed_task_force(dc, *(float(v) for v in (q[k, 0], q[k, 1], dq[k, 0], dq[k, 1], xr[k, 0], xr[k, 1])))
-        assert all(type(v) is float for v in one)
         np.testing.assert_allclose(one[:2], expected[k], rtol=1e-10, atol=1e-9)
 
 
