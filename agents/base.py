@@ -97,7 +97,8 @@ class TaskSpaceAgent:
         self._one = np.zeros((1, len(DIAGNOSTIC_KEYS), 2))  # the diagnostics row of a single observation
         self._out: np.ndarray | None = None  # the diagnostics of the last predict (one row: the single one)
         self._single = False  # whether the last predict was of a single observation
-        self._scratch = np.zeros((1, 2))  # the integral row of a law without one
+        self._rows = np.zeros((0, len(DIAGNOSTIC_KEYS), 2))  # the diagnostics rows of the last batch (reused)
+        self._zero_one, self._zeros = np.zeros((1, 2)), np.zeros((0, 2))  # the integral of a law without one
 
     # ------------------------------------------------------------------ interface
     @property
@@ -143,21 +144,24 @@ class TaskSpaceAgent:
             self._values = tuple(self.law_gains())
         n = obs.shape[0]
         v = self._integral_batch(obs, episode_start)
-        out, actions = np.empty((n, len(DIAGNOSTIC_KEYS), 2)), np.empty((n, 2))
+        out = self._rows if self._rows.shape[0] == n else np.empty((n, len(DIAGNOSTIC_KEYS), 2))
+        actions = np.empty((n, 2))
         if control_batch(self._arm, self._values, self._tables, obs, v, out, actions) >= 0:
             self._check_finite(obs)
-        self._out, self._single = out, False
+        self._out, self._rows, self._single = out, out, False
         self._keep_integral(v)
         return actions
 
     # ------------------------------------------------------------ the law's state (super-twisting's integral)
     def _integral_one(self, obs: np.ndarray, episode_start) -> np.ndarray:
-        """The integral row ``(1, 2)`` the law of one observation reads and advances (none here: scratch)."""
-        return self._scratch
+        """The integral row ``(1, 2)`` the law of one observation reads and advances (none here: zeros)."""
+        return self._zero_one
 
     def _integral_batch(self, obs: np.ndarray, episode_start) -> np.ndarray:
-        """The integral rows ``(N, 2)`` the law of a batch reads and advances (none here: scratch)."""
-        return np.zeros((obs.shape[0], 2))
+        """The integral rows ``(N, 2)`` the law of a batch reads and advances (none here: zeros, kept)."""
+        if self._zeros.shape[0] != obs.shape[0]:
+            self._zeros = np.zeros((obs.shape[0], 2))
+        return self._zeros
 
     def _keep_integral(self, v: np.ndarray) -> None:
         """Keep the integral the law advanced (after a successful predict)."""
