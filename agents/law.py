@@ -23,17 +23,26 @@ code         ``F_i``                                                            
 ``STA_SMC``  ``F_eq - k1 |s|^(1/2) sgn(s) + v``, ``v <- v - h k2 sgn(s)``            Levant 1993
 ===========  ====================================================================  ==============
 
-Named state. The gains are one :class:`Gains` record (they travel to the kernel as a plain tuple,
-which numba types fastest, and are named again there by ``Gains(*values)``); the nominal arm is a
-:class:`~fsmc_gym.model.ArmConstants`; the fuzzy rules are a ``(2, rules)``
-:func:`~agents.tsk.rule_table` (one system per task axis); the super-twisting integral is a row
-``v`` of two floats; the terms of the law are written into a row ``(len(DIAGNOSTIC_KEYS), 2)`` of
-the diagnostics array, one line per key of :data:`DIAGNOSTIC_KEYS` (index constants ``S``,
+Named state. The observation's entries the law reads are an :class:`Observed` record, the gains
+one :class:`Gains` record (it travels to the kernel as a plain tuple, which numba types fastest, and
+is named again there by ``Gains(*values)``), the nominal arm an
+:class:`~fsmc_gym.model.ArmConstants`, the fuzzy rules a ``(2, rules)`` :func:`~agents.tsk.rule_table`
+(one system per task axis), the super-twisting integral a pair ``(v_x, v_y)``. :func:`law` is a
+pure function of these to a :class:`Terms` record (the action, the terms of
+:data:`DIAGNOSTIC_KEYS`, the integral advanced); :func:`store` writes it into row ``k`` of the
+diagnostics array ``(N, len(DIAGNOSTIC_KEYS), 2)``, one line per key (index constants ``S``,
 ``XR_DDOT``, ... ``FUZZY_FALLBACK``; the two flags as 0.0 / 1.0).
 
-Entry points: :func:`control_one` (one observation ``(21,)``) and :func:`control_batch` (``(N, 21)``,
-a parallel loop of the same :func:`control`). Both first check that every entry the law reads is
-finite and write nothing when one is not (the caller names the entries: :mod:`agents.base`).
+Entry points: :func:`control_one` (one observation, as a ``(1, 21)`` block) and
+:func:`control_batch` (``(N, 21)``, a compiled loop of the same :func:`law`). Both first check that
+every entry the law reads is finite and write nothing when one is not (the caller names the
+entries: :mod:`agents.base`). The loop is sequential: with ``prange`` it ran 20x slower on the
+project's shared 2-core machine (thread start-up and contention against ~60 ns of work per row).
+
+Speed: the functions that take arrays (:func:`observed`, :func:`law`, :func:`axis_force`,
+:func:`fuzzy_force`, :func:`store`, :func:`agents.tsk.tsk_output`) are inlined by numba
+(``inline="always"``): an array passed to a compiled call costs an atomic reference count increment
+and decrement, ~25 ns a call, which doubled the cost of a row.
 """
 
 from __future__ import annotations
