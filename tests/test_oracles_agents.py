@@ -7,8 +7,8 @@ registry checks before it); ``clip(u / torque_limit, -1, 1)`` and ``|u| > torque
 from the law's own ``u`` on observations that saturate each joint in each direction; stable-baselines3's
 ``predict`` contract (``state`` returned as given, for every input form); the super-twisting
 integral ``v_(k+1) = v_k - h k2 sgn(s_k)`` (Levant 1993) stepped by hand, with its restarts, and its
-reaching-time bound against Moreno and Osorio's certificate written out entry by entry on a finer grid;
-the TSK engine against its two rules written out (eq. 35, 42-43) on samples, vectors and batches.
+reaching-time bound against Moreno and Osorio's certificate written out entry by entry on a finer grid.
+(The TSK engine's oracles are in tests/test_tsk.py.)
 """
 
 from __future__ import annotations
@@ -485,90 +485,6 @@ def test_reaching_time_bound_is_zero_at_the_origin_and_infinite_when_uncertified
     assert reaching_time_bound(2.0, 4.0, 1.0, 0.0, 0.0) == 0.0
     assert reaching_time_bound(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf  # Levant's hand choice: not certified
     assert bound_oracle(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf
-
-
-# ------------------------------------------------------------------ the TSK engine's forms
-def tsk_system(mf=None):
-    from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
-
-    first = ZShaped(-0.5, 1.5) if mf is None else mf
-    return TSKSystem([Rule((first, Interval(-2.0, 2.0), None), LinearConsequent(0.5, (0.0, 1.0, 0.0))),
-                      Rule((SShaped(-0.5, 1.5), None, Interval(-3.0, 3.0)), LinearConsequent(-1.0, (2.0, 0.0, 1.0)))],
-                     n_inputs=3)
-
-
-def zmf(s):
-    """E3's standard Z spline on [-0.5, 1.5], written piecewise."""
-    z = np.clip((np.asarray(s, dtype=float) + 0.5) / 2.0, 0.0, 1.0)
-    return np.where(z <= 0.5, 1 - 2 * z**2, 2 * (1 - z) ** 2)
-
-
-def tsk_oracle(s, fp, fn):
-    """The weighted average of the two rules above written out (eq. 35, 42-43)."""
-    f1 = zmf(s) * (np.abs(fp) <= 2.0)
-    f2 = (1 - zmf(s)) * (np.abs(fn) <= 3.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return (f1 * (0.5 + fp) + f2 * (-1.0 + 2 * s + fn)) / (f1 + f2), f1 + f2
-
-
-def test_tsk_evaluates_one_sample_a_vector_and_a_batch_of_any_shape_alike():
-    tsk = tsk_system()
-    rng = np.random.default_rng(2)
-    x = rng.uniform(-2.5, 3.5, (2, 4, 3))
-    y, w = tsk.evaluate(x)
-    ey, ew = tsk_oracle(x[..., 0], x[..., 1], x[..., 2])
-    assert y.shape == w.shape == (2, 4) and 0 < np.isnan(ey).sum() < 4  # some samples fire no rule
-    np.testing.assert_allclose(y, ey, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(w, ew, rtol=1e-12, atol=1e-12)
-    for idx in np.ndindex(2, 4):
-        sample = x[idx]
-        for form in (sample, tuple(float(v) for v in sample), list(sample.tolist())):
-            yk, wk = tsk.evaluate(form)
-            np.testing.assert_allclose(float(yk), ey[idx], rtol=1e-12, atol=1e-12)  # NaN where no rule fires
-            assert float(wk) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
-        assert sum(tsk.strengths(sample)) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
-    with pytest.raises(ValueError, match=r"^got 2 inputs, expected 3"):
-        tsk.evaluate((0.1, 0.2))
-    with pytest.raises(ValueError, match=r"^got 4 inputs, expected 3"):
-        tsk.evaluate([0.1, 0.2, 0.3, 0.4])
-    with pytest.raises(ValueError, match=r"^inputs have shape \(4, 2\); the last axis must be 3"):
-        tsk.evaluate(np.zeros((4, 2)))
-
-
-def test_tsk_where_no_rule_fires_is_nan_without_a_warning():
-    import warnings
-
-    tsk = tsk_system()
-    x = np.array([[0.0, 5.0, 5.0], [0.2, 0.1, 0.3], [2.0, 0.0, 9.0]])  # rows 0 and 2: no rule fires
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        y, w = tsk.evaluate(x)
-        yf, wf = tsk.evaluate(tuple(float(v) for v in x[0]))
-    assert np.isnan(y[[0, 2]]).all() and np.all(w[[0, 2]] == 0.0) and np.isfinite(y[1])
-    assert math.isnan(yf) and wf == 0.0
-
-
-def test_memberships_return_python_floats_for_numbers_and_arrays_for_arrays():
-    from agents.tsk import Interval, SShaped, ZShaped
-
-    for mf in (ZShaped(-1.0, 1.0), SShaped(-1.0, 1.0), Interval(-1.0, 1.0)):
-        for x in (0.3, 2, -5):
-            assert type(mf(x)) is float
-        out = mf([0.3, 2.0])
-        assert isinstance(out, np.ndarray) and out.shape == (2,) and out.dtype == float
-        assert out.tolist() == [mf(0.3), mf(2.0)]
-    point = Interval(1.0, 1.0)  # a degenerate interval is a crisp point
-    assert point(1.0) == 1.0 and point(1.0 + 1e-12) == 0.0
-
-
-def test_rules_and_consequents_keep_tuples_of_floats():
-    from agents.tsk import Interval, LinearConsequent, Rule
-
-    c = LinearConsequent(1, [2, 0, np.float32(3)])
-    assert c.a == (2.0, 0.0, 3.0) and all(type(v) is float for v in c.a) and c((1.0, 5.0, 2.0)) == 1 + 2 + 6
-    r = Rule([Interval(0.0, 1.0), None, Interval(0.0, 2.0)], c)
-    assert type(r.antecedents) is tuple and r.antecedents[1] is None
-    assert r.strength((0.5, 99.0, 3.0)) == 0.0 and r.strength((0.5, 99.0, 1.0)) == 1.0
 
 
 def test_super_twisting_takes_the_period_of_an_object_holding_a_scenario():

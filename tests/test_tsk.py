@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -224,13 +225,15 @@ def test_engine_batch_equals_scalar(x):
 def test_engine_validates_its_inputs():
     rule = Rule((ZShaped(-1, 1),), LinearConsequent(0.0, (1.0,)))
     tsk = TSKSystem([rule], 1)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^got 2 inputs, expected 1"):
         tsk.evaluate((1.0, 2.0))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^got 4 inputs, expected 1"):
+        tsk.strengths([0.1, 0.2, 0.3, 0.4])
+    with pytest.raises(ValueError, match=r"^inputs have shape \(3, 2\); the last axis must be 1"):
         tsk.evaluate(np.zeros((3, 2)))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^rule 0 has 1 antecedents, expected 2"):
         TSKSystem([rule], 2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="at least one rule"):
         TSKSystem([], 1)
     assert tsk.evaluate([0.0]) == (0.0, 0.5)  # a list of floats takes the scalar path
 
@@ -246,3 +249,72 @@ def test_a_membership_the_engine_cannot_encode_is_refused_by_name():
         Rule((ZShaped(-1, 1), Tent(0.0, 200.0), None), LinearConsequent(0.5, (1.0, -2.0, 0.25)))
     with pytest.raises(ValueError, match="3 coefficients, more than the 2 inputs"):
         Rule((ZShaped(-1, 1), None), LinearConsequent(0.5, (1.0, -2.0, 0.25)))
+
+
+# ---------------------------------------------------------------- the engine against a two-rule oracle
+def tsk_system():
+    return TSKSystem([Rule((ZShaped(-0.5, 1.5), Interval(-2.0, 2.0), None), LinearConsequent(0.5, (0.0, 1.0, 0.0))),
+                      Rule((SShaped(-0.5, 1.5), None, Interval(-3.0, 3.0)), LinearConsequent(-1.0, (2.0, 0.0, 1.0)))],
+                     n_inputs=3)
+
+
+def zmf(s):
+    """E3's standard Z spline on [-0.5, 1.5], written piecewise."""
+    z = np.clip((np.asarray(s, dtype=float) + 0.5) / 2.0, 0.0, 1.0)
+    return np.where(z <= 0.5, 1 - 2 * z**2, 2 * (1 - z) ** 2)
+
+
+def tsk_oracle(s, fp, fn):
+    """The weighted average of the two rules above written out (eq. 35, 42-43)."""
+    f1 = zmf(s) * (np.abs(fp) <= 2.0)
+    f2 = (1 - zmf(s)) * (np.abs(fn) <= 3.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (f1 * (0.5 + fp) + f2 * (-1.0 + 2 * s + fn)) / (f1 + f2), f1 + f2
+
+
+def test_tsk_evaluates_one_sample_a_vector_and_a_batch_of_any_shape_alike():
+    tsk = tsk_system()
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-2.5, 3.5, (2, 4, 3))
+    y, w = tsk.evaluate(x)
+    ey, ew = tsk_oracle(x[..., 0], x[..., 1], x[..., 2])
+    assert y.shape == w.shape == (2, 4) and 0 < np.isnan(ey).sum() < 4  # some samples fire no rule
+    np.testing.assert_allclose(y, ey, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(w, ew, rtol=1e-12, atol=1e-12)
+    for idx in np.ndindex(2, 4):
+        sample = x[idx]
+        for form in (sample, tuple(float(v) for v in sample), list(sample.tolist())):
+            yk, wk = tsk.evaluate(form)
+            np.testing.assert_allclose(float(yk), ey[idx], rtol=1e-12, atol=1e-12)  # NaN where no rule fires
+            assert float(wk) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
+        assert sum(tsk.strengths(sample)) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
+
+
+def test_tsk_where_no_rule_fires_is_nan_without_a_warning():
+    tsk = tsk_system()
+    x = np.array([[0.0, 5.0, 5.0], [0.2, 0.1, 0.3], [2.0, 0.0, 9.0]])  # rows 0 and 2: no rule fires
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        y, w = tsk.evaluate(x)
+        yf, wf = tsk.evaluate(tuple(float(v) for v in x[0]))
+    assert np.isnan(y[[0, 2]]).all() and np.all(w[[0, 2]] == 0.0) and np.isfinite(y[1])
+    assert math.isnan(yf) and wf == 0.0
+
+
+def test_memberships_return_python_floats_for_numbers_and_arrays_for_arrays():
+    for mf in (ZShaped(-1.0, 1.0), SShaped(-1.0, 1.0), Interval(-1.0, 1.0)):
+        for x in (0.3, 2, -5):
+            assert type(mf(x)) is float
+        out = mf([0.3, 2.0])
+        assert isinstance(out, np.ndarray) and out.shape == (2,) and out.dtype == float
+        assert out.tolist() == [mf(0.3), mf(2.0)]
+    point = Interval(1.0, 1.0)  # a degenerate interval is a crisp point
+    assert point(1.0) == 1.0 and point(1.0 + 1e-12) == 0.0
+
+
+def test_rules_and_consequents_keep_tuples_of_floats():
+    c = LinearConsequent(1, [2, 0, np.float32(3)])
+    assert c.a == (2.0, 0.0, 3.0) and all(type(v) is float for v in c.a) and c((1.0, 5.0, 2.0)) == 1 + 2 + 6
+    r = Rule([Interval(0.0, 1.0), None, Interval(0.0, 2.0)], c)
+    assert type(r.antecedents) is tuple and r.antecedents[1] is None
+    assert r.strength((0.5, 99.0, 3.0)) == 0.0 and r.strength((0.5, 99.0, 1.0)) == 1.0
