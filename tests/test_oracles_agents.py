@@ -7,8 +7,8 @@ registry checks before it); ``clip(u / torque_limit, -1, 1)`` and ``|u| > torque
 from the law's own ``u`` on observations that saturate each joint in each direction; stable-baselines3's
 ``predict`` contract (``state`` returned as given, for every input form); the super-twisting
 integral ``v_(k+1) = v_k - h k2 sgn(s_k)`` (Levant 1993) stepped by hand, with its restarts, and its
-reaching-time bound against Moreno and Osorio's certificate written out entry by entry on a finer grid;
-the TSK engine against its two rules written out (eq. 35, 42-43) on samples, vectors and batches.
+reaching-time bound against Moreno and Osorio's certificate written out entry by entry on a finer grid.
+(The TSK engine's oracles are in tests/test_tsk.py.)
 """
 
 from __future__ import annotations
@@ -97,7 +97,8 @@ def test_smc_with_k_zero_acts_as_ctc():
 def test_each_class_refuses_a_gain_a_that_is_not_positive_definite_naming_it(cls):
     """``A`` enters ``-A s`` (eq. 19): it must satisfy ``s^T A s > 0`` for ``s != 0``, i.e. its symmetric
     part ``(A + A^T) / 2`` positive definite, whatever its skew part."""
-    for A in ([[1.0, 3.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]], (1.0, -1e-3), (0.0, 1.0), [[1.0, 0.0], [0.0, 0.0]]):
+    for A in ([[1.0, 3.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]], (1.0, -1e-3), (0.0, 1.0), [[1.0, 0.0], [0.0, 0.0]],
+              [[0.0, 1.0], [-1.0, 0.0]]):
         with pytest.raises(ValueError, match=r"^A = .* is not positive definite"):
             build(cls, A=A)
     for A, sym_part in (([[1.0, 1.9], [0.0, 1.0]], [[1.0, 0.95], [0.95, 1.0]]),
@@ -191,13 +192,7 @@ def test_actions_are_the_clipped_torques_on_each_joint_in_each_direction(name):
             assert np.count_nonzero((v[:, j] > lo) & (v[:, j] < hi)) >= 3, (name, j, lo, hi)
     np.testing.assert_array_equal(batch, np.clip(v, -1.0, 1.0))
     np.testing.assert_array_equal(agent.diagnostics["saturated"], np.abs(u) > limits)
-    single = agents.make(name, sc)
-    for k in range(0, obs.shape[0], 7):
-        if name == "sta-smc":
-            single.reset()  # its integral starts at 0, as in the batch's first call
-        a, _ = single.predict(obs[k])
-        np.testing.assert_array_equal(a, batch[k])
-        np.testing.assert_array_equal(single.diagnostics["saturated"], np.abs(u[k]) > limits)
+    # (one observation equals its batch row: tests/test_agents.py::test_single_and_batch_predictions_agree)
 
 
 # ------------------------------------------------------------------ predict's interface
@@ -235,12 +230,20 @@ def test_list_and_float32_observations_act_as_the_float64_array():
     np.testing.assert_array_equal(agent.predict(ints[0].tolist())[0], agent.predict(ints[0].astype(float))[0])
 
 
-def test_predict_refuses_other_shapes_naming_the_shape():
-    agent = agents.make("ctc", SCENARIO)
-    for bad in (np.zeros(OBS_SIZE - 1), np.zeros((3, OBS_SIZE + 1)), np.zeros((2, 3, OBS_SIZE)), np.zeros(()),
-                np.zeros((OBS_SIZE, 1))):
-        with pytest.raises(ValueError, match=rf"observation has shape {re_shape(bad.shape)}; expected \({OBS_SIZE},\)"):
-            agent.predict(bad)
+@pytest.mark.parametrize("name", ["ctc", "sta-smc"])
+def test_predict_refuses_other_shapes_naming_the_shape(name):
+    """Before any predict, after a batch and after one observation (the super-twisting agent has a state
+    by then): the same refusal, naming the shape."""
+    agent = agents.make(name, SCENARIO)
+    for before in (None, observations(3), observations(1)[0]):
+        if before is not None:
+            agent.predict(before)
+        for bad in (np.zeros(OBS_SIZE - 1), np.zeros((3, OBS_SIZE + 1)), np.zeros((2, 3, OBS_SIZE)), np.zeros(()),
+                    np.zeros((OBS_SIZE, 1)), np.zeros((3, OBS_SIZE, OBS_SIZE))):
+            with pytest.raises(ValueError, match=rf"^observation has shape {re_shape(bad.shape)}; expected \({OBS_SIZE},\)"):
+                agent.predict(bad)
+        with pytest.raises(ValueError, match=r"^observation has shape \(\); expected"):
+            agent.predict(0.0)
 
 
 def re_shape(shape):
@@ -257,10 +260,29 @@ def test_diagnostics_are_empty_before_the_first_predict_and_shaped_after():
     assert d["saturated"].dtype == bool and d["fuzzy_fallback"].dtype == bool and d["s"].dtype == float
     np.testing.assert_array_equal(d["fuzzy_fallback"], np.zeros((5, 2), bool))
     agent.predict(obs[2])
-    d1 = agent.diagnostics
-    assert all(v.shape == (2,) for v in d1.values())
-    for key in agents.DIAGNOSTIC_KEYS:
-        np.testing.assert_allclose(d1[key], d[key][2], rtol=1e-12, atol=1e-9)
+    assert all(v.shape == (2,) for v in agent.diagnostics.values())
+    d["s"][:] = np.nan  # a copy: the agent's own record is not changed through it
+    assert np.isfinite(agent.diagnostics["s"]).all()
+
+
+@pytest.mark.parametrize("name", ["ctc", "fsmc", "sta-smc"])
+def test_a_refused_observation_changes_nothing(name):
+    """A predict that raises on a non-finite entry leaves the diagnostics and the super-twisting integral
+    of the last good predict as they were (one observation and a batch)."""
+    agent = agents.make(name, SCENARIO)
+    obs = observations(6)
+    bad = obs.copy()
+    bad[4, OBS_SLICES["de"].start] = np.nan
+    for good, refused in ((obs, bad), (obs[1], bad[4])):
+        agent.predict(good)
+        diagnostics = agent.diagnostics
+        integral = getattr(agent, "integral", None)
+        with pytest.raises(ValueError, match="not finite"):
+            agent.predict(refused)
+        for key, value in agent.diagnostics.items():
+            np.testing.assert_array_equal(value, diagnostics[key])
+        if integral is not None:
+            np.testing.assert_array_equal(agent.integral, integral)
 
 
 # ------------------------------------------------------------------ non-finite observations
@@ -463,123 +485,6 @@ def test_reaching_time_bound_is_zero_at_the_origin_and_infinite_when_uncertified
     assert reaching_time_bound(2.0, 4.0, 1.0, 0.0, 0.0) == 0.0
     assert reaching_time_bound(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf  # Levant's hand choice: not certified
     assert bound_oracle(1.5, 1.1, 1.0, 1.0, 0.3) == math.inf
-
-
-# ------------------------------------------------------------------ the TSK engine's forms and its fast path
-def tsk_system(mf=None):
-    from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
-
-    first = ZShaped(-0.5, 1.5) if mf is None else mf
-    return TSKSystem([Rule((first, Interval(-2.0, 2.0), None), LinearConsequent(0.5, (0.0, 1.0, 0.0))),
-                      Rule((SShaped(-0.5, 1.5), None, Interval(-3.0, 3.0)), LinearConsequent(-1.0, (2.0, 0.0, 1.0)))],
-                     n_inputs=3)
-
-
-def zmf(s):
-    """E3's standard Z spline on [-0.5, 1.5], written piecewise."""
-    z = np.clip((np.asarray(s, dtype=float) + 0.5) / 2.0, 0.0, 1.0)
-    return np.where(z <= 0.5, 1 - 2 * z**2, 2 * (1 - z) ** 2)
-
-
-def tsk_oracle(s, fp, fn):
-    """The weighted average of the two rules above written out (eq. 35, 42-43)."""
-    f1 = zmf(s) * (np.abs(fp) <= 2.0)
-    f2 = (1 - zmf(s)) * (np.abs(fn) <= 3.0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return (f1 * (0.5 + fp) + f2 * (-1.0 + 2 * s + fn)) / (f1 + f2), f1 + f2
-
-
-def test_tsk_evaluates_one_sample_a_vector_and_a_batch_of_any_shape_alike():
-    tsk = tsk_system()
-    rng = np.random.default_rng(2)
-    x = rng.uniform(-2.5, 3.5, (2, 4, 3))
-    y, w = tsk.evaluate(x)
-    ey, ew = tsk_oracle(x[..., 0], x[..., 1], x[..., 2])
-    assert y.shape == w.shape == (2, 4) and 0 < np.isnan(ey).sum() < 4  # some samples fire no rule
-    np.testing.assert_allclose(y, ey, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(w, ew, rtol=1e-12, atol=1e-12)
-    for idx in np.ndindex(2, 4):
-        sample = x[idx]
-        for form in (sample, tuple(float(v) for v in sample), list(sample.tolist())):
-            yk, wk = tsk.evaluate(form)
-            np.testing.assert_allclose(float(yk), ey[idx], rtol=1e-12, atol=1e-12)  # NaN where no rule fires
-            assert float(wk) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
-        assert sum(tsk.strengths(sample)) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
-    with pytest.raises(ValueError, match=r"^got 2 inputs, expected 3"):
-        tsk.evaluate((0.1, 0.2))
-    with pytest.raises(ValueError, match=r"^got 4 inputs, expected 3"):
-        tsk.evaluate([0.1, 0.2, 0.3, 0.4])
-    with pytest.raises(ValueError, match=r"^inputs have shape \(4, 2\); the last axis must be 3"):
-        tsk.evaluate(np.zeros((4, 2)))
-
-
-def test_tsk_where_no_rule_fires_is_nan_without_a_warning():
-    import warnings
-
-    tsk = tsk_system()
-    x = np.array([[0.0, 5.0, 5.0], [0.2, 0.1, 0.3], [2.0, 0.0, 9.0]])  # rows 0 and 2: no rule fires
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        y, w = tsk.evaluate(x)
-        yf, wf = tsk.evaluate(tuple(float(v) for v in x[0]))
-    assert np.isnan(y[[0, 2]]).all() and np.all(w[[0, 2]] == 0.0) and np.isfinite(y[1])
-    assert math.isnan(yf) and wf == 0.0
-
-
-def test_a_custom_membership_function_is_called_by_the_float_engine():
-    """A membership function that is not one of the engine's term functions (its ``term`` is its bound
-    ``degree``) is called by name in the flat float engine: both paths agree."""
-    from agents.tsk import MembershipFunction
-
-    class Triangle(MembershipFunction):
-        def degree(self, x, xp):
-            return xp.maximum(0.0 * x, 1.0 - xp.abs(x - 0.5))
-
-    tsk = tsk_system(Triangle())
-    for s in (-0.4, 0.0, 0.5, 1.2, 1.45):
-        x = (s, 0.3, -0.7)
-        y_floats, w_floats = tsk.evaluate_floats(x)
-        y_arrays, w_arrays = tsk.evaluate(np.array(x))
-        tri, smf = max(0.0, 1.0 - abs(s - 0.5)), 1.0 - float(zmf(s))
-        assert w_floats == pytest.approx(tri + smf, rel=1e-12)
-        assert float(w_arrays) == pytest.approx(tri + smf, rel=1e-12)
-        expected = (tri * (0.5 + 0.3) + smf * (-1.0 + 2 * s - 0.7)) / (tri + smf)
-        assert y_floats == pytest.approx(expected, rel=1e-12) and float(y_arrays) == pytest.approx(expected, rel=1e-12)
-
-
-def test_memberships_return_python_floats_for_numbers_and_arrays_for_arrays():
-    from agents.tsk import Interval, SShaped, ZShaped
-
-    for mf in (ZShaped(-1.0, 1.0), SShaped(-1.0, 1.0), Interval(-1.0, 1.0)):
-        for x in (0.3, 2, -5):
-            assert type(mf(x)) is float
-        out = mf([0.3, 2.0])
-        assert isinstance(out, np.ndarray) and out.shape == (2,) and out.dtype == float
-        assert out.tolist() == [mf(0.3), mf(2.0)]
-    point = Interval(1.0, 1.0)  # a degenerate interval is a crisp point
-    assert point(1.0) == 1.0 and point(1.0 + 1e-12) == 0.0
-
-
-def test_rules_and_consequents_keep_tuples_of_floats():
-    from agents.tsk import Interval, LinearConsequent, Rule
-
-    c = LinearConsequent(1, [2, 0, np.float32(3)])
-    assert c.a == (2.0, 0.0, 3.0) and all(type(v) is float for v in c.a) and c((1.0, 5.0, 2.0)) == 1 + 2 + 6
-    r = Rule([Interval(0.0, 1.0), None, Interval(0.0, 2.0)], c)
-    assert type(r.antecedents) is tuple and r.antecedents[1] is None
-    assert r.strength((0.5, 99.0, 3.0)) == 0.0 and r.strength((0.5, 99.0, 1.0)) == 1.0
-
-
-def test_super_twisting_refuses_other_shapes_as_the_other_agents_do():
-    agent = sta_agent()
-    agent.predict(observations(3))
-    for bad in (np.zeros((3, OBS_SIZE - 1)), np.zeros(OBS_SIZE - 1), np.zeros((2, 3, OBS_SIZE)), np.zeros(()), 0.0,
-                np.zeros((3, OBS_SIZE, OBS_SIZE))):
-        with pytest.raises(ValueError, match=r"^observation has shape"):
-            agent.predict(bad)
-    agent.predict(observations(1)[0])
-    with pytest.raises(ValueError, match=r"^observation has shape"):
-        agent.predict(np.zeros(OBS_SIZE - 1))
 
 
 def test_super_twisting_takes_the_period_of_an_object_holding_a_scenario():

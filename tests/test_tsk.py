@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -11,7 +12,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from agents.base import smooth_sign
-from fsmc_gym.elementwise import ARRAYS, FLOATS
 from agents.fuzzy_smc import fuzzy_smc_axis
 from agents.tsk import Interval, LinearConsequent, Rule, SShaped, TSKSystem, ZShaped
 
@@ -189,11 +189,21 @@ def test_fuzzy_smc_falls_back_to_the_clipped_closed_form(f_eq, expected, fallbac
     import agents
     from fsmc_gym import Scenario
 
+    from agents.law import axis_force
+
     agent = agents.make("fsmc", Scenario(), force_bound=(150.0, 3000.0))
-    for xp, s, fe in ((FLOATS, 0.2, f_eq), (ARRAYS, np.array([0.2]), np.array([f_eq]))):
-        f, used = agent._axis_force(0, s, fe, xp)
-        assert np.all(used == fallback)
-        np.testing.assert_allclose(f, expected, rtol=1e-12)
+    f, used, _ = axis_force(agent.law_gains(), agent.tsk[0].table, 0, 0.2, f_eq, 0.0)
+    assert used == fallback
+    assert f == pytest.approx(expected, rel=1e-12)
+    obs = np.zeros((1, 21))  # the same through predict: s_x = 0.2 (e' = 0.2), q2 = 1 rad
+    obs[0, 1], obs[0, 10] = 1.0, 0.2
+    agent.predict(obs)
+    d = agent.diagnostics
+    f_eq = d["F_hat"][0, 0] - 90.0 * 0.2  # A = diag(90, 100), s_y = 0
+    candidates_in = abs(f_eq + 100.0) <= 150.0 and abs(f_eq - 100.0) <= 150.0
+    assert d["fuzzy_fallback"][0, 0] == (not candidates_in)
+    expected = np.clip(f_eq - 64.0, -150.0, 150.0) if not candidates_in else f_eq - 64.0
+    assert d["F"][0, 0] == pytest.approx(expected, rel=1e-12, abs=1e-9)
 
 
 # ---------------------------------------------------------------- engine mechanics
@@ -215,38 +225,96 @@ def test_engine_batch_equals_scalar(x):
 def test_engine_validates_its_inputs():
     rule = Rule((ZShaped(-1, 1),), LinearConsequent(0.0, (1.0,)))
     tsk = TSKSystem([rule], 1)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^got 2 inputs, expected 1"):
         tsk.evaluate((1.0, 2.0))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^got 4 inputs, expected 1"):
+        tsk.strengths([0.1, 0.2, 0.3, 0.4])
+    with pytest.raises(ValueError, match=r"^inputs have shape \(3, 2\); the last axis must be 1"):
         tsk.evaluate(np.zeros((3, 2)))
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"^rule 0 has 1 antecedents, expected 2"):
         TSKSystem([rule], 2)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="at least one rule"):
         TSKSystem([], 1)
     assert tsk.evaluate([0.0]) == (0.0, 0.5)  # a list of floats takes the scalar path
 
 
-@settings(max_examples=100, deadline=None)
-@given(x=st.tuples(st.floats(-3, 3), finite, finite))
-def test_float_engine_is_flat_and_equals_the_array_path_bitwise(x):
-    """evaluate_floats is one flat function (no call per rule or membership: only xp's clip) that runs
-    the array path's operations, so the two agree to the last bit on finite inputs; a membership
-    without a term function is called, with the same result."""
+def test_a_membership_the_engine_cannot_encode_is_refused_by_name():
+    """The compiled engine reads Z, S and interval memberships from a rule table; another kind (here a
+    subclass of Interval with its own shape) is refused when the rule is built, naming the antecedent."""
 
-    class Tent(Interval):  # a membership function of its own: degree() only, no term()
-        def degree(self, x, xp):
-            return xp.maximum(0.0, 1.0 - abs(x) / self.hi)
+    class Tent(Interval):
+        pass
 
-        def term(self):
-            return self.degree, ()
+    with pytest.raises(TypeError, match=r"antecedent 1 is a Tent; the engine takes ZShaped, SShaped, Interval"):
+        Rule((ZShaped(-1, 1), Tent(0.0, 200.0), None), LinearConsequent(0.5, (1.0, -2.0, 0.25)))
+    with pytest.raises(ValueError, match="3 coefficients, more than the 2 inputs"):
+        Rule((ZShaped(-1, 1), None), LinearConsequent(0.5, (1.0, -2.0, 0.25)))
 
-    box = Interval(-500.0, 500.0)
-    for tsk in (fuzzy_smc_axis(0.5, 3000.0), fuzzy_smc_axis(1.7, 150.0),
-                TSKSystem([Rule((ZShaped(-1, 1), box, None), LinearConsequent(0.5, (1.0, -2.0, 0.25))),
-                           Rule((SShaped(-1, 1), None, Tent(0.0, 200.0)), LinearConsequent(-3.0, (0.0, 1.0, 1.0))),
-                           Rule((None, None, None), LinearConsequent(7.0))], 3)):
-        names = set(tsk.evaluate_floats.__code__.co_names)
-        assert not names & {"spline_degree", "interval_degree", "degree", "strength"}, names
-        y, total = tsk.evaluate_floats(x)
-        ya, ta = tsk.evaluate(np.array([x]))
-        assert total == ta[0] and (y == ya[0] or (math.isnan(y) and math.isnan(ya[0])))
+
+# ---------------------------------------------------------------- the engine against a two-rule oracle
+def tsk_system():
+    return TSKSystem([Rule((ZShaped(-0.5, 1.5), Interval(-2.0, 2.0), None), LinearConsequent(0.5, (0.0, 1.0, 0.0))),
+                      Rule((SShaped(-0.5, 1.5), None, Interval(-3.0, 3.0)), LinearConsequent(-1.0, (2.0, 0.0, 1.0)))],
+                     n_inputs=3)
+
+
+def zmf(s):
+    """E3's standard Z spline on [-0.5, 1.5], written piecewise."""
+    z = np.clip((np.asarray(s, dtype=float) + 0.5) / 2.0, 0.0, 1.0)
+    return np.where(z <= 0.5, 1 - 2 * z**2, 2 * (1 - z) ** 2)
+
+
+def tsk_oracle(s, fp, fn):
+    """The weighted average of the two rules above written out (eq. 35, 42-43)."""
+    f1 = zmf(s) * (np.abs(fp) <= 2.0)
+    f2 = (1 - zmf(s)) * (np.abs(fn) <= 3.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (f1 * (0.5 + fp) + f2 * (-1.0 + 2 * s + fn)) / (f1 + f2), f1 + f2
+
+
+def test_tsk_evaluates_one_sample_a_vector_and_a_batch_of_any_shape_alike():
+    tsk = tsk_system()
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-2.5, 3.5, (2, 4, 3))
+    y, w = tsk.evaluate(x)
+    ey, ew = tsk_oracle(x[..., 0], x[..., 1], x[..., 2])
+    assert y.shape == w.shape == (2, 4) and 0 < np.isnan(ey).sum() < 4  # some samples fire no rule
+    np.testing.assert_allclose(y, ey, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(w, ew, rtol=1e-12, atol=1e-12)
+    for idx in np.ndindex(2, 4):
+        sample = x[idx]
+        for form in (sample, tuple(float(v) for v in sample), list(sample.tolist())):
+            yk, wk = tsk.evaluate(form)
+            np.testing.assert_allclose(float(yk), ey[idx], rtol=1e-12, atol=1e-12)  # NaN where no rule fires
+            assert float(wk) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
+        assert sum(tsk.strengths(sample)) == pytest.approx(ew[idx], rel=1e-12, abs=1e-15)
+
+
+def test_tsk_where_no_rule_fires_is_nan_without_a_warning():
+    tsk = tsk_system()
+    x = np.array([[0.0, 5.0, 5.0], [0.2, 0.1, 0.3], [2.0, 0.0, 9.0]])  # rows 0 and 2: no rule fires
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        y, w = tsk.evaluate(x)
+        yf, wf = tsk.evaluate(tuple(float(v) for v in x[0]))
+    assert np.isnan(y[[0, 2]]).all() and np.all(w[[0, 2]] == 0.0) and np.isfinite(y[1])
+    assert math.isnan(yf) and wf == 0.0
+
+
+def test_memberships_return_python_floats_for_numbers_and_arrays_for_arrays():
+    for mf in (ZShaped(-1.0, 1.0), SShaped(-1.0, 1.0), Interval(-1.0, 1.0)):
+        for x in (0.3, 2, -5):
+            assert type(mf(x)) is float
+        out = mf([0.3, 2.0])
+        assert isinstance(out, np.ndarray) and out.shape == (2,) and out.dtype == float
+        assert out.tolist() == [mf(0.3), mf(2.0)]
+    point = Interval(1.0, 1.0)  # a degenerate interval is a crisp point
+    assert point(1.0) == 1.0 and point(1.0 + 1e-12) == 0.0
+
+
+def test_rules_and_consequents_keep_tuples_of_floats():
+    c = LinearConsequent(1, [2, 0, np.float32(3)])
+    assert c.a == (2.0, 0.0, 3.0) and all(type(v) is float for v in c.a) and c((1.0, 5.0, 2.0)) == 1 + 2 + 6
+    r = Rule([Interval(0.0, 1.0), None, Interval(0.0, 2.0)], c)
+    assert type(r.antecedents) is tuple and r.antecedents[1] is None
+    assert r.strength((0.5, 99.0, 3.0)) == 0.0 and r.strength((0.5, 99.0, 1.0)) == 1.0
