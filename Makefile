@@ -5,9 +5,19 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench setup clean mutation
+.PHONY: run test bench setup clean mutation browser typecheck
 
-setup: $(STAMP)
+setup: $(STAMP) browser
+
+# A headless browser for the leaderboard page's test (tests/test_leaderboard_page.py): Debian's chromium and
+# chromium-driver, installed once where apt-get is available and we are root; elsewhere nothing, quietly
+# (the test then skips and says why).
+browser:
+	@if command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1; then :; \
+	elif command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null \
+		|| echo "make browser: could not install chromium (the browser test will skip)"; \
+	fi
 
 # torch's CPU wheel first (a plain torch requirement resolves to a multi-GB CUDA build here),
 # then the project with all its extras, editable.
@@ -22,13 +32,21 @@ run: $(STAMP)
 	$(VENV)/bin/fsmc-gym reproduce --out out/reproduction
 	$(VENV)/bin/fsmc-gym leaderboard --quick --workers 2 --out out/leaderboard
 
-test: $(STAMP)
+test: $(STAMP) browser
 	$(PY) -m pytest -n 2 -q tests
 
 # Mutation testing of the core (not part of `make test`): the score per module and the wall time (< 30 min
 # on 2 cores; results cached in mutants/, survivors explained in tests/MUTANTS.md)
 mutation: $(STAMP)
 	$(PY) tools/mutation.py
+
+# Static type check of the typed public API of the board's page, the extras and the outside agents
+# (py.typed ships in fsmc_gym and agents); not part of `make test` (a cold mypy run takes a minute here).
+TYPED := agents/external.py agents/registry.py fsmc_gym/experiments/extras.py fsmc_gym/experiments/leaderboard/columns.py \
+	fsmc_gym/experiments/leaderboard/webpage.py fsmc_gym/experiments/leaderboard/config.py \
+	fsmc_gym/experiments/leaderboard/report.py fsmc_gym/experiments/leaderboard/run.py fsmc_gym/experiments/leaderboard/jobs.py
+typecheck: $(STAMP)
+	$(VENV)/bin/mypy --follow-imports=silent --ignore-missing-imports $(TYPED)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_env.py

@@ -23,7 +23,8 @@ Gains: ``configs/agents/<name>.yaml`` (Table 2), each overridable by keyword in 
 
 from agents.base import DIAGNOSTIC_KEYS, TaskSpaceAgent, smooth_sign
 from agents.fuzzy_smc import FuzzySMC
-from agents.registry import AgentConfigError, available, load_config, make, register
+from agents import external
+from agents.registry import AgentConfigError, available, exists, is_outside, load_config, make, register
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
 from agents.super_twisting import SuperTwistingSMC
 from fsmc_gym.resources import model_dir
@@ -52,4 +53,4 @@ register("ppo-residual", _learned("ppo-residual", "ResidualPPOAgent"))
 
 __all__ = ["AgentConfigError", "BoundaryLayerSMC", "ComputedTorqueControl", "DIAGNOSTIC_KEYS", "FuzzySMC",
            "PAPER_CONTROLLERS", "SlidingModeControl", "SuperTwistingSMC", "TaskSpaceAgent", "available",
-           "load_config", "make", "register", "smooth_sign"]
+           "exists", "external", "is_outside", "load_config", "make", "register", "smooth_sign"]

@@ -5,6 +5,8 @@ controller kind: ``ctc``, ``smc``, ``bl-smc``, ``fsmc``, ``sta-smc``), optional 
 whose keys it overrides, e.g. ``table2``, the paper's Table 2) and the gains of the kind. Keyword
 overrides replace gains: ``agents.make("bl-smc", env, phi=(0.15, 0.05))``. Other agents join with
 :func:`register`; the learned ones (``ppo``, ``ppo-residual``) are registered by :mod:`agents`.
+Agents from outside the package (:mod:`agents.external`): an import spec ``"mypkg.mymodule:MyAgent"``
+or an entry point of the group ``fsmc_gym.agents``, built as ``MyAgent(env, **overrides)``.
 """
 
 from __future__ import annotations
@@ -16,12 +18,13 @@ from typing import Any, Callable
 from fsmc_gym.config import At, ConfigError, choice, nonnegative, optional, pair, positive, read_yaml, real
 from fsmc_gym.resources import AGENT_CONFIG_DIR
 
+from agents import external
 from agents.base import TaskSpaceAgent
 from agents.fuzzy_smc import FuzzySMC
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
 from agents.super_twisting import SuperTwistingSMC
 
-__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "load_config", "make", "register"]
+__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "exists", "is_outside", "load_config", "make", "register"]
 
 CONFIG_DIR = AGENT_CONFIG_DIR
 KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in
@@ -75,13 +78,19 @@ def check_gains(data: dict, at: At) -> dict:
     return {key: GAIN_CHECKS[key](value, at / key) if key in GAIN_CHECKS else value for key, value in data.items()}
 
 
-def _path(name: str | Path) -> Path:
+def _find(name: str | Path) -> Path | None:
+    """The gain file ``name`` names (a path to one, or a name in :data:`CONFIG_DIR`), or ``None``."""
     p = Path(name)
     if p.suffix in (".yaml", ".yml") and p.is_file():
         return p
     named = CONFIG_DIR / f"{name}.yaml"
-    if named.is_file():
-        return named
+    return named if named.is_file() else None
+
+
+def _path(name: str | Path) -> Path:
+    found = _find(name)
+    if found is not None:
+        return found
     raise AgentConfigError(f"no agent {str(name)!r}: neither a gain file nor a name in {CONFIG_DIR}; "
                            f"available: {available()}")
 
@@ -108,8 +117,9 @@ def register(name: str, factory: Callable[..., Any]) -> None:
 
 
 def available() -> list[str]:
-    """The names :func:`make` accepts: gain files with an ``agent`` kind, and registered agents."""
-    names = set(_FACTORIES)
+    """The names :func:`make` accepts: gain files with an ``agent`` kind, registered agents and the
+    entry points of the group ``fsmc_gym.agents`` (import specs ``module:Class`` are accepted too)."""
+    names = set(_FACTORIES) | set(external.entry_points())
     for path in CONFIG_DIR.glob("*.yaml"):
         if path.stem.startswith("ppo"):
             continue
@@ -121,11 +131,69 @@ def available() -> list[str]:
     return sorted(names)
 
 
+def _outside(name: str) -> Any | None:
+    """The class or factory of an agent from outside the package (:mod:`agents.external`), or ``None``."""
+    if name in _FACTORIES or _find(name) is not None:
+        return None
+    try:
+        return external.resolve(name)
+    except external.ExternalAgentError as exc:
+        raise AgentConfigError(str(exc)) from None
+
+
+def is_outside(name: str) -> bool:
+    """Whether ``name`` is an agent from outside the package (an import spec, an entry point's name)."""
+    return _outside(name) is not None
+
+
+def exists(name: str) -> bool:
+    """Whether :func:`make` knows ``name``: one of :func:`available`, or an import spec that imports
+    (:class:`AgentConfigError`, naming it, when it does not)."""
+    return name in available() or is_outside(name)
+
+
+def _accepted(target: Any) -> set[str] | None:
+    """The keywords ``target(env, **kw)`` takes (``None``: any, it has ``**kwargs``)."""
+    params = list(inspect.signature(target).parameters.values())[1:]  # the first one is the env
+    if any(p.kind is p.VAR_KEYWORD for p in params):
+        return None
+    return {p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+
+
+def _make_outside(name: str, target: Any, env: Any, overrides: dict) -> Any:
+    """``target(env, **overrides)``, its keywords checked first; the result must have ``predict``."""
+    try:
+        accepted = _accepted(target)
+    except (TypeError, ValueError):  # no signature to read (a builtin): the call below checks
+        accepted = None
+    if accepted is not None and set(overrides) - accepted:
+        raise AgentConfigError(f"agent {name!r} takes no parameter(s) {sorted(set(overrides) - accepted)}; "
+                               f"it takes {sorted(accepted)}")
+    try:
+        agent = target(env, **overrides)
+    except (TypeError, ValueError) as exc:
+        given = f" with {sorted(overrides)}" if overrides else ""
+        raise AgentConfigError(f"agent {name!r}: building it from the env{given} failed: {exc}") from None
+    if not callable(getattr(agent, "predict", None)):
+        raise AgentConfigError(f"agent {name!r}: the {type(agent).__name__} it builds has no predict(observation, "
+                               "state=None, episode_start=None, deterministic=False) method")
+    try:
+        agent.config_name = str(name)
+    except AttributeError:  # __slots__ or a read-only attribute: the name is a convenience only
+        pass
+    return agent
+
+
 def make(name: str, env: Any, **overrides: Any):
     """The agent ``name`` for ``env`` (a TaskSpaceTwoLink env or a Scenario), gains from its
-    gain file, each overridable by keyword (``lam``, ``K``, ``A``, ``phi``, ``gamma``, ...)."""
+    gain file, each overridable by keyword (``lam``, ``K``, ``A``, ``phi``, ``gamma``, ...); or an
+    agent from outside the package (``"mypkg.mymodule:MyAgent"``, an entry point's name), built as
+    ``MyAgent(env, **overrides)``."""
     if name in _FACTORIES:
         return _FACTORIES[name](env, **overrides)
+    target = _outside(name)
+    if target is not None:
+        return _make_outside(name, target, env, overrides)
     config = load_config(name)
     kind = config.pop("agent", None)
     if kind not in KINDS:

@@ -23,6 +23,8 @@ from fsmc_gym.observation import OBS_FIELDS, OBS_SIZE, OBS_SLICES, unpack
 from fsmc_gym.scenario import Scenario, ScenarioError, load_scenario
 
 __version__ = "0.1.0"
+"""The package version, written here only: pyproject.toml reads it (``[tool.setuptools.dynamic]``, a literal
+setuptools reads without importing the package), ``fsmc-gym --version`` prints it, the board stamps it."""
 ENV_ID = "TaskSpaceTwoLink-v0"
 MAX_EPISODE_STEPS = 10_000
 """The default scenario's ``horizon / control_period`` (10 s / 1 ms), carried by the registered spec."""

@@ -3,8 +3,9 @@
 The command line sits in the experiments layer, above the agents and the environment core. Only
 ``train`` defers its import (stable-baselines3 and torch take seconds), so ``--help`` stays quick.
 
-Every expected error (a bad value, a missing or unwritable file or folder, a bad config) ends the
-command with a one-line message naming the bad value and exit status 2. A leaderboard stopped by
+Every expected error (a bad value, a missing or unwritable file or folder, a bad config, an optional
+extra the command needs: :mod:`.extras`) ends the command with a one-line message naming the bad value
+(or the extra to install) and exit status 2. ``fsmc-gym --version`` prints the package version. A leaderboard stopped by
 SIGINT or SIGTERM keeps its finished cells, says so in one line and exits with 130 or 143.
 """
 
@@ -20,9 +21,11 @@ from pathlib import Path
 import gymnasium as gym
 
 import agents
+import fsmc_gym
 from fsmc_gym.evaluation import run_episode
 from fsmc_gym.experiments.animation import render_episode
 from fsmc_gym.experiments.executors import EXECUTORS, make_executor
+from fsmc_gym.experiments.extras import MissingExtra, extra_of_error, require
 from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, LeaderboardInterrupted, run_leaderboard
 from fsmc_gym.experiments.reproduction import reproduce
 from fsmc_gym.metrics import METRICS, require_metric_window
@@ -117,12 +120,29 @@ def cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _agent_gains(args: argparse.Namespace) -> dict[str, str]:
+    """``--agent-gains FILE`` as ``{agent: FILE}``: the gains of the one ``--agent``."""
+    if args.agent_gains is None:
+        return {}
+    if len(args.agent or []) != 1:
+        raise CommandError(f"--agent-gains {args.agent_gains!r}: give exactly one --agent whose gains it holds "
+                           f"(got {len(args.agent or [])})")
+    return {args.agent[0]: args.agent_gains}
+
+
 def cmd_leaderboard(args: argparse.Namespace) -> int:
+    gains = _agent_gains(args)
+    if args.agent and os.getcwd() not in sys.path:
+        # your own agent's module from the folder you run in (as `python -m` would find it); appended, so
+        # that a local folder never hides an installed package; spawned workers inherit sys.path
+        sys.path.append(os.getcwd())
     executor = make_executor("ray", address=args.ray_address) if args.executor == "ray" else None
     try:
-        run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, _output_folder(args.out),
-                        quick=args.quick, workers=args.workers, progress=not args.no_progress, split=args.split,
-                        executor=executor)
+        summary = run_leaderboard(Path(args.config) if args.config else DEFAULT_CONFIG, _output_folder(args.out),
+                                  quick=args.quick, workers=args.workers, progress=not args.no_progress,
+                                  split=args.split, executor=executor, agents=args.agent or (), agent_gains=gains)
+        for note in summary["notes"]:
+            print(f"fsmc-gym leaderboard: {note}", file=sys.stderr)
     except LeaderboardInterrupted as stop:
         print(f"fsmc-gym leaderboard: {stop}", file=sys.stderr)
         return stop.exit_code
@@ -155,6 +175,8 @@ def _executor_options(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    require("fsmc-gym render", "pygame")  # the env's frames
+    require("fsmc-gym render", "PIL")  # the GIF (Pillow, with the plots extra)
     render_episode(args.agent, _output_file(args.out), scenario=args.scenario, backend=args.backend,
                    horizon=args.horizon, seed=args.seed, path=args.path)
     return 0
@@ -162,6 +184,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="fsmc-gym", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"%(prog)s {fsmc_gym.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("evaluate", help="run an agent on a scenario and print its episode metrics")
@@ -202,6 +225,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the held-out split to evaluate: test (the reported board) or validation (selection, tuning)")
     p.add_argument("--workers", type=_positive_int, default=1, help="parallel worker processes")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--agent", action="append", default=None, metavar="SPEC",
+                   help="add an agent to the board: your own class as module:Class (found from the current "
+                        "folder or installed), an entry point of group fsmc_gym.agents, or a registered name; "
+                        "repeatable (docs/own-agent.md)")
+    p.add_argument("--agent-gains", default=None, metavar="YAML",
+                   help="the keyword arguments the one --agent is built with (a YAML mapping)")
     _executor_options(p)
     p.set_defaults(func=cmd_leaderboard)
 
@@ -265,6 +294,15 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except MissingExtra as exc:  # an optional extra the command needs, named before any work
+        print(str(exc), file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as exc:  # a deferred import of an extra's module: name the extra
+        module = extra_of_error(exc)
+        if module is None:  # a missing core dependency, or a bug: not an extra to install
+            raise
+        print(str(MissingExtra(f"fsmc-gym {args.command}", module)), file=sys.stderr)
+        return 2
     except (ValueError, KeyError, OSError) as exc:  # OSError: a missing, unreadable or unwritable file or folder
         print(f"fsmc-gym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2

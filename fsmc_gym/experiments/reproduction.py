@@ -20,10 +20,12 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 
+from fsmc_gym.experiments.extras import missing, skipped
 from fsmc_gym.experiments.paper import PAPER_ERROR_UNIT, STABILITY_COLUMNS, format_table, run_paper_controllers
 from fsmc_gym.files import json_default
 from fsmc_gym.metrics import METRICS, settle_window
@@ -200,10 +202,11 @@ def _save(fig, path: Path) -> Path:
 
 
 def reproduce(out: Path, horizon: float = 10.0, backend: str = "analytic") -> list[dict]:
-    """Run, draw and tabulate; print the tables; returns the rows (without their runs)."""
+    """Run, tabulate and draw (the figures need the plots extra: without it one line says so); print the
+    tables; returns the rows (without their runs)."""
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     rows = run(horizon, backend=backend)
-    figures(rows, out)
     text = ("# The paper's three simulation steps on our paper scenario\n\n"
             f"Horizon {horizon} s, metrics after the {SETTLE:g} s settle window; the paper's figures in "
             "parentheses.\n\n"
@@ -212,5 +215,10 @@ def reproduce(out: Path, horizon: float = 10.0, backend: str = "analytic") -> li
     plain = [{k: v for k, v in r.items() if k != "run"} for r in rows]
     (out / "table.json").write_text(json.dumps(plain, indent=1, default=json_default))
     print(text)
-    print(f"figures and tables written to {out}/")
+    if missing("matplotlib"):  # the tables are the result; the figures need the plots extra
+        print(f"fsmc-gym reproduce: {skipped('the figures', 'matplotlib')}", file=sys.stderr)
+        print(f"tables written to {out}/")
+    else:
+        figures(rows, out)
+        print(f"figures and tables written to {out}/")
     return plain

@@ -7,7 +7,9 @@ module         holds
 ``cells``      the (agent, scenario, seed) cells, their keys (fingerprints) and their checked storage
 ``jobs``       the cells of one (agent, scenario) run at once; worker processes; signals
 ``ranking``    aggregation over seeds and scenarios, Student t intervals, the ranking rule
+``columns``    a column of the board's tables: header, cell text, sort key
 ``report``     ``leaderboard.md``, ``.csv``, ``.json``
+``webpage``    ``leaderboard.html``: sortable tables, hoverable Pareto plots (plotly), trace links
 ``plots``      the figures (matplotlib)
 ``run``        :func:`run_leaderboard`: lock the folder, compute the missing cells, write the board
 =============  ===================================================================================

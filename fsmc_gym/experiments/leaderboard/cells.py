@@ -76,9 +76,17 @@ def is_stochastic(sc: Scenario) -> bool:
     return bool(sc.randomize) or noise or dist or sc.reference.get("type") == "random"
 
 
-def agent_fingerprint(agent: str) -> Any:
+def agent_fingerprint(agent: str, gains: dict | None = None) -> Any:
     """What an agent's behaviour depends on: its gain file (merged) or, for a learned agent, every
-    file of its model folder and the fuzzy SMC's gains it may build on."""
+    file of its model folder and the fuzzy SMC's gains it may build on; for an agent from outside the
+    package (:mod:`agents.external`), its module's source; and the board's ``gains`` for it, if any."""
+    base = _agent_fingerprint(agent)
+    return {"agent": base, "gains": gains} if gains else base
+
+
+def _agent_fingerprint(agent: str) -> Any:
+    if agents.is_outside(agent):
+        return agents.external.fingerprint(agent)
     try:
         return agents.load_config(agent)
     except ValueError:
@@ -105,7 +113,8 @@ def cells_of(cfg: LeaderboardConfig, code: str | None = None) -> list[Cell]:
     """Every (agent, scenario, seed) cell of the config, each with the key of what it depends on
     (deterministic scenarios: the first seed only, since every seed gives the identical episode)."""
     code = code_fingerprint() if code is None else code
-    agent_keys = {agent: stable_hash(agent_fingerprint(agent)) for agent in cfg.agents}  # model files read once
+    agent_keys = {agent: stable_hash(agent_fingerprint(agent, cfg.agent_gains.get(agent)))  # model files read once
+                  for agent in cfg.agents}
     cells = []
     for scenario_name in cfg.scenarios:
         sc = cfg.scenario(scenario_name)

@@ -3,7 +3,9 @@
 ======================  ==========================================================================
 key                     meaning
 ======================  ==========================================================================
-``agents``              registered agent names (``agents.available()``), a non-empty list
+``agents``              registered agent names (``agents.available()``: gain files, learned agents, entry
+                        points of the group ``fsmc_gym.agents``) or import specs ``mypkg.mymodule:MyAgent``
+                        of agents from outside the package (docs/own-agent.md), a non-empty list
 ``splits``              the held-out protocol: ``training``, ``validation`` and ``test``, each a mapping
                         ``{scenarios: [...], seeds: [first, last]}`` (an inclusive seed range); the
                         three ranges must be disjoint. The board evaluates one split (``test`` by
@@ -24,6 +26,10 @@ key                     meaning
                         runs the validation split's own)
 ======================  ==========================================================================
 
+Beside the file, :func:`load_config` takes ``extra_agents`` (added to the board's agents:
+``fsmc-gym leaderboard --agent SPEC``) and ``agent_gains`` (``{agent: gains YAML}``: ``--agent-gains``),
+the keyword arguments the agent is built with (``agents.make(agent, env, **gains)``).
+
 Every bad value raises :class:`LeaderboardError` naming the file and the key, through the shared
 checkers of :mod:`fsmc_gym.config`.
 """
@@ -33,7 +39,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping, Sequence
 
 import agents
 from fsmc_gym.config import At, ConfigError, check_fields, check_instance, checked, choice, integer, mapping, \
@@ -63,6 +69,12 @@ def _seeds(value: Any, at: At) -> tuple[int, ...]:
     return tuple(check(s, at / i) for i, s in enumerate(value))
 
 
+def _agent_gains(value: Any, at: At) -> dict[str, dict[str, Any]]:
+    """``{agent: {keyword: value}}``: the keywords each named agent is built with."""
+    gains = mapping()(value, at)
+    return {agent: mapping()(kw, at / agent) for agent, kw in gains.items()}
+
+
 @dataclass(frozen=True)
 class LeaderboardConfig:
     """The suite: every agent times every scenario times the seeds (module docstring's table)."""
@@ -74,12 +86,17 @@ class LeaderboardConfig:
     horizon: float | None = field(default=None, metadata=checked(optional(positive())))
     cutoff_hz: float = field(default=10.0, metadata=checked(positive()))
     chatter_share: float = field(default=0.5, metadata=checked(real(0.0, 1.0, low_open=True)))
+    agent_gains: dict[str, dict[str, Any]] = field(default_factory=dict, metadata=checked(_agent_gains))
     source: str = "<config>"
     quick: bool = False
     split: str = "custom"
 
     def __post_init__(self) -> None:  # a config built directly is checked (and its lists made tuples) too
         check_instance(self, At(self.source, error=LeaderboardError))
+
+    def make_agent(self, name: str, env: Any) -> Any:
+        """``agents.make(name, env, **gains)`` with the board's gains for ``name`` (none for most)."""
+        return agents.make(name, env, **self.agent_gains.get(name, {}))
 
     def scenario(self, name: str) -> Scenario:
         """The scenario ``name`` with the suite's horizon laid over it (when one is set)."""
@@ -109,16 +126,31 @@ def load_splits(path: str | Path = DEFAULT_CONFIG) -> dict[str, Split]:
     return parse_splits(data["splits"], at / "splits")
 
 
-def load_config(path: str | Path, quick: bool = False, split: str = "test") -> LeaderboardConfig:
+def _read_gains(agent: str, path: str | Path) -> dict[str, Any]:
+    """The keyword arguments of ``agent`` from the YAML mapping at ``path`` (``--agent-gains``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise LeaderboardError(f"--agent-gains {str(path)!r} (for agent {agent!r}): the file does not exist")
+    data = read_yaml(path, LeaderboardError, "gains")
+    return mapping()(data, At(f"--agent-gains {str(path)!r}", error=LeaderboardError))
+
+
+def load_config(path: str | Path, quick: bool = False, split: str = "test", extra_agents: Sequence[str] = (),
+                agent_gains: Mapping[str, str | Path] | None = None) -> LeaderboardConfig:
     """The leaderboard config at ``path``, validated, with its ``quick`` section laid over it if asked.
 
     With ``splits``, the board's scenarios and seeds are those of ``split`` (``test`` by default;
-    ``validation`` for selection and tuning code); ``training`` is refused (not a board)."""
+    ``validation`` for selection and tuning code); ``training`` is refused (not a board).
+    ``extra_agents`` join the board's agents; ``agent_gains`` maps an agent to its gains YAML."""
     path = Path(path)
     data, at = _read(path)
     quick_part = mapping(QUICK_KEYS)(data.pop("quick", None) or {}, at / "quick")
     if quick:
         data.update(quick_part)
+    if extra_agents:
+        listed = list(data.get("agents") or [])
+        data["agents"] = listed + [a for a in dict.fromkeys(extra_agents) if a not in listed]
+    data["agent_gains"] = {agent: _read_gains(agent, file) for agent, file in (agent_gains or {}).items()}
     split_name = "custom"
     if "splits" in data:
         splits = parse_splits(data.pop("splits"), at / "splits")
@@ -147,6 +179,9 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test") -> L
         if key not in data:
             (at / key).fail("is required (a non-empty list of names)")
     cfg = check_fields(LeaderboardConfig, {**data, "source": str(path), "quick": bool(quick), "split": split_name}, at)
+    unused = sorted(set(cfg.agent_gains) - set(cfg.agents))
+    if unused:
+        raise LeaderboardError(f"--agent-gains: {unused} are not agents of the board; its agents: {list(cfg.agents)}")
     for name in cfg.scenarios:
         try:
             sc = cfg.scenario(name)
@@ -156,8 +191,11 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test") -> L
             require_metric_window(sc.horizon, sc.settle_time, f"scenario {name!r}")
         except ValueError as exc:
             raise LeaderboardError(f"{path}: horizon: {exc}") from None
-    known = set(agents.available())
-    missing = [a for a in cfg.agents if a not in known]
+    try:
+        missing = [a for a in cfg.agents if not agents.exists(a)]
+    except ValueError as exc:  # an import spec that does not import
+        raise LeaderboardError(f"{path}: agents: {exc}") from None
     if missing:
-        raise LeaderboardError(f"{path}: agents: {missing} are not registered; available: {sorted(known)}")
+        raise LeaderboardError(f"{path}: agents: {missing} are not registered; available: {agents.available()} "
+                               "(or an import spec mypkg.mymodule:MyAgent)")
     return cfg

@@ -31,7 +31,7 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Iterator, Sequence
+from typing import Generator, Iterator, Sequence
 
 import gymnasium as gym
 import numpy as np
@@ -101,7 +101,7 @@ class Timed:
     """A predictor whose every ``predict`` call is timed."""
 
     def __init__(self, agent) -> None:
-        self.agent, self.seconds = agent, []
+        self.agent, self.seconds = agent, list[float]()
 
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
         start = time.perf_counter()
@@ -110,10 +110,11 @@ class Timed:
         return out
 
 
-def predict_latency_us(agent_name: str, sc: Scenario, seed: int) -> float:
-    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode."""
+def predict_latency_us(agent_name: str, sc: Scenario, seed: int, gains: dict | None = None) -> float:
+    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode
+    (the agent built with ``gains``, the board's keyword arguments for it)."""
     env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=LATENCY_STEPS * sc.control_period))
-    timed = Timed(agents.make(agent_name, env))
+    timed = Timed(agents.make(agent_name, env, **(gains or {})))
     run_episode(timed, env, seed=seed)
     return 1e6 * float(np.median(timed.seconds))
 
@@ -140,7 +141,7 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
         policies, slices, first = [], [], 0
         for agent in job.agents:  # cells of an agent are consecutive (cells_of's order)
             n = sum(c.agent == agent for c in job.cells)
-            policies.append(agents.make(agent, single))  # built from one env
+            policies.append(cfg.make_agent(agent, single))  # built from one env
             slices.append(slice(first, first + n))
             first += n
         order = [c for agent in job.agents for c in job.cells if c.agent == agent]
@@ -149,12 +150,14 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
         vec.close()
     else:
         env = gym.make("TaskSpaceTwoLink-v0", scenario=sc, backend=cfg.backend)
-        order, records, policies = list(job.cells), [], {}
+        order, records, built = list(job.cells), [], {}
         for c in order:
-            policy = policies.setdefault(c.agent, agents.make(c.agent, env))
-            records.append(run_episode(policy, env, seed=c.seed, cutoff_hz=cfg.cutoff_hz))
+            if c.agent not in built:
+                built[c.agent] = cfg.make_agent(c.agent, env)
+            records.append(run_episode(built[c.agent], env, seed=c.seed, cutoff_hz=cfg.cutoff_hz))
     wall = (time.perf_counter() - start) / len(order)
-    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed) for agent in job.agents}
+    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed, cfg.agent_gains.get(agent))
+               for agent in job.agents}
     store = CellStore(cells_dir, cfg.seeds[0])
     rows = []
     for cell, rec in zip(order, records):
@@ -187,7 +190,7 @@ def _exit_when_orphaned(parent_pid: int) -> None:
 
 
 def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, workers: int,
-             executor=None) -> Iterator[list[dict]]:
+             executor=None) -> Generator[list[dict], None, None]:
     """The rows of each job as it finishes, in ``workers`` spawned processes or in this one; or on
     ``executor`` (:mod:`fsmc_gym.experiments.executors`, e.g. Ray tasks) when one is given."""
     if executor is None:

@@ -15,11 +15,8 @@ import numpy as np  # noqa: E402
 
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore  # noqa: E402
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig  # noqa: E402
+from fsmc_gym.experiments.leaderboard.report import HF_FLOOR  # noqa: E402
 from fsmc_gym.metrics import METRICS  # noqa: E402
-
-
-HF_FLOOR = 1e-12
-"""Chattering measures below this [N m] are drawn at it (a log axis has no zero)."""
 
 
 def plot_pareto(out: Path, cfg: LeaderboardConfig, table: list[dict]) -> None:

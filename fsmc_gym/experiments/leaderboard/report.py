@@ -1,5 +1,6 @@
 """The leaderboard's outputs: ``leaderboard.md``, ``.csv`` and ``.json``, stamped with the package
-version and a hash of every config the board read, each written atomically."""
+version and a hash of every config the board read, each written atomically; the columns and paragraphs
+that ``leaderboard.html`` (:mod:`.webpage`) shows too."""
 
 from __future__ import annotations
 
@@ -8,9 +9,11 @@ import io
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import fsmc_gym
 from fsmc_gym.experiments.leaderboard.cells import agent_fingerprint, atomic_write_bytes, stable_hash
+from fsmc_gym.experiments.leaderboard.columns import BoardColumn, finite
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, SCORED, sensitivity
 from fsmc_gym.experiments.leaderboard.seeds import seeds_markdown
@@ -19,7 +22,8 @@ from fsmc_gym.metrics import METRICS
 from fsmc_gym.scenario import resolve_scenario_path
 from fsmc_gym.tables import format_value, markdown_table
 
-__all__ = ["TABLE_METRICS", "config_hash", "markdown", "write_outputs"]
+__all__ = ["BOARD_COLUMNS", "HF_FLOOR", "RANKING_RULE", "TABLE_METRICS", "board_stamp", "config_hash",
+           "introduction", "markdown", "table_title", "write_outputs"]
 
 TABLE_METRICS = ("rmse", "max_abs_error", "hf_torque_rms", "torque_tv_rate_1", "torque_tv_rate_2",
                  "hf_power_share_1", "hf_power_share_2", "saturated_share", "predict_us")
@@ -37,12 +41,16 @@ RANKING_RULE = ("Ranking: by score, highest first -- the mean over the {split} s
 
 def config_hash(cfg: LeaderboardConfig) -> str:
     """A hash of the leaderboard config and every scenario and agent config it names."""
-    parts = {"leaderboard": {k: v for k, v in cfg.as_dict().items() if k != "source"}}
+    parts: dict[str, Any] = {"leaderboard": {k: v for k, v in cfg.as_dict().items() if k != "source"}}
     for s in cfg.scenarios:
         parts[f"scenario:{s}"] = resolve_scenario_path(s).read_text()
     for a in cfg.agents:
-        parts[f"agent:{a}"] = agent_fingerprint(a)
+        parts[f"agent:{a}"] = agent_fingerprint(a, cfg.agent_gains.get(a))
     return stable_hash(parts)
+
+
+HF_FLOOR = 1e-12
+"""Chattering measures below this [N m] are drawn at it in the plots (a log axis has no zero)."""
 
 
 def _mean_cell(entry: dict, name: str) -> str:
@@ -73,6 +81,39 @@ def _pareto_cell(entry: dict) -> str:
     return ", ".join(entry["dominated_by"]) if entry["dominated_by"] else "front"
 
 
+def _agent_cell(entry: dict) -> str:
+    return entry["agent"] + (f" ({entry['terminated']} terminated)" if entry["terminated"] else "")
+
+
+def _metric_column(name: str) -> BoardColumn:
+    metric = METRICS[name]
+    return BoardColumn(metric.label, lambda e: _mean_cell(e, name), lambda e: finite(e[name]), metric.display_unit)
+
+
+BOARD_COLUMNS: tuple[BoardColumn, ...] = (
+    BoardColumn("rank", lambda e: str(e["rank"]), lambda e: e["rank"]),
+    BoardColumn("agent", _agent_cell, lambda e: e["agent"]),
+    BoardColumn("n", lambda e: str(e["episodes"]), lambda e: e["episodes"]),
+    BoardColumn("score", _score_cell, lambda e: finite(e["score"])),
+    *(_metric_column(m) for m in TABLE_METRICS),
+    BoardColumn("Pareto", _pareto_cell,  # scenario: how many dominate it; all: in how many fronts
+                lambda e: len(e["pareto_in"]) if e["scenario"] == "all" else len(e["dominated_by"])),
+    BoardColumn("HF flag", _chatter_cell,
+                lambda e: len(e["chatters_in"]) if e["scenario"] == "all" else int(bool(e["chatters"]))),
+)
+"""The columns of every table of the board (``leaderboard.md`` and ``leaderboard.html``), in order."""
+
+
+def board_stamp(cfg: LeaderboardConfig) -> dict:
+    """The package version and the hash of every config the board read (:func:`config_hash`)."""
+    return {"version": fsmc_gym.__version__, "config_hash": config_hash(cfg)}
+
+
+def table_title(cfg: LeaderboardConfig, scenario: str) -> str:
+    """The heading of a scenario's table (``all``: the mean over the split's scenarios)."""
+    return f"All {cfg.split} scenarios (the mean of the scenario means)" if scenario == "all" else scenario
+
+
 def sensitivity_line(rows: list[dict]) -> str:
     """One sentence: which overall ranks change when the chattering weight is halved or doubled."""
     parts = []
@@ -90,22 +131,19 @@ def _reward_of(cfg: LeaderboardConfig) -> dict:
             "penalty": rw.termination_penalty}
 
 
-def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[dict]) -> str:
-    """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, one table per scenario."""
+def introduction(cfg: LeaderboardConfig, stamp: dict, rows: list[dict]) -> list[str]:
+    """The paragraphs (markdown) above the tables: the stamp, the split, what the columns mean, the ranking
+    rule, the sensitivity line; ``leaderboard.md`` and ``leaderboard.html`` both print them."""
     unit = {name: METRICS[name].display_unit for name in ("rmse", "torque_tv_rate_1", "predict_us")}
-    lines = [
-        "# fsmc-gym leaderboard",
-        "",
+    paragraphs = [
         f"fsmc-gym {stamp['version']}, configs hash `{stamp['config_hash']}`, backend `{cfg.backend}`, "
         f"horizon {cfg.horizon or 'per scenario'} s, seeds {list(cfg.seeds)}{' (quick)' if cfg.quick else ''}.",
-        "",
         f"**Split: {cfg.split}.** " + (
             "The board reports the held-out test split: its scenarios and seeds (from 2000) are read by no "
             "training, model selection, early stopping or tuning (those use the training and validation splits, "
             "configs/leaderboard.yaml)." if cfg.split == "test" else
             "The validation split: for model selection and tuning; the reported board is the test split."
             if cfg.split == "validation" else "An ad-hoc suite (no splits declared)."),
-        "",
         "Metrics after each scenario's settle window (1 s): mean ± half-width of the 95 % interval "
         f"(Student t) over episodes; the All scenarios table holds the mean of the scenario means. Max error and "
         f"RMSE in {unit['rmse']}; HF torque = chattering in N m, the norm over both joints of each joint torque's "
@@ -115,33 +153,35 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
         "time of one predict on one observation (timed on the machine that ran the board, which may be shared). "
         "Pareto = the agents that dominate this one on (RMSE, HF torque), or `front`. "
         f"HF flag (display only) = a joint's HF share above {cfg.chatter_share} (in how many scenarios).",
-        "",
-        RANKING_RULE.format(split=cfg.split, **_reward_of(cfg)),
+        RANKING_RULE.format(split=cfg.split, **_reward_of(cfg)) + "\n"
         "Deterministic scenarios run one seed (every seed gives the identical episode).",
-        "",
         sensitivity_line(rows),
     ]
     if cfg.quick:
-        lines += ["", f"**Quick run** ({cfg.horizon} s episodes, seeds {list(cfg.seeds)}): a smoke test of the "
-                  "pipeline. Its short metric windows make the HF share and the ranking unreliable; read the "
-                  "full board (`fsmc-gym leaderboard`) for conclusions."]
-    headers = ["rank", "agent", "n", "score", *(METRICS[m].label for m in TABLE_METRICS), "Pareto", "HF flag"]
+        paragraphs += [f"**Quick run** ({cfg.horizon} s episodes, seeds {list(cfg.seeds)}): a smoke test of the "
+                       "pipeline. Its short metric windows make the HF share and the ranking unreliable; read the "
+                       "full board (`fsmc-gym leaderboard`) for conclusions."]
+    return paragraphs
+
+
+def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[dict]) -> str:
+    """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, one table per scenario."""
+    lines = ["# fsmc-gym leaderboard"]
+    for paragraph in introduction(cfg, stamp, rows):
+        lines += ["", paragraph]
+    headers = [c.header for c in BOARD_COLUMNS]
     for scenario in ["all", *cfg.scenarios]:
-        body = []
-        for e in (e for e in table if e["scenario"] == scenario):
-            agent = e["agent"] + (f" ({e['terminated']} terminated)" if e["terminated"] else "")
-            body.append([e["rank"], agent, e["episodes"], _score_cell(e), *(_mean_cell(e, m) for m in TABLE_METRICS),
-                         _pareto_cell(e), _chatter_cell(e)])
-        title = f"All {cfg.split} scenarios (the mean of the scenario means)" if scenario == "all" else scenario
-        lines += ["", f"## {title}", "", markdown_table(headers, body)]
+        body = [[c.text(e) for c in BOARD_COLUMNS] for e in table if e["scenario"] == scenario]
+        lines += ["", f"## {table_title(cfg, scenario)}", "", markdown_table(headers, body)]
     return "\n".join(lines) + "\n"
 
 
 def write_outputs(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict],
-                  seeds: list[dict] | None = None) -> None:
-    """Write ``leaderboard.md``, ``.json`` and ``.csv`` into ``out`` (plots: :mod:`.plots`); ``seeds``:
-    the learned agents over their training seeds (:mod:`.seeds`), a section of the md and json."""
-    stamp = {"version": fsmc_gym.__version__, "config_hash": config_hash(cfg)}
+                  seeds: list[dict] | None = None) -> dict:
+    """Write ``leaderboard.md``, ``.json`` and ``.csv`` into ``out`` (plots: :mod:`.plots`, the page:
+    :mod:`.webpage`); ``seeds``: the learned agents over their training seeds (:mod:`.seeds`), a section
+    of the md and json. Returns the stamp (:func:`board_stamp`)."""
+    stamp = board_stamp(cfg)
     text_md = markdown(cfg, table, stamp, rows) + "\n".join(seeds_markdown(seeds or [], cfg.split)) + ("\n" if seeds else "")
     atomic_write_bytes(out / "leaderboard.md", text_md.encode())
     atomic_write_bytes(out / "leaderboard.json", json.dumps(
@@ -154,3 +194,4 @@ def write_outputs(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: li
     writer.writerows([{**e, **{k: ";".join(e.get(k, [])) for k in ("dominated_by", "pareto_in", "chatters_in")}}
                       for e in table])
     atomic_write_bytes(out / "leaderboard.csv", text.getvalue().encode())
+    return stamp

@@ -2,8 +2,9 @@
 
 ``run_leaderboard(config, out)`` evaluates each (agent, scenario, seed) cell not yet stored in
 ``out/cells/`` (:mod:`.cells`), in ``workers`` processes (:mod:`.jobs`), then aggregates every cell
-(:mod:`.ranking`) into ``leaderboard.md``, ``.csv``, ``.json`` (:mod:`.report`) and the plots
-(:mod:`.plots`, when matplotlib is installed).
+(:mod:`.ranking`) into ``leaderboard.md``, ``.csv``, ``.json`` (:mod:`.report`), the plots
+(:mod:`.plots`, with matplotlib) and ``leaderboard.html`` (:mod:`.webpage`; its plots with plotly): without
+the ``plots`` extra, one line per output left out says which extra draws it.
 
 * **Resuming.** Finished cells are stored as they come; a run killed at any point is resumed by the
   same command, which recomputes only the missing and the corrupt cells (a warning names each
@@ -21,6 +22,7 @@ import os
 import signal
 from contextlib import closing
 from pathlib import Path
+from typing import Mapping, Sequence
 
 from filelock import FileLock, Timeout
 
@@ -30,7 +32,9 @@ from fsmc_gym.experiments.leaderboard.jobs import interrupts_as_keyboard, jobs_o
 from fsmc_gym.experiments.leaderboard.ranking import aggregate
 from fsmc_gym.experiments.leaderboard.report import write_outputs
 from fsmc_gym.experiments.leaderboard.seeds import seeds_summary
+from fsmc_gym.experiments.leaderboard.webpage import write_page
 from fsmc_gym.experiments.executors import LocalExecutor
+from fsmc_gym.experiments.extras import missing, skipped
 
 __all__ = ["LeaderboardBusy", "LeaderboardInterrupted", "run_leaderboard"]
 
@@ -85,11 +89,15 @@ def _lock(out: Path) -> FileLock:
 
 
 def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, workers: int = 1,
-                    progress: bool = True, split: str = "test", executor=None) -> dict:
+                    progress: bool = True, split: str = "test", executor=None, agents: Sequence[str] = (),
+                    agent_gains: Mapping[str, str | Path] | None = None) -> dict:
     """Evaluate every cell not yet in ``out/cells`` and write the leaderboard (on ``executor``, an
     :class:`~fsmc_gym.experiments.executors.Executor`, when given; else ``workers`` local processes); returns a summary
-    ``{"computed": n, "reused": m, "rows": [...], "table": [...]}``."""
-    cfg = load_config(config, quick=quick, split=split)
+    ``{"computed": n, "reused": m, "rows": [...], "table": [...], "notes": [...]}`` (``notes``: one line per
+    output left out, e.g. the figures without the plots extra). ``agents`` join the config's agents (import
+    specs ``mypkg.mymodule:MyAgent`` too), ``agent_gains`` maps an agent to its gains YAML
+    (:func:`.config.load_config`)."""
+    cfg = load_config(config, quick=quick, split=split, extra_agents=agents, agent_gains=agent_gains)
     out = _output_folder(Path(out))
     lock = _lock(out)
     try:
@@ -120,21 +128,25 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         rows = [done[c.key] for c in cells]
         table = aggregate(rows, cfg)
         seeds = seeds_summary(cfg, out, executor or (LocalExecutor(workers) if workers > 1 else None))
-        write_outputs(out, cfg, rows, table, seeds)
-        _plots(out, cfg, rows, table)
+        stamp = write_outputs(out, cfg, rows, table, seeds)
+        notes = _plots(out, cfg, rows, table)
+        notes += write_page(out, cfg, rows, table, seeds, stamp)
     finally:
         (out / ".lock.pid").unlink(missing_ok=True)
         lock.release()
-    return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table, "seeds": seeds}
+    return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table, "seeds": seeds,
+            "notes": notes}
 
 
-def _plots(out: Path, cfg, rows: list[dict], table: list[dict]) -> None:
-    try:
-        # Deferred on purpose: the plots import matplotlib (the optional plots extra).
-        from fsmc_gym.experiments.leaderboard.plots import plot_leaderboard
-    except ImportError:  # matplotlib missing: tables only
-        return
+def _plots(out: Path, cfg, rows: list[dict], table: list[dict]) -> list[str]:
+    """Draw the PNG figures (:mod:`.plots`); without matplotlib, the one line that says which extra draws them."""
+    if missing("matplotlib"):
+        return [skipped("the figures (pareto_*.png, traces_*.png, error_vs_chattering.png)", "matplotlib")]
+    # Deferred on purpose: the plots import matplotlib (the optional plots extra).
+    from fsmc_gym.experiments.leaderboard.plots import plot_leaderboard
+
     plot_leaderboard(out, cfg, rows, table)
+    return []
 
 
 def _progress(total: int, initial: int, enabled: bool):

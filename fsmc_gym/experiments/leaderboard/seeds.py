@@ -27,13 +27,15 @@ import gymnasium as gym
 import agents
 from fsmc_gym.evaluation import run_episodes
 from fsmc_gym.experiments.leaderboard.cells import atomic_write_bytes, is_stochastic
+from fsmc_gym.experiments.leaderboard.columns import BoardColumn, finite
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
 from fsmc_gym.experiments.rl_statistics import interquartile_mean, stratified_bootstrap_ci
 from fsmc_gym.resources import model_dir, seed_folder, seed_of
 from fsmc_gym.tables import markdown_table
 
-__all__ = ["seed_folders", "seed_job", "seeds_markdown", "seeds_summary", "seeds_table"]
+__all__ = ["SEED_COLUMNS", "SEEDS_TITLE", "seed_folders", "seed_job", "seeds_markdown", "seeds_note", "seeds_summary",
+           "seeds_table"]
 
 def seed_folders(agent: str, models: Path | None = None) -> dict[int, Path]:
     """``{k: models/<agent>/seeds/seed-k}`` of the folders holding a ``model.zip`` (empty when none)."""
@@ -128,19 +130,34 @@ def seeds_summary(cfg: LeaderboardConfig, out: Path, executor=None, models: Path
     return seeds_table(results, cfg.scenarios, defaults)
 
 
-def seeds_markdown(table: Sequence[dict], split: str) -> list[str]:
-    """The board's section "Learned agents over training seeds" (empty without seeds)."""
-    if not table:
-        return []
-    rows = [(e["agent"], e["scenario"], len(e["seeds"]), e["default_seed"], f"{e['iqm']:.4f}",
-             f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}]", ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items()))
-            for e in table]
-    return ["", "## Learned agents over training seeds", "",
-            f"Each training seed's model (models/<agent>/seeds/seed-<k>/) on the {split} episodes; per scenario a "
+SEED_COLUMNS: tuple[BoardColumn, ...] = (
+    BoardColumn("agent", lambda e: e["agent"], lambda e: e["agent"]),
+    BoardColumn("scenario", lambda e: e["scenario"], lambda e: e["scenario"]),
+    BoardColumn("seeds", lambda e: str(len(e["seeds"])), lambda e: len(e["seeds"])),
+    BoardColumn("default seed", lambda e: str(e["default_seed"]), lambda e: e["default_seed"]),
+    BoardColumn("IQM score", lambda e: f"{e['iqm']:.4f}", lambda e: finite(e["iqm"])),
+    BoardColumn("95 % CI", lambda e: f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}]", lambda e: finite(e["ci_low"])),
+    BoardColumn("per seed", lambda e: ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items()),
+                lambda e: ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items())),
+)
+"""The columns of the table "Learned agents over training seeds" (md and html)."""
+SEEDS_TITLE = "Learned agents over training seeds"
+
+
+def seeds_note(split: str) -> str:
+    """What the seeds table shows (the paragraph above it)."""
+    return (f"Each training seed's model (models/<agent>/seeds/seed-<k>/) on the {split} episodes; per scenario a "
             "seed's score is its mean over the scenario's episodes. IQM = interquartile mean over the seeds "
             "(\"all\": pooled over seeds x scenarios); CI = stratified bootstrap 95 % percentile interval "
             "(2000 resamples, seeds resampled within each scenario; rliable's definitions, "
             "fsmc_gym/experiments/rl_statistics.py). With 3 seeds the IQM drops no seed (floor(3/4) = 0) and "
-            "the interval is coarse. The main tables run the default seed's model.", "",
-            *markdown_table(["agent", "scenario", "seeds", "default seed", "IQM score", "95 % CI", "per seed"],
-                            rows).split("\n")]
+            "the interval is coarse. The main tables run the default seed's model.")
+
+
+def seeds_markdown(table: Sequence[dict], split: str) -> list[str]:
+    """The board's section "Learned agents over training seeds" (empty without seeds)."""
+    if not table:
+        return []
+    rows = [[c.text(e) for c in SEED_COLUMNS] for e in table]
+    return ["", f"## {SEEDS_TITLE}", "", seeds_note(split), "",
+            *markdown_table([c.header for c in SEED_COLUMNS], rows).split("\n")]

@@ -1,0 +1,201 @@
+"""``leaderboard.html``: written beside the markdown, self-contained, its tables sortable and its plots
+drawn in a real browser (Chromium headless, driven by selenium; skipped with the reason where none is
+installed: ``make setup`` installs Debian's chromium and chromium-driver where apt-get can)."""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from fsmc_gym.experiments.leaderboard import load_config, run_leaderboard
+from fsmc_gym.experiments.leaderboard.report import BOARD_COLUMNS
+from fsmc_gym.experiments.leaderboard.webpage import PAGE_NAME, page, write_page
+
+BOARD = {"agents": ["ctc", "smc", "fsmc"], "scenarios": ["paper", "measurement_noise"], "seeds": [0, 1],
+         "horizon": 1.3}
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory):
+    """A small real board: (out folder, config path, summary)."""
+    root = tmp_path_factory.mktemp("page")
+    config = root / "leaderboard.yaml"
+    config.write_text(yaml.safe_dump(BOARD))
+    summary = run_leaderboard(config, root / "out", progress=False)
+    return root / "out", config, summary
+
+
+def _saved(out: Path) -> tuple:
+    data = json.loads((out / "leaderboard.json").read_text())
+    return data["cells"], data["table"], data["learned_seeds"], {k: data[k] for k in ("version", "config_hash")}
+
+
+@pytest.mark.slow
+def test_the_page_holds_every_table_with_intervals_and_links_to_existing_traces(board):
+    out, _, summary = board
+    text = (out / PAGE_NAME).read_text()
+    assert summary["notes"] == []  # every extra installed: nothing left out
+    assert not re.search(r"<script[^>]*\bsrc=", text), "the page loads a script from elsewhere"
+    assert not re.search(r"<link[^>]*\bhref=", text), "the page loads a style sheet from elsewhere"
+    assert text.count('<table class="board">') == 1 + len(BOARD["scenarios"])
+    for scenario in BOARD["scenarios"]:
+        assert f'id="scenario-{scenario}"' in text
+    agent_at = [c.header for c in BOARD_COLUMNS].index("agent")
+    for table in re.findall(r'<table class="board">(.*?)</table>', text, re.S):
+        body = table[table.index("<tbody>"):]
+        agents = [re.findall(r"<td[^>]*>(.*?)</td>", row)[agent_at] for row in re.findall(r"<tr>(.*?)</tr>", body)]
+        assert sorted(agents) == sorted(BOARD["agents"])
+    noisy = text[text.index('id="scenario-measurement_noise"'):]
+    assert re.search(r'<td data-sort="[^"]+">[0-9.e+-]+ ± [0-9.e+-]+</td>', noisy)  # two seeds: intervals
+    links = re.findall(r'<a href="(cells/[0-9a-f]{16}\.npz)">', text)
+    assert len(links) == len(BOARD["agents"]) * len(BOARD["scenarios"])  # one trace per agent and scenario
+    assert all((out / link).is_file() for link in links)
+    for figure in re.findall(r'<a href="((?:pareto|traces)_\w+\.png)">', text):
+        assert (out / figure).is_file()
+    # plotly's JavaScript inlined once, one plot per table
+    assert text.count("Plotly.newPlot(") == 1 + len(BOARD["scenarios"])
+    assert len(re.findall(r"\bplotly\.js v\d", text)) == 1
+
+
+@pytest.mark.slow
+def test_the_page_costs_well_under_a_second(board):
+    out, config, _ = board
+    cells, table, seeds, stamp = _saved(out)
+    cfg = load_config(config)
+    start = time.perf_counter()
+    write_page(out, cfg, cells, table, seeds, stamp)
+    assert time.perf_counter() - start < 1.0
+
+
+@pytest.mark.slow
+def test_without_plotly_the_page_keeps_its_tables_and_names_the_extra(board, tmp_path):
+    out, config, _ = board
+    script = (f"import sys, json; sys.modules['plotly'] = None\n"
+              "from pathlib import Path\n"
+              "from fsmc_gym.experiments.leaderboard import load_config\n"
+              "from fsmc_gym.experiments.leaderboard.webpage import page\n"
+              "STAMP = {'version': '0', 'config_hash': '0' * 16}\n"
+              f"out = Path({str(out)!r}); d = json.loads((out / 'leaderboard.json').read_text())\n"
+              f"text, notes = page(out, load_config({str(config)!r}), d['cells'], d['table'], [], STAMP)\n"
+              "print(json.dumps({'text': text, 'notes': notes}))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["notes"] == ["the page's Pareto plots not drawn: the 'plots' extra draws them (plotly is not "
+                               "installed): pip install 'fsmc-gym[plots]'"]
+    assert html.escape(result["notes"][0]) in result["text"]
+    assert "Plotly.newPlot(" not in result["text"] and result["text"].count('<table class="board">') == 3
+
+
+def test_a_page_of_entries_sorts_on_numbers_and_puts_missing_values_last_in_its_keys(tmp_path):
+    cfg = load_config(_tiny_config(tmp_path))
+    entries = [_entry("paper", "a", 1, rmse=float("nan")), _entry("paper", "b", 2, rmse=2e-3)]
+    stamp = {"version": "0", "config_hash": "0" * 16}
+    text, _ = page(tmp_path, cfg, [], [*entries, *(dict(e, scenario="all") for e in entries)], [], stamp)
+    rmse_at = [c.header for c in BOARD_COLUMNS].index("RMSE")
+    rows = re.findall(r"<tr>(.*?)</tr>", text)
+    cells = [found for r in rows if (found := re.findall(r'<td data-sort="([^"]*)">', r))]
+    assert [c[rmse_at] for c in cells[:2]] == ["", "0.002"]  # no value: an empty key (sorted last)
+    assert 'data-type="number">RMSE' in text and 'data-type="text">agent' in text
+
+
+def _tiny_config(tmp_path: Path) -> Path:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump({"agents": ["ctc"], "scenarios": ["paper"], "seeds": [0],
+                                    "horizon": 1.3}))
+    return path
+
+
+def _entry(scenario: str, agent: str, rank: int, rmse: float) -> dict:
+    metrics = {m: 1.0 for m in ("max_abs_error", "hf_torque_rms", "torque_tv_rate_1", "torque_tv_rate_2",
+                                "hf_power_share_1", "hf_power_share_2", "saturated_share", "predict_us", "score")}
+    return {"scenario": scenario, "agent": agent, "rank": rank, "episodes": 1, "terminated": 0, "rmse": rmse,
+            **metrics, **{m + "_ci": 0.0 for m in (*metrics, "rmse")}, "dominated_by": [], "pareto_in": [],
+            "chatters": False, "chatters_in": [], "scenarios": 1}
+
+
+# ----------------------------------------------------------------------------- a real browser
+def _browser() -> tuple[str, str]:
+    """(chromium, chromedriver), or a skip that says what is missing and how to install it."""
+    try:
+        import selenium  # noqa: F401
+    except ImportError:
+        pytest.skip("selenium is not installed (the dev extra: pip install -e '.[dev]')")
+    chromium = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
+    driver = shutil.which("chromedriver")
+    if chromium is None or driver is None:
+        pytest.skip("no headless browser: chromium and chromedriver are not on PATH "
+                    "(Debian: apt-get install chromium chromium-driver; `make setup` does it where it can)")
+    return chromium, driver
+
+
+@pytest.fixture
+def browser(tmp_path):
+    chromium, driver_path = _browser()
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = chromium
+    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                 "--window-size=1400,1000", f"--user-data-dir={tmp_path / 'chromium-profile'}"):
+        options.add_argument(flag)
+    os.environ.setdefault("SE_OFFLINE", "true")  # selenium's driver manager must not look for downloads
+    driver = webdriver.Chrome(service=Service(executable_path=driver_path), options=options)
+    driver.set_page_load_timeout(60)
+    try:
+        yield driver
+    finally:
+        driver.quit()
+
+
+def _column(table, index: int) -> list[str]:
+    return [row.find_elements("css selector", "td")[index].text for row in table.find_elements("css selector", "tbody tr")]
+
+
+@pytest.mark.slow
+def test_in_a_browser_the_page_renders_sorts_on_a_click_and_draws_its_plots(board, browser):
+    from selenium.webdriver.support.ui import WebDriverWait
+
+    out, _, _ = board
+    browser.get((out / PAGE_NAME).resolve().as_uri())
+    assert browser.title.startswith("fsmc-gym leaderboard")
+    table = browser.find_element("css selector", "#scenario-measurement_noise table.board")
+    headers = [th.text.split("\n")[0] for th in table.find_elements("css selector", "thead th")]
+    agent_at, rmse_at = headers.index("agent"), headers.index("RMSE")
+
+    def rmse_values() -> list[float]:
+        return [float(t.split(" ± ")[0]) for t in _column(table, rmse_at)]
+
+    def rows() -> dict[str, str]:  # agent -> its RMSE cell: a row moves whole
+        return dict(zip(_column(table, agent_at), _column(table, rmse_at)))
+
+    ranked, cells = _column(table, agent_at), rows()
+    assert ranked == [e["agent"] for e in _saved(out)[1] if e["scenario"] == "measurement_noise"]  # by rank
+    header = {name: th for name, th in zip(headers, table.find_elements("css selector", "thead th"))}
+    header["agent"].click()
+    assert _column(table, agent_at) == sorted(ranked)
+    header["RMSE"].click()
+    ascending = rmse_values()
+    assert ascending == sorted(ascending) and header["RMSE"].get_attribute("aria-sort") == "ascending"
+    header["RMSE"].click()
+    descending = rmse_values()
+    assert descending == ascending[::-1] != ascending and header["RMSE"].get_attribute("aria-sort") == "descending"
+    assert rows() == cells
+
+    WebDriverWait(browser, 30).until(
+        lambda d: len(d.find_elements("css selector", "#scenario-paper .plot svg.main-svg")) > 0)
+    points = browser.find_elements("css selector", "#scenario-paper .plot svg.main-svg .scatterlayer path.point")
+    assert len(points) == len(BOARD["agents"])  # one marker per agent
+    assert browser.execute_script("return typeof Plotly") == "object"
