@@ -24,7 +24,8 @@ from agents.fuzzy_smc import FuzzySMC
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
 from agents.super_twisting import SuperTwistingSMC
 
-__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "exists", "is_outside", "load_config", "make", "register"]
+__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "exists", "is_outside", "load_config", "make",
+           "register"]
 
 CONFIG_DIR = AGENT_CONFIG_DIR
 KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in

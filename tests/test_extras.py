@@ -37,7 +37,8 @@ def test_version_is_read_from_one_place():
 
 
 def test_the_package_files_exist_and_agree():
-    assert "MIT License" in (ROOT / "LICENSE").read_text() and "The fsmc-gym developers" in (ROOT / "LICENSE").read_text()
+    license_text = (ROOT / "LICENSE").read_text()
+    assert "MIT License" in license_text and "Copyright (c) 2026 The fsmc-gym developers" in license_text
     cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
     assert cff["cff-version"] == "1.2.0" and cff["license"] == "MIT" and cff["version"] == fsmc_gym.__version__
     paper = cff["references"][0]
@@ -74,7 +75,8 @@ def test_require_and_the_error_name_the_extra():
     assert missing("numpy", "no_such_module_here") == ["no_such_module_here"]
     require("fsmc-gym x", "numpy")  # installed: nothing happens
     err = MissingExtra("fsmc-gym render", "pygame")
-    assert str(err) == "fsmc-gym render: needs the 'render' extra (pygame is not installed): pip install 'fsmc-gym[render]'"
+    assert str(err) == ("fsmc-gym render: needs the 'render' extra (pygame is not installed): "
+                        "pip install 'fsmc-gym[render]'")
     assert extra_of_error(ModuleNotFoundError("x", name="matplotlib.pyplot")) == "matplotlib"
     assert extra_of_error(ModuleNotFoundError("x", name="yaml")) is None  # a core dependency: not an extra
     assert extra_of_error(ImportError("x", name="torch")) is None  # a broken install, not a missing one

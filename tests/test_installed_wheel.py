@@ -41,8 +41,11 @@ def installed(tmp_path_factory) -> Path:
     wheel = next(dist.glob("fsmc_gym-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
     for data in ("fsmc_gym/configs/scenarios/randomized.yaml", "fsmc_gym/configs/agents/fsmc.yaml",
-                 "fsmc_gym/configs/leaderboard.yaml", "fsmc_gym/models/ppo/model.zip"):
+                 "fsmc_gym/configs/leaderboard.yaml", "fsmc_gym/models/ppo/model.zip", "fsmc_gym/py.typed",
+                 "agents/py.typed", "fsmc_gym/experiments/leaderboard/webpage.py", "agents/external.py"):
         assert data in names, f"{data} is not in the wheel"
+    assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith(".dist-info/LICENSE") for n in names), \
+        "the LICENSE file is not in the wheel"
     env_dir = base / "venv"
     venv.EnvBuilder(with_pip=False).create(env_dir)
     site = Path(sysconfig.get_path("purelib", vars={"base": str(env_dir), "platbase": str(env_dir)}))
@@ -58,6 +61,16 @@ def test_cli_evaluates_a_named_scenario_from_the_installed_wheel(installed, tmp_
     out = _run([str(installed / "fsmc-gym"), "evaluate", "fsmc", "--scenario", "randomized", "--episodes", "1",
                 "--horizon", "1.5", "--json"], cwd=tmp_path)
     assert '"scenario": "randomized"' in out.stdout
+
+
+def test_the_installed_wheel_reports_the_one_version(installed, tmp_path):
+    import fsmc_gym
+
+    out = _run([str(installed / "fsmc-gym"), "--version"], cwd=tmp_path)
+    assert out.stdout.strip() == f"fsmc-gym {fsmc_gym.__version__}"
+    meta = _run([str(installed / "python"), "-c", "import importlib.metadata as m; print(m.version('fsmc-gym'))"],
+                cwd=tmp_path)
+    assert meta.stdout.strip() == fsmc_gym.__version__
 
 
 def test_shipped_data_loads_from_the_installed_wheel(installed, tmp_path):

@@ -161,7 +161,8 @@ def browser(tmp_path):
 
 
 def _column(table, index: int) -> list[str]:
-    return [row.find_elements("css selector", "td")[index].text for row in table.find_elements("css selector", "tbody tr")]
+    rows = table.find_elements("css selector", "tbody tr")
+    return [row.find_elements("css selector", "td")[index].text for row in rows]
 
 
 @pytest.mark.slow

@@ -187,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {fsmc_gym.__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    p = sub.add_parser("evaluate", help="run an agent on a scenario and print its episode metrics")
+    p = sub.add_parser("evaluate", help="run an agent on a scenario and print its episode metrics (ppo, ppo-residual: the rl extra)")
     p.add_argument("agent", help="a registered agent: ctc, smc, bl-smc, fsmc, ppo, ppo-residual, ...")
     p.add_argument("--scenario", default="paper", help="a YAML file or a name in configs/scenarios (default paper)")
     p.add_argument("--backend", default="analytic", choices=["analytic", "pymunk"])
@@ -198,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a markdown table")
     p.set_defaults(func=cmd_evaluate)
 
-    p = sub.add_parser("reproduce", help="the paper's three simulation steps: figures and a metrics table")
+    p = sub.add_parser("reproduce", help="the paper's three simulation steps: a metrics table and figures (figures: the plots extra)")
     p.add_argument("--out", default="out/reproduction", help="output folder (default out/reproduction)")
     p.add_argument("--horizon", type=_positive_float, default=10.0, help="episode length [s] (default 10)")
     p.set_defaults(func=cmd_reproduce)
@@ -217,7 +217,8 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_options(p)
     p.set_defaults(func=cmd_train)
 
-    p = sub.add_parser("leaderboard", help="evaluate every agent over the scenario suite")
+    p = sub.add_parser("leaderboard", help="evaluate every agent over the scenario suite: leaderboard.md/.json/.csv/.html "
+                       "(figures and the page's plots: the plots extra)")
     p.add_argument("--config", default=None, help="the suite (default: the shipped configs/leaderboard.yaml)")
     p.add_argument("--out", default="out/leaderboard")
     p.add_argument("--quick", action="store_true", help="short horizons and fewer seeds")
@@ -249,7 +250,7 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_options(p)
     p.set_defaults(func=cmd_tune)
 
-    p = sub.add_parser("render", help="an animation (GIF) of one episode of an agent")
+    p = sub.add_parser("render", help="an animation (GIF) of one episode of an agent (the render and plots extras)")
     p.add_argument("agent")
     p.add_argument("--out", required=True, help="output file, .gif")
     p.add_argument("--scenario", default="paper")

@@ -14,7 +14,7 @@ module         holds
 ``run``        :func:`run_leaderboard`: lock the folder, compute the missing cells, write the board
 =============  ===================================================================================
 
-``fsmc-gym leaderboard [--quick] [--workers N] [--config FILE] --out DIR`` calls
+``fsmc-gym leaderboard [--quick] [--workers N] [--config FILE] [--agent SPEC [--agent-gains YAML]] --out DIR`` calls
 :func:`run_leaderboard`; the ranking rule is in :mod:`.ranking` and printed in ``leaderboard.md``.
 """
 

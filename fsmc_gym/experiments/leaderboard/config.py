@@ -191,11 +191,12 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test", extr
             require_metric_window(sc.horizon, sc.settle_time, f"scenario {name!r}")
         except ValueError as exc:
             raise LeaderboardError(f"{path}: horizon: {exc}") from None
+    known = set(agents.available())
     try:
-        missing = [a for a in cfg.agents if not agents.exists(a)]
+        missing = [a for a in cfg.agents if a not in known and not agents.is_outside(a)]
     except ValueError as exc:  # an import spec that does not import
         raise LeaderboardError(f"{path}: agents: {exc}") from None
     if missing:
-        raise LeaderboardError(f"{path}: agents: {missing} are not registered; available: {agents.available()} "
+        raise LeaderboardError(f"{path}: agents: {missing} are not registered; available: {sorted(known)} "
                                "(or an import spec mypkg.mymodule:MyAgent)")
     return cfg

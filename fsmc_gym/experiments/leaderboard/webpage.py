@@ -235,7 +235,8 @@ def page(out: Path, cfg: LeaderboardConfig, rows: Sequence[dict], table: Sequenc
                   sortable_table(SEED_COLUMNS, list(seeds)), "</section>"]
     head = (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
             f'<meta name="viewport" content="width=device-width, initial-scale=1">\n'
-            f"<title>fsmc-gym leaderboard ({html.escape(cfg.split)})</title>\n<style>{STYLE}</style>\n</head>\n<body>\n")
+            f"<title>fsmc-gym leaderboard ({html.escape(cfg.split)})</title>\n"
+            f"<style>{STYLE}</style>\n</head>\n<body>\n")
     body = "\n".join(p for p in parts if p)
     stamp_json = html.escape(json.dumps(stamp), quote=False)
     return (head + body + f'\n<script type="application/json" id="board-stamp">{stamp_json}</script>\n'
