@@ -7,12 +7,14 @@ module         holds
 ``cells``      the (agent, scenario, seed) cells, their keys (fingerprints) and their checked storage
 ``jobs``       the cells of one (agent, scenario) run at once; worker processes; signals
 ``ranking``    aggregation over seeds and scenarios, Student t intervals, the ranking rule
+``columns``    a column of the board's tables: header, cell text, sort key
 ``report``     ``leaderboard.md``, ``.csv``, ``.json``
+``webpage``    ``leaderboard.html``: sortable tables, hoverable Pareto plots (plotly), trace links
 ``plots``      the figures (matplotlib)
 ``run``        :func:`run_leaderboard`: lock the folder, compute the missing cells, write the board
 =============  ===================================================================================
 
-``fsmc-gym leaderboard [--quick] [--workers N] [--config FILE] --out DIR`` calls
+``fsmc-gym leaderboard [--quick] [--workers N] [--config FILE] [--agent SPEC [--agent-gains YAML]] --out DIR`` calls
 :func:`run_leaderboard`; the ranking rule is in :mod:`.ranking` and printed in ``leaderboard.md``.
 """
 
