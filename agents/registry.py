@@ -21,7 +21,8 @@ from agents.fuzzy_smc import FuzzySMC
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
 from agents.super_twisting import SuperTwistingSMC
 
-__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "load_config", "make", "register"]
+__all__ = ["AgentConfigError", "CONFIG_DIR", "KINDS", "available", "factory_of", "gain_file_agents", "load_config",
+           "make", "register"]
 
 CONFIG_DIR = AGENT_CONFIG_DIR
 KINDS: dict[str, type[TaskSpaceAgent]] = {cls.kind: cls for cls in
@@ -105,6 +106,16 @@ def load_config(name: str | Path, _seen: tuple = ()) -> dict:
 def register(name: str, factory: Callable[..., Any]) -> None:
     """Add an agent that is not a gain file: ``factory(env, **overrides)`` returns it."""
     _FACTORIES[name] = factory
+
+
+def factory_of(name: str) -> Callable[..., Any] | None:
+    """The factory :func:`register` gave for ``name`` (``None``: ``name`` is a gain file or unknown)."""
+    return _FACTORIES.get(name)
+
+
+def gain_file_agents() -> list[str]:
+    """The names :func:`make` builds from a gain file of :data:`CONFIG_DIR` (no registered factory)."""
+    return [name for name in available() if name not in _FACTORIES]
 
 
 def available() -> list[str]:

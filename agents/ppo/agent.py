@@ -22,8 +22,9 @@ import numpy as np
 import torch.nn as nn
 from stable_baselines3.common.torch_layers import FlattenExtractor
 
+from agents.model_files import ModelFolderError, residual_base
 from agents.ppo.folder import load_model, read_meta, read_normalization, resolve
-from agents.ppo.normalization import ModelFolderError, ObservationNormalization
+from agents.ppo.normalization import ObservationNormalization
 from agents.ppo.residual import check_fraction, make_base_controller, residual_action
 from fsmc_gym.observation import OBS_SIZE, OBS_SLICES
 from fsmc_gym.resources import model_dir
@@ -75,12 +76,14 @@ class PPOAgent:
         if model is None:
             model_file, self.path = resolve(self.default_path if path is None else path)
             meta = read_meta(self.path)
+            self._check_meta(meta)  # before the model is loaded: a bad folder is refused at once
             self.scaler = self._scaler(meta, self.path)
             space = self._policy_space()
             normalization = read_normalization(self.path, meta, space.shape[0])
             model = load_model(model_file, space, device=device)
         else:
             self.path = None
+            self._check_meta(meta or {})
             self.scaler = self._scaler(meta or {}, None)
             if model.observation_space.shape != self._policy_space().shape:
                 raise ValueError(f"the model expects observations of shape {model.observation_space.shape}, "
@@ -94,6 +97,9 @@ class PPOAgent:
             self._check_env(env)
             self.observation_space, self.action_space = env.observation_space, env.action_space
         self._mlp = _numpy_mlp(model.policy)
+
+    def _check_meta(self, meta: dict) -> None:
+        """Check what of ``agent.json`` this class needs beyond the scaling (the residual's entry)."""
 
     @staticmethod
     def _scaler(meta: dict, folder: Path | None) -> ObservationScaler | None:
@@ -179,19 +185,27 @@ class ResidualPPOAgent(PPOAgent):
 
     def __init__(self, env: gym.Env | None = None, path: str | Path | None = None, *, controller=None, **kwargs):
         super().__init__(env, path, **kwargs)
-        where = f"{self.path / 'agent.json'}" if self.path else "agent.json"
-        residual = self.meta.get("residual")
-        if not isinstance(residual, dict):
-            raise ModelFolderError(f"{where}: not a residual model (no 'residual' entry)")
-        try:
-            self.fraction = check_fraction(residual.get("fraction"), f"{where}: residual.fraction")
-        except ValueError as exc:
-            raise ModelFolderError(str(exc)) from None
         if controller is None:
             if env is None:
                 raise ValueError("ResidualPPOAgent needs the env (its fuzzy SMC is built from the env's nominal model)")
-            controller = make_base_controller(env, residual.get("base", "fsmc"), **residual.get("base_kwargs", {}))
+            try:
+                controller = make_base_controller(env, self.base, **self.base_kwargs)
+            except ValueError as exc:
+                raise ModelFolderError(f"{self._where}: residual.base {self.base!r}: {exc}") from None
         self.controller = controller
+
+    def _check_meta(self, meta: dict) -> None:
+        """The ``residual`` entry: its ``fraction`` in (0, 1] and its ``base``, a classical gain file
+        (:func:`agents.model_files.residual_base`), checked before the model is loaded."""
+        self._where = f"{self.path / 'agent.json'}" if self.path else "agent.json"
+        residual = meta.get("residual")
+        if not isinstance(residual, dict):
+            raise ModelFolderError(f"{self._where}: not a residual model (no 'residual' entry)")
+        try:
+            self.fraction = check_fraction(residual.get("fraction"), f"{self._where}: residual.fraction")
+        except ValueError as exc:
+            raise ModelFolderError(str(exc)) from None
+        self.base, self.base_kwargs = residual_base(meta, self._where)
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
         obs = self._observation(obs)

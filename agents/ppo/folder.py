@@ -21,6 +21,7 @@ so no pickle in the zip is ever deserialized, and refuses a zip that stores any 
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import zipfile
@@ -28,19 +29,19 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import torch
 from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-from agents.ppo.normalization import NORMALIZATION_FILE, ModelFolderError, ObservationNormalization, \
-    read_statistics, write_statistics
+from agents.model_files import META_FILE, MODEL_FILE, NORMALIZATION_FILE, ModelFolderError, check_archive, \
+    normalization_file, read_meta
+from agents.ppo.normalization import ObservationNormalization, read_statistics, write_statistics
 from fsmc_gym.files import json_default
 
 __all__ = ["META_FILE", "MODEL_FILE", "NORMALIZATION_FILE", "ModelFolderError", "load_model", "read_meta",
            "read_normalization", "resolve", "save_agent"]
 
-MODEL_FILE = "model.zip"
-META_FILE = "agent.json"
 ACTION_SPACE = spaces.Box(-1.0, 1.0, (2,), np.float32)
 """The env's action space (normalized joint torques), what every PPO model acts in."""
 _INFERENCE_ONLY: dict[str, Any] = {
@@ -66,39 +67,18 @@ def resolve(path: str | Path) -> tuple[Path, Path]:
     return model, p
 
 
-def read_meta(folder: Path) -> dict:
-    """The folder's ``agent.json`` (a JSON object), or :class:`ModelFolderError` naming it."""
-    path = folder / META_FILE
-    try:
-        meta = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ModelFolderError(f"{path}: missing (every model folder has one: its scaling and normalization)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ModelFolderError(f"{path}: not valid JSON: {exc}") from None
-    if not isinstance(meta, dict):
-        raise ModelFolderError(f"{path}: must hold a JSON object, got {type(meta).__name__}")
-    return meta
-
-
 def read_normalization(folder: Path, meta: dict, size: int) -> ObservationNormalization | None:
-    """The observation normalization ``agent.json`` asks for (``None``: none).
-
-    ``"normalization": null`` means none; ``{"file": name}`` names the ``.npz`` in the folder; a
-    folder without the key (written before the key existed) needs ``vecnormalize.npz``."""
-    entry = meta.get("normalization", {"file": NORMALIZATION_FILE})
-    if entry is None:
-        return None
-    name = entry.get("file") if isinstance(entry, dict) else None
-    if not isinstance(name, str) or Path(name).name != name or not name.endswith(".npz"):
-        raise ModelFolderError(f"{folder / META_FILE}: normalization must be null or {{\"file\": \"<name>.npz\"}} "
-                               f"(a file in the folder), got {entry!r}")
-    return read_statistics(folder / name, size)
+    """The observation normalization ``agent.json`` asks for (``None``: none;
+    :func:`agents.model_files.normalization_file` says which file)."""
+    path = normalization_file(folder, meta)
+    return None if path is None else read_statistics(path, size)
 
 
-def _stored_objects(model_file: Path) -> dict:
-    """The ``data`` JSON of an SB3 zip, read as text (nothing deserialized)."""
+def _stored_objects(model_file: Path, raw: bytes) -> dict:
+    """The ``data`` JSON of an SB3 zip (``raw``, checked by :func:`~agents.model_files.check_archive`),
+    read as text (nothing deserialized)."""
     try:
-        with zipfile.ZipFile(model_file) as archive:
+        with zipfile.ZipFile(io.BytesIO(raw)) as archive:
             names = set(archive.namelist())
             missing = {"data", "policy.pth"} - names
             if missing:
@@ -106,16 +86,34 @@ def _stored_objects(model_file: Path) -> dict:
             data = json.loads(archive.read("data"))
     except ModelFolderError:
         raise
-    except (zipfile.BadZipFile, OSError, EOFError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ModelFolderError(f"{model_file}: not a readable stable-baselines3 model zip: {exc}") from None
+    except (zipfile.BadZipFile, OSError, EOFError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise ModelFolderError(f"{model_file}: not a readable stable-baselines3 model zip "
+                               f"(member 'data'): {type(exc).__name__}: {_short(exc)}") from None
     if not isinstance(data, dict):
         raise ModelFolderError(f"{model_file}: the zip's data is not a JSON object")
     return data
 
 
+def _short(exc: BaseException, limit: int = 300) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _check_finite_weights(model_file: Path, model: PPO) -> None:
+    """:class:`ModelFolderError` naming the first policy tensor with a NaN or infinite entry."""
+    for name, tensor in model.policy.state_dict().items():
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            bad = int((~torch.isfinite(tensor)).sum())
+            raise ModelFolderError(f"{model_file}: policy weight {name!r} has {bad} NaN or infinite "
+                                   f"value(s) of {tensor.numel()}; a policy cannot act on them")
+
+
 def load_model(model_file: Path, observation_space: spaces.Box, device: str = "cpu") -> PPO:
-    """``PPO.load`` of ``model_file`` with every pickled object replaced by a known value."""
-    data = _stored_objects(model_file)
+    """``PPO.load`` of ``model_file`` with every pickled object replaced by a known value; its
+    members bounded before anything is read (:func:`~agents.model_files.check_archive`), its
+    weights finite. Any failure is one :class:`ModelFolderError` naming the file."""
+    raw = check_archive(model_file)
+    data = _stored_objects(model_file, raw)
     pickled = {key for key, value in data.items() if isinstance(value, dict) and ":serialized:" in value}
     policy = data.get("policy_class", {})
     if not (isinstance(policy, dict) and policy.get("__module__") == "stable_baselines3.common.policies"
@@ -131,9 +129,11 @@ def load_model(model_file: Path, observation_space: spaces.Box, device: str = "c
     if unknown:
         raise ModelFolderError(f"{model_file}: stores pickled object(s) {unknown} that an agent does not unpickle")
     try:
-        return PPO.load(model_file, device=device, custom_objects=custom)
-    except (RuntimeError, ValueError, KeyError, EOFError, AssertionError, zipfile.BadZipFile, OSError) as exc:
-        raise ModelFolderError(f"{model_file}: cannot load the PPO model: {type(exc).__name__}: {exc}") from None
+        model = PPO.load(io.BytesIO(raw), device=device, custom_objects=custom)
+    except Exception as exc:  # UnpicklingError, TypeError, RecursionError, ...: whatever a malformed zip raises
+        raise ModelFolderError(f"{model_file}: cannot load the PPO model: {type(exc).__name__}: {_short(exc)}") from None
+    _check_finite_weights(model_file, model)
+    return model
 
 
 def save_agent(folder: Path, model: PPO, vecnormalize, meta: dict) -> Path:

@@ -22,6 +22,7 @@ unpickles, once, on request); it is how the shipped models were converted.
 
 from __future__ import annotations
 
+import io
 import pickle
 import zipfile
 from dataclasses import dataclass
@@ -29,17 +30,14 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.model_files import NORMALIZATION_FILE, ModelFolderError, check_archive
+
 __all__ = ["NORMALIZATION_FILE", "PICKLE_FILE", "ModelFolderError", "ObservationNormalization", "convert_pickle",
            "read_statistics", "write_statistics"]
 
-NORMALIZATION_FILE = "vecnormalize.npz"
 PICKLE_FILE = "vecnormalize.pkl"
 _KEYS = ("norm_obs", "obs_mean", "obs_var", "obs_count", "clip_obs", "epsilon", "norm_reward", "ret_var",
          "ret_count", "clip_reward", "gamma")
-
-
-class ModelFolderError(ValueError):
-    """A model folder's file is missing, truncated or malformed; the message names the file."""
 
 
 @dataclass(frozen=True)
@@ -89,10 +87,11 @@ def read_statistics(path: str | Path, size: int) -> ObservationNormalization | N
     """The observation normalization in the ``.npz`` at ``path`` (``None`` when ``norm_obs`` is off);
     ``size`` is the policy's observation size. :class:`ModelFolderError` names the file."""
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise ModelFolderError(_missing_message(path))
+    raw = check_archive(path)  # a regular file, every member of a bounded size
     try:
-        with np.load(path, allow_pickle=False) as data:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as data:
             missing = [k for k in _KEYS if k not in data.files]
             if missing:
                 raise ModelFolderError(f"{path}: not a normalization file: missing {missing}")
