@@ -43,7 +43,14 @@ def _learned(name: str, class_name: str):
 
         return ppo.build(class_name, env, model_dir(name) if path is None else path, **kwargs)
 
+    def fingerprint():
+        """What the shipped agent is: every file its model folder loads (:mod:`agents.fingerprint`)."""
+        from agents.model_files import folder_fingerprint
+
+        return {"class": class_name, "folder": folder_fingerprint(model_dir(name))}
+
     factory.__doc__ = f"``{class_name}(env, path)``; ``path`` defaults to the shipped ``{model_dir(name).name}``."
+    factory.fingerprint = fingerprint
     return factory
 
 

@@ -8,12 +8,13 @@ installed wheel run from any folder.
 
 from __future__ import annotations
 
+import hashlib
 import re
 from importlib.resources import files
 from pathlib import Path
 
-__all__ = ["AGENT_CONFIG_DIR", "CONFIG_DIR", "LEADERBOARD_CONFIG", "MODELS_DIR", "SCENARIO_DIR", "model_dir",
-           "seed_folder", "seed_of"]
+__all__ = ["AGENT_CONFIG_DIR", "CONFIG_DIR", "LEADERBOARD_CONFIG", "MODELS_DIR", "SCENARIO_DIR", "file_stem",
+           "model_dir", "seed_folder", "seed_of"]
 
 _ROOT = Path(str(files("fsmc_gym")))
 CONFIG_DIR = _ROOT / "configs"
@@ -41,3 +42,20 @@ def seed_of(folder: str | Path) -> int | None:
     """The training seed ``k`` of a folder named ``seed-<k>`` (:func:`seed_folder`), else ``None``."""
     match = re.fullmatch(r"seed-(\d+)", Path(folder).name)
     return int(match.group(1)) if match else None
+
+
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_+-]{0,63}")
+_UNSAFE = re.compile(r"[^A-Za-z0-9_+-]+")
+
+
+def file_stem(name: str) -> str:
+    """A file-name part for a scenario or agent ``name``, safe in any output folder: a plain name
+    (letters, digits, ``_ + -``; ``paper``, ``ppo-residual``) as it is; anything else -- a path such
+    as ``/x/mn.yaml``, a name with dots, spaces or slashes -- its file stem with every other
+    character replaced by ``_``, then ``-`` and 8 hex digits of its SHA-256 (``mn-1b2c3d4e``), so
+    two paths with one stem get two files and no name can reach outside the folder. The one place
+    the name-to-file rule for the board's outputs is written."""
+    if _PLAIN_NAME.fullmatch(name):
+        return name
+    stem = _UNSAFE.sub("_", name.replace("\\", "/").rsplit("/", 1)[-1].rsplit(".", 1)[0]).strip("_")[:40]
+    return f"{stem or 'name'}-{hashlib.sha256(name.encode()).hexdigest()[:8]}"

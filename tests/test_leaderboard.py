@@ -177,8 +177,8 @@ def test_cell_keys_change_with_what_a_cell_depends_on(tmp_path):
     assert [c.key for c in cells_of(load_config(small_config(tmp_path, horizon=1.4)))] != keys  # scenario
     assert [c.key for c in cells_of(dataclasses.replace(cfg, cutoff_hz=20.0))] != keys
     assert [c.key for c in cells_of(cfg, code="other code")] != keys
-    fp = agent_fingerprint("ppo-residual")
-    assert "agent.json" in fp["files"] and fp["fsmc"]["agent"] == "fsmc"
+    fp = agent_fingerprint("ppo-residual")["registered"]["folder"]
+    assert set(fp["files"]) == {"model.zip", "agent.json", "vecnormalize.npz"} and fp["base"]["gains"]["agent"] == "fsmc"
 
 
 def test_config_is_a_frozen_dataclass(tmp_path):

@@ -22,7 +22,8 @@ import numpy as np
 import torch.nn as nn
 from stable_baselines3.common.torch_layers import FlattenExtractor
 
-from agents.model_files import ModelFolderError, residual_base
+from agents.fingerprint import UnkeyableAgent, object_fingerprint
+from agents.model_files import ModelFolderError, folder_fingerprint, residual_base
 from agents.ppo.folder import load_model, read_meta, read_normalization, resolve
 from agents.ppo.normalization import ObservationNormalization
 from agents.ppo.residual import check_fraction, make_base_controller, residual_action
@@ -170,6 +171,13 @@ class PPOAgent:
         """stable-baselines3's ``predict``: ``(actions, state)`` for one or a batch of observations."""
         return self.policy_action(self._observation(obs), deterministic), state
 
+    def fingerprint(self) -> dict:
+        """What this agent is, for the leaderboard's cell key (:mod:`agents.fingerprint`): every
+        file its model folder loads; :class:`UnkeyableAgent` for a model built in memory."""
+        if self.path is None:
+            raise UnkeyableAgent(f"{type(self).__name__} built from a model in memory (no model folder to key)")
+        return {"folder": folder_fingerprint(self.path)}
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}(path={str(self.path)!r})"
 
@@ -206,6 +214,10 @@ class ResidualPPOAgent(PPOAgent):
         except ValueError as exc:
             raise ModelFolderError(str(exc)) from None
         self.base, self.base_kwargs = residual_base(meta, self._where)
+
+    def fingerprint(self) -> dict:
+        """The folder's files and the base controller this agent adds its correction to."""
+        return {**super().fingerprint(), "controller": object_fingerprint(self.controller, "the base controller")}
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
         obs = self._observation(obs)

@@ -1,9 +1,13 @@
 """The leaderboard's cells: one (agent, scenario, seed) each, keyed by what it depends on, stored
 on disk as soon as it is computed, and checked when read back.
 
-A cell's *key* hashes the package version, the source of ``fsmc_gym`` and ``agents``, the agent's
-gains or model files, the scenario (with the suite's horizon), the seed, the backend and the
-cut-off: a cell computed by other code or another config is never reused.
+A cell's *key* hashes the package version, the source of ``fsmc_gym`` and ``agents``, what defines
+the agent (:mod:`agents.fingerprint`: a gain file's gains and its class's source; every file a
+learned agent's model folder loads, ``vecnormalize.npz`` too; a user's registered agent's factory
+and class sources and its state), the scenario (with the suite's horizon), the seed, the backend
+and the cut-off: a cell computed by other code or another config is never reused. An agent that
+cannot be keyed so (:class:`~agents.fingerprint.UnkeyableAgent`) has its cells computed on every
+run, with an :class:`UnkeyedAgentWarning` saying why.
 
 On disk, in ``out/cells/``: ``<key>.json`` holds ``{"schema", "row", "trace_sha256", "sha256"}``
 where ``sha256`` is the SHA-256 of the canonical JSON of ``row`` and ``trace_sha256``; the first
@@ -12,7 +16,9 @@ seed's cells also have ``<key>.npz`` (the error and torque traces for the plots)
 renamed into place, so a killed run leaves no half-written cell and two writers never share a
 temporary name. :meth:`CellStore.read` recomputes nothing itself: it returns ``None`` for a
 missing cell and, with a :class:`CorruptCellWarning` naming the file, for a truncated, empty,
-garbage, tampered or wrong-typed one, so the run computes it again.
+garbage, tampered or wrong-typed one, for one that is not a regular file (a FIFO, a link to a
+device: never waited on, :mod:`fsmc_gym.reading`) and for one larger than :data:`MAX_CELL_BYTES`
+(:data:`MAX_TRACE_BYTES` for a trace), so the run computes it again.
 """
 
 from __future__ import annotations
@@ -21,7 +27,6 @@ import hashlib
 import io
 import json
 import os
-import tempfile
 import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -31,21 +36,34 @@ import numpy as np
 
 import agents
 import fsmc_gym
+from agents.fingerprint import UnkeyableAgent
+from agents.fingerprint import agent_fingerprint as fingerprint_of_agent
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
-from fsmc_gym.files import json_default
+from fsmc_gym.files import json_default, write_atomic
 from fsmc_gym.metrics import METRICS
-from fsmc_gym.resources import model_dir
+from fsmc_gym.reading import UnreadableFile, read_bounded
 from fsmc_gym.scenario import Scenario
 
-__all__ = ["CELL_SCHEMA", "Cell", "CellStore", "CorruptCellWarning", "agent_fingerprint", "atomic_write_bytes",
-           "cells_of", "code_fingerprint", "is_stochastic", "stable_hash"]
+__all__ = ["CELL_SCHEMA", "MAX_CELL_BYTES", "MAX_TRACE_BYTES", "Cell", "CellStore", "CorruptCellWarning",
+           "UnkeyedAgentWarning", "agent_fingerprint", "agent_key", "atomic_write_bytes", "cells_of",
+           "code_fingerprint", "is_stochastic", "stable_hash"]
 
 CELL_SCHEMA = "fsmc-gym.leaderboard-cell/1"
 TRACE_ARRAYS = ("t", "error", "torque")
+MAX_CELL_BYTES = 1_000_000
+"""A cell's ``.json`` (about 1.5 kB)."""
+MAX_TRACE_BYTES = 256 * 2**20
+"""A cell's ``.npz`` (a 10 s episode's traces: about 0.3 MB compressed)."""
+atomic_write_bytes = write_atomic
+"""The cells' (and the board's) writer: :func:`fsmc_gym.files.write_atomic`."""
 
 
 class CorruptCellWarning(UserWarning):
     """A cell file on disk failed its check; the cell is computed again."""
+
+
+class UnkeyedAgentWarning(UserWarning):
+    """An agent cannot be keyed (:mod:`agents.fingerprint`): its cells are computed on every run."""
 
 
 @dataclass(frozen=True)
@@ -56,9 +74,12 @@ class Cell:
     scenario: str
     seed: int
     key: str
+    reusable: bool = True
+    """False for an agent that cannot be keyed: the cell is computed again on every run."""
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        """The cell's identity, as its row stores it (without :attr:`reusable`)."""
+        return {"agent": self.agent, "scenario": self.scenario, "seed": self.seed, "key": self.key}
 
 
 # ----------------------------------------------------------------------------- fingerprints
@@ -77,17 +98,20 @@ def is_stochastic(sc: Scenario) -> bool:
 
 
 def agent_fingerprint(agent: str) -> Any:
-    """What an agent's behaviour depends on: its gain file (merged) or, for a learned agent, every
-    file of its model folder and the fuzzy SMC's gains it may build on."""
+    """What an agent's behaviour depends on (:func:`agents.fingerprint.agent_fingerprint`): a gain
+    file's merged gains and its class's source; a learned agent's every loaded model file; a user's
+    registered agent's factory and class sources and its state. :class:`UnkeyableAgent` when that
+    cannot be known."""
+    return fingerprint_of_agent(agent)
+
+
+def agent_key(agent: str) -> tuple[str, str | None]:
+    """``(key, None)``: the hash of :func:`agent_fingerprint`; or ``(key of the name only, reason)``
+    for an agent that cannot be keyed (its cells are computed on every run, never reused)."""
     try:
-        return agents.load_config(agent)
-    except ValueError:
-        pass
-    root = model_dir(agent)
-    files = sorted(f for f in root.rglob("*") if f.is_file() and f.suffix in (".zip", ".pkl", ".json")) \
-        if root.is_dir() else []
-    return {"files": {str(f.relative_to(root)): hashlib.sha256(f.read_bytes()).hexdigest()[:16] for f in files},
-            "fsmc": agents.load_config("fsmc")}
+        return stable_hash(agent_fingerprint(agent)), None
+    except UnkeyableAgent as exc:
+        return stable_hash(["unkeyed", agent]), str(exc)
 
 
 def code_fingerprint() -> str:
@@ -105,7 +129,11 @@ def cells_of(cfg: LeaderboardConfig, code: str | None = None) -> list[Cell]:
     """Every (agent, scenario, seed) cell of the config, each with the key of what it depends on
     (deterministic scenarios: the first seed only, since every seed gives the identical episode)."""
     code = code_fingerprint() if code is None else code
-    agent_keys = {agent: stable_hash(agent_fingerprint(agent)) for agent in cfg.agents}  # model files read once
+    agent_keys = {agent: agent_key(agent) for agent in cfg.agents}  # model files read once
+    for agent, (_, reason) in agent_keys.items():
+        if reason is not None:
+            warnings.warn(f"leaderboard agent {agent!r}: cannot key its cells ({reason}); they are computed on "
+                          "every run, never reused", UnkeyedAgentWarning, stacklevel=2)
     cells = []
     for scenario_name in cfg.scenarios:
         sc = cfg.scenario(scenario_name)
@@ -113,25 +141,13 @@ def cells_of(cfg: LeaderboardConfig, code: str | None = None) -> list[Cell]:
         sc_key = stable_hash(asdict(sc))
         for agent in cfg.agents:
             for seed in seeds:
-                key = stable_hash([fsmc_gym.__version__, code, agent, agent_keys[agent], scenario_name, sc_key, seed,
-                                   cfg.backend, cfg.cutoff_hz])
-                cells.append(Cell(agent, scenario_name, seed, key))
+                key = stable_hash([fsmc_gym.__version__, code, agent, agent_keys[agent][0], scenario_name, sc_key,
+                                   seed, cfg.backend, cfg.cutoff_hz])
+                cells.append(Cell(agent, scenario_name, seed, key, reusable=agent_keys[agent][1] is None))
     return cells
 
 
 # ----------------------------------------------------------------------------- storage
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a uniquely named temporary file in the same folder."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _canonical(obj: Any) -> bytes:
     return json.dumps(obj, sort_keys=True, default=json_default, separators=(",", ":")).encode()
 
@@ -178,7 +194,7 @@ class CellStore:
     def read(self, cell: Cell) -> dict | None:
         """The stored row of ``cell``; ``None`` when missing or, with a warning naming the file, corrupt."""
         path = self.json_path(cell)
-        if not path.exists():
+        if not os.path.lexists(path):
             return None
         try:
             row, trace_sha = self._checked_json(cell, path)
@@ -201,8 +217,12 @@ class CellStore:
     @staticmethod
     def _checked_json(cell: Cell, path: Path) -> tuple[dict, str | None]:
         try:
-            record = json.loads(path.read_bytes())
-        except (OSError, UnicodeDecodeError, ValueError) as exc:
+            raw = read_bounded(path, MAX_CELL_BYTES, "leaderboard cell")
+        except UnreadableFile as exc:
+            raise _Corrupt(exc.reason) from None
+        try:
+            record = json.loads(raw)
+        except (UnicodeDecodeError, ValueError, RecursionError) as exc:
             raise _Corrupt(f"not readable JSON: {exc}") from None
         if not isinstance(record, dict) or record.get("schema") != CELL_SCHEMA:
             raise _Corrupt(f"not a {CELL_SCHEMA} record")
@@ -223,9 +243,9 @@ class CellStore:
     @staticmethod
     def _check_trace(path: Path, trace_sha: str | None, row: dict) -> None:
         try:
-            data = path.read_bytes()
-        except OSError as exc:
-            raise _Corrupt(f"its trace cannot be read: {exc.strerror or exc}") from None
+            data = read_bounded(path, MAX_TRACE_BYTES, "leaderboard cell trace")
+        except UnreadableFile as exc:
+            raise _Corrupt(f"its trace: {exc.reason}") from None
         if trace_sha is None or hashlib.sha256(data).hexdigest() != trace_sha:
             raise _Corrupt("its checksum does not match the one stored in the cell")
         try:

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore  # noqa: E402
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig  # noqa: E402
 from fsmc_gym.metrics import METRICS  # noqa: E402
+from fsmc_gym.resources import file_stem  # noqa: E402
 
 
 HF_FLOOR = 1e-12
@@ -23,7 +24,8 @@ HF_FLOOR = 1e-12
 
 
 def plot_pareto(out: Path, cfg: LeaderboardConfig, table: list[dict]) -> None:
-    """``pareto_<scenario>.png``: RMSE against the chattering measure per agent, the front joined."""
+    """``pareto_<scenario>.png``: RMSE against the chattering measure per agent, the front joined
+    (``<scenario>``: :func:`fsmc_gym.resources.file_stem` of its name, a file path too)."""
     rmse, hf = METRICS["rmse"], METRICS["hf_torque_rms"]
     for scenario in cfg.scenarios:
         entries = [e for e in table if e["scenario"] == scenario and math.isfinite(e["rmse"])
@@ -43,12 +45,22 @@ def plot_pareto(out: Path, cfg: LeaderboardConfig, table: list[dict]) -> None:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="best", fontsize=8)
         fig.tight_layout()
-        fig.savefig(out / f"pareto_{scenario}.png", dpi=100)
+        _save(fig, out / f"pareto_{file_stem(scenario)}.png", dpi=100)
+
+
+def _save(fig, path: Path, dpi: int) -> None:
+    """``fig`` saved to ``path`` (and closed); an :class:`OSError` naming ``path`` when it cannot be."""
+    try:
+        fig.savefig(path, dpi=dpi)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write {path}: {exc.strerror or exc}") from None
+    finally:
         plt.close(fig)
 
 
 def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict]) -> None:
-    """Write ``error_vs_chattering.png``, ``pareto_<scenario>.png`` and ``traces_<scenario>.png`` into ``out``."""
+    """Write ``error_vs_chattering.png``, ``pareto_<scenario>.png`` and ``traces_<scenario>.png`` into ``out``
+    (``<scenario>``: :func:`fsmc_gym.resources.file_stem`)."""
     plot_pareto(out, cfg, table)
     rmse, error = METRICS["rmse"], METRICS["max_abs_error"]
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
@@ -67,8 +79,7 @@ def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table:
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "error_vs_chattering.png", dpi=110)
-    plt.close(fig)
+    _save(fig, out / "error_vs_chattering.png", dpi=110)
 
     store = CellStore(out / "cells", cfg.seeds[0])
     cells = [Cell(r["agent"], r["scenario"], r["seed"], r["key"]) for r in rows]
@@ -93,5 +104,4 @@ def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table:
         axes[-1, 1].set_xlabel("t [s]")
         fig.suptitle(f"error and torque traces, scenario {scenario}, seed {cfg.seeds[0]}")
         fig.tight_layout()
-        fig.savefig(out / f"traces_{scenario}.png", dpi=90)
-        plt.close(fig)
+        _save(fig, out / f"traces_{file_stem(scenario)}.png", dpi=90)

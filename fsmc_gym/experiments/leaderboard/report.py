@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 import fsmc_gym
-from fsmc_gym.experiments.leaderboard.cells import agent_fingerprint, atomic_write_bytes, stable_hash
+from fsmc_gym.experiments.leaderboard.cells import agent_key, atomic_write_bytes, stable_hash
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, SCORED, sensitivity
 from fsmc_gym.experiments.leaderboard.seeds import seeds_markdown
@@ -41,7 +41,7 @@ def config_hash(cfg: LeaderboardConfig) -> str:
     for s in cfg.scenarios:
         parts[f"scenario:{s}"] = resolve_scenario_path(s).read_text()
     for a in cfg.agents:
-        parts[f"agent:{a}"] = agent_fingerprint(a)
+        parts[f"agent:{a}"] = agent_key(a)
     return stable_hash(parts)
 
 

@@ -96,7 +96,7 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         store = CellStore(out / "cells", cfg.seeds[0])
         store.remove_temporary()
         cells = cells_of(cfg)
-        done = {c.key: row for c in cells if (row := store.read(c)) is not None}
+        done = {c.key: row for c in cells if c.reusable and (row := store.read(c)) is not None}
         todo = [c for c in cells if c.key not in done]
         bar = _progress(len(cells), len(done), progress)
         computed = 0

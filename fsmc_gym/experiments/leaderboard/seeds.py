@@ -10,8 +10,10 @@ score per scenario (a ``(seeds, 1)`` matrix) and over all scenarios (a ``(seeds,
 stratified by scenario), and names the default seed (``agent.json``'s ``default_seed``: the model
 the board's main tables run).
 
-A seed's results per scenario are stored in ``<out>/seeds/<agent>/seed-<k>/<scenario>.json`` with a
-fingerprint of the model folder and the episodes, so a second run reuses them (resume).
+A seed's results per scenario are stored in ``<out>/seeds/<agent>/seed-<k>/<scenario>.json`` (names
+through :func:`fsmc_gym.resources.file_stem`: a scenario given as a file path writes inside ``<out>``
+too) with a fingerprint of every file the seed's model folder loads
+(:func:`agents.model_files.folder_fingerprint`) and of the episodes, so a second run reuses them (resume).
 """
 
 from __future__ import annotations
@@ -19,18 +21,22 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from dataclasses import asdict
 from pathlib import Path
 from typing import Sequence
 
 import gymnasium as gym
 
 import agents
+from agents.model_files import ModelFolderError, folder_fingerprint, read_meta
 from fsmc_gym.evaluation import run_episodes
-from fsmc_gym.experiments.leaderboard.cells import atomic_write_bytes, is_stochastic
+from fsmc_gym.experiments.leaderboard.cells import MAX_CELL_BYTES, atomic_write_bytes, is_stochastic, stable_hash
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
 from fsmc_gym.experiments.rl_statistics import interquartile_mean, stratified_bootstrap_ci
-from fsmc_gym.resources import model_dir, seed_folder, seed_of
+from fsmc_gym.reading import UnreadableFile, read_bounded
+from fsmc_gym.resources import file_stem, model_dir, seed_folder, seed_of
+from fsmc_gym.scenario import Scenario
 from fsmc_gym.tables import markdown_table
 
 __all__ = ["seed_folders", "seed_job", "seeds_markdown", "seeds_summary", "seeds_table"]
@@ -48,20 +54,16 @@ def seed_folders(agent: str, models: Path | None = None) -> dict[int, Path]:
 
 def default_seed(agent: str, models: Path | None = None) -> int | None:
     """``agent.json``'s ``default_seed`` of the shipped model folder, or ``None``."""
-    path = model_dir(agent, models or None) / "agent.json"
     try:
-        return json.loads(path.read_text()).get("default_seed")
-    except (OSError, ValueError):
+        return read_meta(model_dir(agent, models or None)).get("default_seed")
+    except ModelFolderError:
         return None
 
 
-def _fingerprint(folder: Path, scenario: str, seeds: Sequence[int], cfg: LeaderboardConfig) -> str:
-    h = hashlib.sha256()
-    for name in ("model.zip", "vecnormalize.npz", "agent.json"):
-        p = folder / name
-        if p.is_file():
-            h.update(p.read_bytes())
-    h.update(json.dumps([scenario, list(seeds), cfg.horizon, cfg.backend, cfg.cutoff_hz]).encode())
+def _fingerprint(folder: Path, scenario: str, sc: Scenario, seeds: Sequence[int], cfg: LeaderboardConfig) -> str:
+    h = hashlib.sha256(json.dumps(folder_fingerprint(folder), sort_keys=True).encode())
+    h.update(json.dumps([scenario, stable_hash(asdict(sc)), list(seeds), cfg.horizon, cfg.backend,
+                         cfg.cutoff_hz]).encode())
     return h.hexdigest()[:16]
 
 
@@ -77,13 +79,13 @@ def seed_job(agent: str, seed: int, folder: str, scenario: str, cfg: Leaderboard
         pass
     sc = cfg.scenario(scenario)
     episode_seeds = list(cfg.seeds if is_stochastic(sc) else cfg.seeds[:1])
-    path = seed_folder(Path(out) / agent, seed) / f"{scenario}.json"
-    key = _fingerprint(Path(folder), scenario, episode_seeds, cfg)
+    path = seed_folder(Path(out) / file_stem(agent), seed) / f"{file_stem(scenario)}.json"
+    key = _fingerprint(Path(folder), scenario, sc, episode_seeds, cfg)
     try:
-        stored = json.loads(path.read_text())
-        if stored.get("fingerprint") == key:
+        stored = json.loads(read_bounded(path, MAX_CELL_BYTES, "stored seed result"))
+        if isinstance(stored, dict) and stored.get("fingerprint") == key:
             return stored
-    except (OSError, ValueError):
+    except (UnreadableFile, ValueError, RecursionError):  # missing, a FIFO, garbage: computed again
         pass
     policy = agents.make(agent, gym.make("TaskSpaceTwoLink-v0", scenario=sc), path=folder)
     vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=len(episode_seeds), scenario=sc)
