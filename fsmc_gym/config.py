@@ -47,12 +47,15 @@ import math
 import numbers
 import re
 import reprlib
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable, NoReturn
 
 import numpy as np
 import yaml
+
+from fsmc_gym.reading import UnreadableFile, read_bounded
 
 __all__ = ["LIBYAML", "MAX_FILE_BYTES", "MAX_NODES", "At", "ConfigError", "check_fields", "check_instance", "checked", "choice",
            "flag", "integer", "mapping", "name", "name_list", "nonnegative", "optional", "pair", "positive", "read_yaml",
@@ -118,8 +121,25 @@ class _DuplicateKey(yaml.YAMLError):
     """A mapping repeats a key (PyYAML would keep the last silently)."""
 
 
+class _BadScalar(yaml.YAMLError):
+    """A scalar that Python cannot hold (an integer past ``sys.get_int_max_str_digits()``)."""
+
+    def __init__(self, node, reason: str) -> None:
+        super().__init__(reason)
+        self.node, self.reason = node, reason
+
+
 class _Loader(_BaseLoader):  # type: ignore[misc, valid-type]
-    """The safe loader (libyaml's when available) refusing duplicate mapping keys."""
+    """The safe loader (libyaml's when available) refusing duplicate mapping keys and integers too
+    long for Python (:class:`_BadScalar`, whose node :func:`read_yaml` finds to name the key)."""
+
+    def construct_yaml_int(self, node):
+        try:
+            return super().construct_yaml_int(node)
+        except ValueError:  # "Exceeds the limit (4300 digits) for integer string conversion"
+            digits = sum(c.isdigit() for c in str(node.value))
+            raise _BadScalar(node, f"is an integer of {digits} digits, more than the {sys.get_int_max_str_digits()} "
+                             "digits Python reads") from None
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -137,6 +157,9 @@ class _Loader(_BaseLoader):  # type: ignore[misc, valid-type]
                                         f"(first at line {seen[key] + 1})")
                 seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 
 
 def _expanded_size(root, limit: int) -> int:
@@ -185,16 +208,10 @@ def read_yaml(path: str | Path, error: type = ConfigError, what: str = "keys", *
     (naming the file) when it is too large, not valid YAML, has a duplicate key, expands its
     aliases past ``max_nodes`` nodes, or its top level is not a mapping of ``what``."""
     path = Path(path)
-    try:
-        size = path.stat().st_size
-        if size > max_bytes:
-            raise error(f"{path}: {size} bytes is larger than the {max_bytes} bytes allowed for a config file")
-        with open(path, "rb") as fh:
-            raw = fh.read(max_bytes + 1)  # a pipe or a growing file is cut at the limit, too
-    except OSError as exc:
-        raise error(f"{path}: cannot read it: {exc.strerror or exc}") from None
-    if len(raw) > max_bytes:
-        raise error(f"{path}: larger than the {max_bytes} bytes allowed for a config file")
+    try:  # a regular file (a FIFO is refused, never waited on), cut at the limit
+        raw = read_bounded(path, max_bytes, "config file")
+    except UnreadableFile as exc:
+        raise error(str(exc)) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -221,6 +238,10 @@ def _load(text: str, path: Path, error: type, max_nodes: int) -> Any:
         except ValueError as exc:
             raise error(f"{path}: {exc}") from None
         return loader.construct_document(node)
+    except _BadScalar as exc:
+        key = _key_path(node, exc.node)
+        where = f"{path}: {key} " if key else f"{path}: the value at line {exc.node.start_mark.line + 1} "
+        raise error(f"{where}{exc.reason}") from None
     except _DuplicateKey as exc:
         raise error(f"{path}: {exc}") from None
     except yaml.YAMLError as exc:
@@ -229,6 +250,28 @@ def _load(text: str, path: Path, error: type, max_nodes: int) -> Any:
         raise error(f"{path}: nested too deeply") from None
     finally:
         loader.dispose()
+
+
+def _key_path(root, target) -> str:
+    """The dotted key path from the node ``root`` to the node ``target`` (``""`` when not found);
+    the walk is bounded by :func:`_expanded_size`'s check, done before construction."""
+    stack: list = [(root, ())]
+    seen: set[int] = set()
+    while stack:
+        node, keys = stack.pop()
+        if node is target:
+            return ".".join(keys)
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.MappingNode):
+            for key_node, value_node in node.value:
+                label = str(key_node.value) if isinstance(key_node, yaml.ScalarNode) else "?"
+                stack.append((key_node, keys + (label,)))
+                stack.append((value_node, keys + (label,)))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((child, keys + (str(i),)) for i, child in enumerate(node.value))
+    return ""
 
 
 def _short_yaml_error(exc: yaml.YAMLError) -> str:
@@ -260,7 +303,11 @@ def real(low: float | None = None, high: float | None = None, *, low_open: bool 
     def check(value: Any, at: At) -> float:
         if not _is_real(value):
             at.fail(f"must be {what}", value)
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # an integer past the float range (a 400-digit one)
+            at.fail(f"must be {what} (an integer of about {int(int(value).bit_length() * math.log10(2)) + 1} "
+                    "digits is past the float range)")
         ok = math.isfinite(v)
         if ok and low is not None:
             ok = v > low if low_open else v >= low

@@ -37,7 +37,7 @@ def read_bounded(path: str | Path, max_bytes: int, what: str = "file") -> bytes:
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
-        raise UnreadableFile(path, f"no such {what}") from None
+        raise UnreadableFile(path, f"cannot read the {what}: no such file") from None
     except OSError as exc:
         raise UnreadableFile(path, f"cannot read the {what}: {exc.strerror or exc}") from None
     try:
