@@ -183,3 +183,31 @@ def test_the_loaded_files_are_the_model_its_json_and_its_normalization(folder):
     with open(folder / "vecnormalize.npz", "ab") as fh:
         fh.write(b"\0")
     assert folder_fingerprint(folder) != before
+
+
+# ------------------------------------------------------------------------------- models/README.md
+def test_the_readme_says_stock_ppo_load_unpickles_and_gives_a_recipe_that_does_not():
+    text = (Path(__file__).resolve().parents[1] / "models" / "README.md").read_text()
+    no_pickles = text.index("**No pickles.**")
+    recipe = text.index("PPO.load(model_dir")
+    heading = text.rindex("\n### ", 0, recipe)
+    assert no_pickles < heading and "trusted files only" in text[heading:text.index("\n", heading + 1)]
+    assert "UNPICKLES" in text[recipe:text.index("\n", recipe)]
+    assert "agents.ppo.folder.load_model(model_dir(\"ppo\") / \"model.zip\", env.observation_space)" in text
+
+
+def test_the_readmes_unpickling_free_recipe_acts_as_stock_ppo_load():
+    import numpy as np
+    from stable_baselines3 import PPO
+
+    from agents.ppo.folder import load_model
+    from fsmc_gym.wrappers import ScaledObservation
+
+    env = ScaledObservation(gym.make(ENV, scenario="randomized"))
+    safe = load_model(model_dir("ppo") / "model.zip", env.observation_space)
+    stock = PPO.load(model_dir("ppo") / "model.zip", device="cpu")  # the shipped file: trusted
+    obs, _ = env.reset(seed=3)
+    for _ in range(20):
+        a, _ = safe.predict(obs, deterministic=True)
+        np.testing.assert_array_equal(a, stock.predict(obs, deterministic=True)[0])
+        obs, *_ = env.step(a)
