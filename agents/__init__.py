@@ -23,6 +23,7 @@ Gains: ``configs/agents/<name>.yaml`` (Table 2), each overridable by keyword in 
 
 from agents.base import DIAGNOSTIC_KEYS, TaskSpaceAgent, smooth_sign
 from agents.fuzzy_smc import FuzzySMC
+from agents.model_files import folder_fingerprint
 from agents.registry import AgentConfigError, available, load_config, make, register
 from agents.sliding_mode import BoundaryLayerSMC, ComputedTorqueControl, SlidingModeControl
 from agents.super_twisting import SuperTwistingSMC
@@ -45,8 +46,6 @@ def _learned(name: str, class_name: str):
 
     def fingerprint():
         """What the shipped agent is: every file its model folder loads (:mod:`agents.fingerprint`)."""
-        from agents.model_files import folder_fingerprint
-
         return {"class": class_name, "folder": folder_fingerprint(model_dir(name))}
 
     factory.__doc__ = f"``{class_name}(env, path)``; ``path`` defaults to the shipped ``{model_dir(name).name}``."

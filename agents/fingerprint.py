@@ -33,8 +33,11 @@ import types
 from pathlib import Path
 from typing import Any, Callable
 
+import gymnasium as gym
 import numpy as np
 
+import fsmc_gym  # noqa: F401  (registers the env the default agent is built on)
+from agents.registry import KINDS, factory_of, load_config
 from fsmc_gym.reading import UnreadableFile, read_bounded
 
 __all__ = ["MAX_FILE_BYTES", "UnkeyableAgent", "agent_fingerprint", "object_fingerprint", "source_fingerprint"]
@@ -148,8 +151,6 @@ class _Walk:
 
 
 def _is_env(value: Any) -> bool:
-    import gymnasium as gym
-
     return isinstance(value, (gym.Env, gym.vector.VectorEnv))
 
 
@@ -169,18 +170,12 @@ def object_fingerprint(obj: Any, where: str = "the agent") -> Any:
 
 
 def _default_env():
-    import gymnasium as gym
-
-    import fsmc_gym  # noqa: F401  (registers the env)
-
     return gym.make("TaskSpaceTwoLink-v0")
 
 
 def agent_fingerprint(name: str, env_factory: Callable[[], Any] = _default_env) -> Any:
     """What the agent ``name`` is (module docstring), as JSON-able data; :class:`UnkeyableAgent`
     when part of it cannot be keyed, :class:`agents.AgentConfigError` for an unknown name."""
-    from agents.registry import KINDS, factory_of, load_config
-
     factory = factory_of(name)
     if factory is None:
         gains = load_config(name)

@@ -29,6 +29,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
+from agents.registry import gain_file_agents, load_config
 from fsmc_gym.reading import UnreadableFile, read_bounded
 
 __all__ = ["MAX_ARCHIVE_BYTES", "MAX_MEMBERS", "MAX_MEMBER_BYTES", "MAX_META_BYTES", "META_FILE", "MODEL_FILE",
@@ -112,8 +113,6 @@ def residual_base(meta: dict, where: str | Path) -> tuple[str, dict]:
     """``(base, base_kwargs)`` of the residual ``agent.json`` ``meta`` (read from ``where``, which the
     messages name): ``base`` must be a classical agent's gain file name (module docstring),
     ``base_kwargs`` a mapping of its gains."""
-    from agents.registry import gain_file_agents  # deferred: the registry imports the classical agents
-
     residual = meta.get("residual")
     if not isinstance(residual, dict):
         raise ModelFolderError(f"{where}: not a residual model (no 'residual' entry)")
@@ -153,8 +152,6 @@ def folder_fingerprint(folder: Path) -> dict[str, Any]:
             raise ModelFolderError(str(exc)) from None
     out: dict[str, Any] = {"files": digests}
     if meta.get("residual"):
-        from agents.registry import load_config
-
         base, kwargs = residual_base(meta, folder / META_FILE)
         out["base"] = {"name": base, "gains": load_config(base), "base_kwargs": kwargs}
     return out

@@ -10,7 +10,12 @@
 ``agent.json`` ``"normalization"`` says which statistics the model needs: ``{"file":
 "vecnormalize.npz"}`` (the file must be there) or ``null`` (the model was trained without
 VecNormalize). Every file is validated on load, and a missing, truncated or malformed one raises
-:class:`ModelFolderError` naming it.
+:class:`ModelFolderError` naming it. Which files a folder loads, and the bounds checked before any
+is parsed (regular files only; each zip member's size capped, so a small zip with a huge member is
+refused at once), are in the torch-free :mod:`agents.model_files`; :func:`load_model` also refuses
+non-finite weights by name, and turns any failure of ``PPO.load`` (an ``UnpicklingError`` of
+torch's ``weights_only`` loader, a ``TypeError`` or ``RecursionError`` of a malformed ``data``) into
+one :class:`ModelFolderError` naming the file.
 
 Nothing in a folder is unpickled. SB3's ``model.zip`` stores a few objects (the policy class, the
 spaces, the schedules, the last rollout observation) as cloudpickle inside its ``data`` JSON;
