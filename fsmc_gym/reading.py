@@ -35,7 +35,7 @@ def read_bounded(path: str | Path, max_bytes: int, what: str = "file") -> bytes:
     in the messages ("leaderboard cell", "config file", ...)."""
     path = Path(path)
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
         raise UnreadableFile(path, f"cannot read the {what}: no such file") from None
     except OSError as exc:
