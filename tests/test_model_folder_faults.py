@@ -147,33 +147,34 @@ def test_a_residual_base_outside_its_folder_is_refused_at_once(residual, tmp_pat
     assert str(residual / "agent.json") in str(err.value) and "residual.base" in str(err.value)
 
 
+def refusal_in_child(name: str, path: Path) -> str:
+    """``agents.make(name, env, path=path)`` in a child process given 60 s (it could hang or recurse):
+    the one-line refusal it printed (the child exits 3 on a ValueError or OSError)."""
+    code = ("import sys, gymnasium as gym, fsmc_gym, agents\n"
+            "try:\n"
+            "    agents.make(sys.argv[1], gym.make('TaskSpaceTwoLink-v0'), path=sys.argv[2])\n"
+            "except (ValueError, OSError) as exc:\n"
+            "    print(exc); sys.exit(3)\n")
+    done = subprocess.run([sys.executable, "-c", code, name, str(path)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 3, done.stderr[-2000:]
+    return done.stdout
+
+
 @pytest.mark.slow
 def test_a_residual_whose_base_is_itself_is_refused_at_once(residual):
     """Base ``ppo-residual`` loading this very folder: it used to load itself until RecursionError (99 s)."""
     meta = json.loads((residual / "agent.json").read_text())
     edit_meta(residual, residual={**meta["residual"], "base": "ppo-residual", "base_kwargs": {"path": str(residual)}})
-    code = ("import gymnasium as gym, fsmc_gym, agents, sys\n"
-            "try:\n"
-            f"    agents.make('ppo-residual', gym.make('TaskSpaceTwoLink-v0'), path={str(residual)!r})\n"
-            "except ValueError as exc:\n"
-            "    print(exc); sys.exit(3)\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 3, done.stderr[-2000:]
-    assert str(residual / "agent.json") in done.stdout and "residual.base" in done.stdout
+    message = refusal_in_child("ppo-residual", residual)
+    assert str(residual / "agent.json") in message and "residual.base" in message
 
 
 @pytest.mark.slow
 def test_a_fifo_as_agent_json_is_refused_not_waited_on(folder):
     (folder / "agent.json").unlink()
     os.mkfifo(folder / "agent.json")  # reading it used to wait for a writer forever
-    code = ("import gymnasium as gym, fsmc_gym, agents, sys\n"
-            "try:\n"
-            f"    agents.make('ppo', gym.make('TaskSpaceTwoLink-v0'), path={str(folder)!r})\n"
-            "except (ValueError, OSError) as exc:\n"
-            "    print(exc); sys.exit(3)\n")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
-    assert done.returncode == 3, done.stderr[-2000:]
-    assert str(folder / "agent.json") in done.stdout and "FIFO" in done.stdout
+    message = refusal_in_child("ppo", folder)
+    assert str(folder / "agent.json") in message and "FIFO" in message
 
 
 # ------------------------------------------------------------------------------- what a folder loads
