@@ -128,3 +128,20 @@ def test_a_gain_files_key_follows_its_gains(tmp_path, monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert agent_fingerprint("bl-smc-mid") != before
+
+
+@pytest.mark.slow
+def test_a_registered_learned_agent_is_keyed_by_the_files_its_folder_loads(tmp_path, monkeypatch):
+    pytest.importorskip("stable_baselines3")
+    folder = Path(shutil.copytree(resources.MODELS_DIR / "ppo", tmp_path / "mine", ignore=shutil.ignore_patterns("seeds")))
+    module = tmp_path / "my_learned.py"
+    module.write_text(f"from agents.ppo import PPOAgent\n\n\ndef make(env, **kw):\n    return PPOAgent(env, {str(folder)!r})\n")
+    spec = importlib.util.spec_from_file_location("my_learned", module)
+    loaded = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "my_learned", loaded)
+    spec.loader.exec_module(loaded)
+    monkeypatch.setitem(registry._FACTORIES, "mine", loaded.make)
+    before = agent_fingerprint("mine")
+    with open(folder / "vecnormalize.npz", "ab") as fh:
+        fh.write(b"\0")
+    assert agent_fingerprint("mine") != before
