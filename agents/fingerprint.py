@@ -20,7 +20,9 @@ so the leaderboard computes its cells on every run instead of reusing them.
 
 What is not seen: code the agent calls in other modules than its classes' and its factory's (their
 names are keyed, their bodies are not, unless they are part of ``fsmc_gym`` or ``agents``, whose
-whole source the cell key holds anyway), and files it reads in ``predict``.
+whole source the cell key holds anyway), and files it reads in ``predict``. A state that differs
+at each construction (a time stamp, an unseeded random generator) gives a new key at each run: its
+cells are recomputed, never wrongly reused.
 """
 
 from __future__ import annotations
