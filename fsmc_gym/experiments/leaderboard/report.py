@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import fsmc_gym
-from fsmc_gym.experiments.leaderboard.cells import agent_fingerprint, atomic_write_bytes, stable_hash
+from fsmc_gym.experiments.leaderboard.cells import agent_key, atomic_write_bytes, stable_hash
 from fsmc_gym.experiments.leaderboard.columns import BoardColumn, finite
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, SCORED, sensitivity
@@ -45,7 +45,7 @@ def config_hash(cfg: LeaderboardConfig) -> str:
     for s in cfg.scenarios:
         parts[f"scenario:{s}"] = resolve_scenario_path(s).read_text()
     for a in cfg.agents:
-        parts[f"agent:{a}"] = agent_fingerprint(a, cfg.agent_gains.get(a))
+        parts[f"agent:{a}"] = agent_key(a, cfg.agent_gains.get(a))
     return stable_hash(parts)
 
 
