@@ -5,7 +5,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench setup clean mutation browser typecheck
+.PHONY: run test docs docs-serve bench setup clean mutation browser typecheck
 
 setup: $(STAMP) browser
 
@@ -32,8 +32,17 @@ run: $(STAMP)
 	$(VENV)/bin/fsmc-gym reproduce --out out/reproduction
 	$(VENV)/bin/fsmc-gym leaderboard --quick --workers 2 --out out/leaderboard
 
-test: $(STAMP) browser
+test: $(STAMP) browser docs
 	$(PY) -m pytest -n 2 -q tests
+
+# The documentation site (mkdocs-material + mkdocstrings; the docs extra, in dev) into out/site, strictly:
+# a broken link, a missing page or an API object that does not resolve fails the build (a few seconds).
+# The scenario-key page is written from the code at every build (tools/scenario_keys.py, tools/docs_hooks.py).
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir out/site
+
+docs-serve: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs serve
 
 # Mutation testing of the core (not part of `make test`): the score per module and the wall time (< 30 min
 # on 2 cores; results cached in mutants/, survivors explained in tests/MUTANTS.md)

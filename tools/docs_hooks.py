@@ -1,0 +1,78 @@
+"""mkdocs hooks (``hooks:`` in ``mkdocs.yml``): the pages written from the code at every build.
+
+* ``reference/scenario-keys.md``: :func:`scenario_keys.page` (the config dataclasses, the reference and
+  disturbance types, the termination reasons, the shipped scenarios);
+* ``api/core.md``, ``api/agents.md``, ``api/experiments.md``: one mkdocstrings section per module of
+  the public API (:data:`API`).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from mkdocs.structure.files import File
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import scenario_keys  # noqa: E402  (tools/ is not a package)
+
+
+API = {
+    "api/core.md": ("API reference: the core",
+                    "The environment core (`fsmc_gym`): the envs, the functional core, the scenario, the arm model, "
+                    "references, disturbances, metrics and evaluation. It imports neither the agents nor the "
+                    "experiments.",
+                    ("fsmc_gym", "fsmc_gym.env", "fsmc_gym.vector_env", "fsmc_gym.functional", "fsmc_gym.scenario",
+                     "fsmc_gym.observation", "fsmc_gym.evaluation", "fsmc_gym.metrics", "fsmc_gym.chattering",
+                     "fsmc_gym.model", "fsmc_gym.trajectories", "fsmc_gym.disturbances", "fsmc_gym.wrappers",
+                     "fsmc_gym.sb3", "fsmc_gym.splits", "fsmc_gym.config")),
+    "api/agents.md": ("API reference: the agents",
+                      "The agents (`agents.make(name, env)`): observation to action, classical and learned, and the "
+                      "outside agents of the board.",
+                      ("agents", "agents.registry", "agents.nominal", "agents.base", "agents.sliding_mode",
+                       "agents.fuzzy_smc", "agents.tsk", "agents.super_twisting", "agents.external", "agents.ppo")),
+    "api/experiments.md": ("API reference: the experiments",
+                           "The experiments (`fsmc_gym.experiments`): the board, the reproduction, tuning, training, "
+                           "the optional extras and the command line.",
+                           ("fsmc_gym.experiments.leaderboard", "fsmc_gym.experiments.leaderboard.score",
+                            "fsmc_gym.experiments.leaderboard.ranking", "fsmc_gym.experiments.reproduction",
+                            "fsmc_gym.experiments.tuning", "fsmc_gym.experiments.training",
+                            "fsmc_gym.experiments.rl_statistics", "fsmc_gym.experiments.analysis",
+                            "fsmc_gym.experiments.extras", "fsmc_gym.experiments.cli")),
+}
+"""The API pages: title, introduction and the modules of the public API, one mkdocstrings section each
+(every page rendering every module took 10 s of the build; these are the ones a user calls)."""
+
+NOT_YET = {"fsmc_gym.functional"}
+"""Modules of :data:`API` that a branch may not have yet (the functional core, issue 15): left out where
+their file is missing. Any other missing module fails the build (mkdocstrings cannot find it)."""
+
+
+def _exists(module: str) -> bool:
+    path = ROOT.joinpath(*module.split("."))
+    return path.with_suffix(".py").is_file() or (path / "__init__.py").is_file()
+
+
+def api_page(title: str, intro: str, names: tuple[str, ...]) -> str:
+    """An API page: one mkdocstrings section per module of ``names``."""
+    lines = [f"# {title}", "", intro, ""]
+    for name in names:
+        if name in NOT_YET and not _exists(name):
+            continue
+        lines += [f"::: {name}", "    options:", "      show_submodules: false", ""]
+    return "\n".join(lines)
+
+
+GENERATED = {
+    "reference/scenario-keys.md": scenario_keys.page,
+    **{uri: (lambda spec=spec: api_page(*spec)) for uri, spec in API.items()},
+}
+"""The generated pages: their path under docs/ -> the function that writes their markdown."""
+
+
+def on_files(files, config):
+    for uri, write in GENERATED.items():
+        files.append(File.generated(config, uri, content=write()))
+    return files
