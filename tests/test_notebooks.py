@@ -1,7 +1,11 @@
-"""The notebooks execute (the reproduction on a shorter horizon, the leaderboard on a small run)."""
+"""The notebooks teach by running: each ``notebooks/*.py`` (a jupytext percent script, the one source of its
+notebook, committed without outputs) executes in a real kernel (nbclient) within a time budget, on short
+episodes, and shows what it says it shows."""
 
+import time
 from pathlib import Path
 
+import jupytext
 import nbformat
 import pytest
 import yaml
@@ -10,36 +14,95 @@ from nbclient import NotebookClient
 from fsmc_gym.experiments.leaderboard import run_leaderboard
 
 NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
+SOURCES = ("getting_started.py", "paper_reproduction.py", "leaderboard.py")
+BUDGET_S = 120.0
+"""The most one notebook may take, kernel start included (each takes a few seconds on a quiet machine)."""
 
 
 def execute(name: str, monkeypatch, **env) -> nbformat.NotebookNode:
+    """Run ``notebooks/<name>`` in a fresh kernel with the environment variables ``env``; fails past the budget."""
     for key, value in env.items():
         monkeypatch.setenv(key, str(value))
-    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
-    NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    nb = jupytext.read(NOTEBOOKS / name)
+    start = time.monotonic()
+    NotebookClient(nb, timeout=int(BUDGET_S), kernel_name="python3",
+                   resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    elapsed = time.monotonic() - start
+    assert elapsed < BUDGET_S, f"{name} took {elapsed:.0f} s (budget {BUDGET_S:.0f} s)"
     return nb
 
 
 def outputs(nb) -> str:
-    return "\n".join(str(o.get("text", "")) + str(o.get("data", {}).get("text/markdown", ""))
-                     for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    """The text a reader sees: streams and text/markdown or text/plain results."""
+    parts = []
+    for cell in nb.cells:
+        for out in cell.get("outputs", []) if cell.cell_type == "code" else []:
+            parts.append(str(out.get("text", "")))
+            data = out.get("data", {})
+            parts.append(str(data.get("text/markdown", data.get("text/plain", ""))))
+    return "\n".join(parts)
 
 
-def test_paper_reproduction_notebook_executes(tmp_path, monkeypatch):
-    nb = execute("paper_reproduction.ipynb", monkeypatch, FSMC_NOTEBOOK_HORIZON=1.5, FSMC_NOTEBOOK_OUT=tmp_path)
+def images(nb) -> int:
+    return sum("image/png" in out.get("data", {}) for cell in nb.cells if cell.cell_type == "code"
+               for out in cell.get("outputs", []))
+
+
+def test_each_notebook_has_one_source_a_percent_script_without_outputs():
+    assert sorted(p.name for p in NOTEBOOKS.iterdir() if p.suffix in (".py", ".ipynb")) == sorted(SOURCES)
+    for name in SOURCES:
+        text = (NOTEBOOKS / name).read_text()
+        assert "format_name: percent" in text or "formats: py:percent" in text, name
+        nb = jupytext.reads(text, fmt="py:percent")
+        kinds = [c.cell_type for c in nb.cells]
+        assert kinds.count("markdown") >= 3 and kinds.count("code") >= 3, (name, kinds)
+        assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code"), name
+
+
+@pytest.mark.slow
+def test_getting_started_notebook_makes_steps_predicts_batches_and_plots(monkeypatch):
+    nb = execute("getting_started.py", monkeypatch, FSMC_NOTEBOOK_HORIZON=1.2)
     text = outputs(nb)
-    assert "bl-smc-narrow" in text and "holds" in text
-    assert "hf_torque_rms_1" in text and "moving-average HF RMS u1" in text  # the chattering-in-N-m evidence
-    for png in ("path.png", "errors.png", "torques.png", "spectra.png", "chattering_noise.png"):
-        assert (tmp_path / png).stat().st_size > 10_000
+    assert "Box(-1.0, 1.0, (2,), float32)" in text and "(21,) float64" in text  # make, reset
+    assert "x_ref" in text and "ddx_ref" in text  # unpack
+    assert "sliding variable s" in text  # an agent's predict and its diagnostics
+    assert "1200 steps, terminated: False" in text  # one episode of 1.2 s at 1 ms
+    assert "episodes ended (truncated at the horizon): True" in text  # the vector env ran to the horizon
+    assert images(nb) == 1
 
 
-def test_leaderboard_notebook_executes(tmp_path, monkeypatch):
+@pytest.mark.slow
+def test_paper_reproduction_notebook_checks_the_papers_claims(monkeypatch):
+    nb = execute("paper_reproduction.py", monkeypatch, FSMC_NOTEBOOK_HORIZON=1.5)
+    text = outputs(nb)
+    assert "bl-smc-narrow" in text and "(225 to 700)" in text  # the table beside the paper's figures
+    assert "holds   smc chatters" in text and "holds   the fuzzy SMC does not" in text
+    assert "fails   the fuzzy SMC tracks best" in text  # what does not reproduce, said so
+    assert "min eig(A - D/2)" in text  # the oracle stability margins
+    assert images(nb) == 3
+
+
+@pytest.mark.slow
+def test_leaderboard_notebook_reads_the_json_only_and_recomputes_the_ranking(tmp_path, monkeypatch):
     config = tmp_path / "lb.yaml"
-    config.write_text(yaml.safe_dump({"agents": ["ctc", "fsmc"], "scenarios": ["paper"], "seeds": [0],
-                                      "horizon": 1.2}))
-    run_leaderboard(config, tmp_path / "lb", progress=False)
-    nb = execute("leaderboard.ipynb", monkeypatch, FSMC_LEADERBOARD=tmp_path / "lb")
+    config.write_text(yaml.safe_dump({"agents": ["ctc", "fsmc"], "scenarios": ["paper", "randomized"],
+                                      "seeds": [0, 1], "horizon": 1.2}))
+    board = tmp_path / "lb"
+    run_leaderboard(config, board, progress=False)
+    for other in board.iterdir():  # the notebook must need nothing but the JSON
+        if other.name != "leaderboard.json":
+            other.unlink() if other.is_file() else None
+    nb = execute("leaderboard.py", monkeypatch, FSMC_LEADERBOARD=board)
     text = outputs(nb)
-    assert "fsmc" in text and "Ranking: by score" in text and "Sensitivity" in text
-    assert (tmp_path / "lb" / "pareto_paper.png").is_file()
+    assert "split 'custom'" in text and "paper, randomized" in text
+    assert "| 1 | fsmc |" in text and "| 2 | ctc |" in text  # the ranked headline
+    assert text.count("recomputed") == 2  # the ranking recomputed from the cells, asserted equal in the notebook
+    assert "ranking at the env's weight: ['fsmc', 'ctc']" in text
+    assert images(nb) == 2
+
+
+@pytest.mark.slow
+def test_leaderboard_notebook_names_the_missing_board(tmp_path, monkeypatch):
+    with pytest.raises(Exception, match="no board there"):
+        execute("leaderboard.py", monkeypatch, FSMC_LEADERBOARD=tmp_path / "nothing")
