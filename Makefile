@@ -35,11 +35,12 @@ run: $(STAMP)
 test: $(STAMP) browser docs
 	$(PY) -m pytest -n 2 -q tests
 
-# The documentation site (mkdocs-material + mkdocstrings; the docs extra, in dev) into out/site, strictly:
+# The documentation site (mkdocs-material + mkdocstrings; the docs extra, in dev) into out/site, strictly (not
+# --quiet: it hides the warnings that --strict counts, and the build passes with a broken link):
 # a broken link, a missing page or an API object that does not resolve fails the build (a few seconds).
 # The scenario-key page is written from the code at every build (tools/scenario_keys.py, tools/docs_hooks.py).
 docs: $(STAMP)
-	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir out/site
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir out/site
 
 docs-serve: $(STAMP)
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs serve

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -76,3 +77,12 @@ def on_files(files, config):
     for uri, write in GENERATED.items():
         files.append(File.generated(config, uri, content=write()))
     return files
+
+
+_ROLE = re.compile(r":(?:py:)?(?:mod|func|class|data|meth|attr|exc|obj):(<code>)~?")
+"""A reST role before an inline literal, as markdown renders it (``:class:`X``` -> ``:class:<code>X</code>``)."""
+
+
+def on_page_content(html, page, config, files):
+    """The docstrings' reST roles (``:func:`name```) shown as the plain literal they name."""
+    return _ROLE.sub(r"\1", html)

@@ -1,4 +1,7 @@
-# rl-zoo3 hyper-parameters of the shipped `ppo` agent (models/ppo), read by rl-zoo3 as they are:
+# A PPO config in rl-zoo3's own format, read by rl-zoo3 as it is. It is NOT the shipped `ppo` agent's recipe
+# (models/ppo was trained by `fsmc-gym train ppo --config ppo`: configs/agents/ppo.yaml, 64 envs, 2e6 steps,
+# a 128x128 MLP, the `training` scenario, error_scale 5 mm, validation-split model selection); this one is a
+# smaller, rl-zoo3-only starting point on the `randomized` scenario with the shipped models' observation scaling:
 #
 #   python -m rl_zoo3.train --algo ppo --env TaskSpaceTwoLink-v0 --gym-packages fsmc_gym \
 #       -conf "$(python -c 'from fsmc_gym.resources import AGENT_CONFIG_DIR as d; print(d / "ppo_rl_zoo3.yaml")')"
@@ -8,8 +11,8 @@
 # and the reward override go to gym.make through env_kwargs, and the fixed observation scaling of the
 # shipped models is the public Gymnasium wrapper fsmc_gym.wrappers.ScaledObservation (its defaults
 # are the models' scales: errors in mm, error rates in cm/s, torques / 500 N m, the time dropped).
-# The project's own trainer (`fsmc-gym train ppo --config configs/agents/ppo.yaml`) reads the same
-# hyper-parameters plus its evaluation and model-selection keys, which rl-zoo3 does not know.
+# The project's own trainer (`fsmc-gym train ppo --config ppo`) reads its own ppo.yaml, whose evaluation and
+# model-selection keys rl-zoo3 does not know.
 # (.yaml rather than rl-zoo3's usual .yml: the package ships configs/**/*.yaml; rl-zoo3 reads both.)
 TaskSpaceTwoLink-v0:
   n_envs: 8
