@@ -167,8 +167,10 @@ def main(argv=None) -> int:
         Path(args.log).parent.mkdir(parents=True, exist_ok=True)
         start = time.monotonic()
         with open(args.log, "w") as log:
+            # the compiled kernels run as the plain Python they are written in, so mutmut's rewrites take effect
             proc = subprocess.run([str(mutmut), "run", "--max-children", str(args.max_children), *patterns],
-                                  cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+                                  cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+                                  env={**os.environ, "NUMBA_DISABLE_JIT": "1"})
         wall = time.monotonic() - start
         if proc.returncode != 0:
             tail = Path(args.log).read_text(errors="replace")[-3000:]
