@@ -1,19 +1,32 @@
 """The analytic backend: the exact joint-space dynamics (paper eq. 1-4) integrated by classic RK4.
 
-Its integrator is compiled into the step itself (:func:`fsmc_gym.functional.advance`, over
-:func:`fsmc_gym.model.forward_dynamics`): this class only names the backend and checks its
-settings. One RK4 step per 1 ms control period is accurate to about 1e-13 rad in the paper scenario
-(``docs/design.md``), so ``substeps`` defaults to 1. With an actuator lag the torque follows the
-lag's exponential, which every Runge-Kutta stage evaluates at its own time (exact).
+Its integrator is compiled into the envs' step itself (:func:`fsmc_gym.functional.advance`, over
+:func:`fsmc_gym.model.forward_dynamics`). This class gives the same integrator the backend contract
+of :mod:`fsmc_gym.backends.base` (``reset``, ``advance``, ``state``), for work outside an env: a
+comparison with pymunk, an integrator-order study. One RK4 step per 1 ms control period is accurate
+to about 1e-13 rad in the paper scenario (``docs/design.md``), so ``substeps`` defaults to 1. With a
+torque lag the torque follows the lag's exponential, which every Runge-Kutta stage evaluates at its
+own time (exact).
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
+from fsmc_gym.backends.base import JointState
+from fsmc_gym.functional import CONFIG, PARAMS, JointState as _Joints, advance
+from fsmc_gym.model import ArmParams
+
 
 class AnalyticBackend:
-    """The compiled RK4 of :mod:`fsmc_gym.functional` (``compiled = True``: the envs' step integrates)."""
+    """The compiled RK4 of :mod:`fsmc_gym.functional` behind the backend contract.
+
+    ``compiled = True`` tells the envs to integrate inside their compiled step instead of calling
+    :meth:`advance`. ``advance``'s ``disturbance`` is a process of :mod:`fsmc_gym.disturbances` (its
+    ``form()`` is what the compiled integrator reads at every stage's time).
+    """
 
     name = "analytic"
     compiled = True
@@ -24,3 +37,36 @@ class AnalyticBackend:
         if isinstance(lag, bool) or not (isinstance(lag, (int, float)) and math.isfinite(lag) and lag >= 0):
             raise ValueError(f"analytic backend: the torque lag must be a finite time constant >= 0 s, got {lag!r}")
         self.substeps, self.lag = int(substeps), float(lag)
+        self._params = np.zeros(1, PARAMS)
+        self._state: JointState = (0.0, 0.0, 0.0, 0.0)
+        self._u0 = (0.0, 0.0)
+        self.force_at_end: tuple | None = None
+
+    def reset(self, params: ArmParams, state: JointState, torque: tuple = (0.0, 0.0)) -> None:
+        """Put the arm ``params`` at ``state``; ``torque`` is the applied torque now (the lag's start)."""
+        p = self._params[0]
+        p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"] = params.constants()
+        self._state = tuple(float(v) for v in state)
+        self._u0 = (float(torque[0]), float(torque[1]))
+        self.force_at_end = None
+
+    @property
+    def state(self) -> JointState:
+        return self._state
+
+    def advance(self, torque: tuple, t: float, dt: float, disturbance, force_at_start: tuple | None = None,
+                t_end: float | None = None) -> JointState:
+        """See :class:`~fsmc_gym.backends.base.Backend`; :attr:`force_at_end` is the disturbance at
+        ``t_end`` (default ``t + dt``), evaluated by the last Runge-Kutta stage."""
+        form = disturbance.form()
+        p = self._params[0]
+        p["scale"], p["window"], p["t_on"], p["t_off"] = form.scale, form.window, form.t_on, form.t_off
+        cfg = np.zeros(1, CONFIG)[0]
+        cfg["dt"], cfg["substeps"], cfg["lag"] = dt, self.substeps, self.lag
+        t_end = t + dt if t_end is None else t_end
+        start = disturbance(t) if force_at_start is None else force_at_start
+        u = (float(torque[0]), float(torque[1]))
+        x, force = advance(cfg, p, form.omega, form.phase, _Joints(*self._state), self._u0, u, float(t), float(t_end),
+                           (float(start[0]), float(start[1])))
+        self._state, self.force_at_end, self._u0 = tuple(x), force, u
+        return self._state
