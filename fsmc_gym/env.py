@@ -255,7 +255,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         core, row = self.core, np.empty(ROW_SIZE)
         if self.backend.compiled:
             reward, tracking, chattering, code, truncated, clipped = transition(
-                core.config, core.params, core.omega, core.phase, core.state, 0, a0, a1, self._draws(), core.lines[0],
+                core.config_array, core.params, core.omega, core.phase, core.state, 0, a0, a1, self._draws(), core.lines[0],
                 row)
         else:
             reward, tracking, chattering, code, truncated, clipped = self._step_backend(a0, a1, row)
@@ -273,14 +273,14 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         """A step on a backend of its own (pymunk): the compiled rules before and after its ``advance``."""
         core, backend = self.core, self.backend
         p, s = core.params[0], core.state[0]
-        u1, u2, clipped = begin(core.config, s, a0, a1)
+        u1, u2, clipped = begin(core.config_array, s, a0, a1)
         t, t_end = float(s["t"]), (int(s["steps"]) + 1) * self.dt
         disturbance = self.core.disturbance
         try:
             x = JointState(*backend.advance((u1, u2), t, self.dt, disturbance, tuple(s["force"]), t_end))
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
             x = JointState(math.nan, math.nan, math.nan, math.nan)
-        outcome = conclude(core.config, p, s, x, disturbance(t_end), u1, u2, self._draws(), core.lines[0], row)
+        outcome = conclude(core.config_array, p, s, x, disturbance(t_end), u1, u2, self._draws(), core.lines[0], row)
         if outcome[5]:  # restored: the backend goes on from the last state inside the bound
             backend.reset(self.true_arm, (*s["q"], *s["dq"]), (u1, u2))
         return (*outcome[:5], clipped)
@@ -288,12 +288,11 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     def _outputs(self, row: np.ndarray, tracking: float, chattering: float, clipped: bool, code: int) -> tuple:
         """``(observation, info)`` of the step's row: views of one new array, none shared with an
         earlier step's."""
-        s = self.core.state[0]
         q, dq, x, dx, x_ref, dx_ref, ddx_ref, torque, disturbance = row[OBS_SIZE:].reshape(len(INFO_FIELDS), 2)
         info = {"t": row[OBS_SIZE - 1], "q": q, "dq": dq, "x": x, "dx": dx, "x_ref": x_ref, "dx_ref": dx_ref,
                 "ddx_ref": ddx_ref, "torque": torque, "disturbance": disturbance,
                 "reward_terms": {"tracking": tracking, "chattering": chattering},
-                "action_clipped": clipped, "clip_count": int(s["clip_count"])}
+                "action_clipped": clipped, "clip_count": int(self.core.state["clip_count"][0])}
         if code:
             info["termination_reason"] = TERMINATION_REASONS[code]
         if self.render_mode is not None:

@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from fsmc_gym.disturbances import disturbance_at
-from fsmc_gym.jit import kernel, prange
+from fsmc_gym.jit import kernel
 from fsmc_gym.model import ArmConstants, task_state, forward_dynamics
 from fsmc_gym.observation import OBS_SIZE
 from fsmc_gym.trajectories import REFERENCE_WIDTH, reference_at
@@ -322,12 +322,14 @@ def outcome(cfg, bounded, finite, sin_q2, error_norm, torque_change_norm, steps)
 
 
 @kernel
-def conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row):
+def conclude(config, p, s, x_new, force, u1, u2, draws, line, row):
     """The second half of a step, after the backend moved the arm to ``x_new`` with the disturbance
     ``force`` at the period's end [N]: the state bound (an env that would leave it ends with its last
     state inside), the observation and info into ``row`` (:func:`observe`), the outcome. Returns
     ``(reward, tracking, chattering, code, truncated, restored)``; ``restored``: the state was kept
-    (a backend with a state of its own must be put back to it)."""
+    (a backend with a state of its own must be put back to it). ``config``: the :data:`CONFIG` record as
+    an array of one (numba reads an array's type much faster than a record's)."""
+    cfg = config[0]
     du1, du2 = u1 - s["torque"][0], u2 - s["torque"][1]
     s["steps"] += 1
     s["t"] = s["steps"] * cfg["dt"]
@@ -347,10 +349,10 @@ def conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row):
 
 
 @kernel
-def begin(cfg, s, a1, a2):
+def begin(config, s, a1, a2):
     """The first half of a step: the actuators (:func:`actuate`) update the command and the clip count;
     returns ``(u1, u2, clipped)``, the torque applied at the period's end."""
-    u1, u2, c1, c2, clipped = actuate(cfg, s, a1, a2)
+    u1, u2, c1, c2, clipped = actuate(config[0], s, a1, a2)
     s["command"][0], s["command"][1] = c1, c2
     if clipped:
         s["clip_count"] += 1
@@ -358,37 +360,38 @@ def begin(cfg, s, a1, a2):
 
 
 @kernel
-def transition(cfg, params, omega, phase, state, i, a1, a2, draws, line, row):
+def transition(config, params, omega, phase, state, i, a1, a2, draws, line, row):
     """One step of env ``i`` with the action ``(a1, a2)`` (finite), on the analytic backend: :func:`begin`,
     :func:`advance`, :func:`conclude`. Returns ``(reward, tracking, chattering, code, truncated, clipped)``
     and writes the observation and info into ``row``."""
-    p, s = params[i], state[i]
-    u1, u2, clipped = begin(cfg, s, a1, a2)
+    cfg, p, s = config[0], params[i], state[i]
+    u1, u2, clipped = begin(config, s, a1, a2)
     x = JointState(s["q"][0], s["q"][1], s["dq"][0], s["dq"][1])
     x_new, force = advance(cfg, p, omega[i], phase[i], x, (s["torque"][0], s["torque"][1]), (u1, u2), s["t"],
                            (s["steps"] + 1) * cfg["dt"], (s["force"][0], s["force"][1]))
-    reward, tracking, chattering, code, truncated, _ = conclude(cfg, p, s, x_new, force, u1, u2, draws, line, row)
+    reward, tracking, chattering, code, truncated, _ = conclude(config, p, s, x_new, force, u1, u2, draws, line, row)
     return reward, tracking, chattering, code, truncated, clipped
 
 
-@kernel(parallel=True)
+@kernel
 def transition_all(config, params, omega, phase, state, actions, active, draws, lines, rows, out):
-    """:func:`transition` of every ``active`` env, in parallel over the batch; the outcomes into ``out``
-    (:data:`OUTCOME` rows). ``config`` is the :data:`CONFIG` record as an array of one (numba's parallel
-    loops take a record by reference only)."""
-    for i in prange(state.shape[0]):
+    """:func:`transition` of every ``active`` env, a compiled loop over the batch; the outcomes into
+    ``out`` (:data:`OUTCOME` rows). ``config`` is the :data:`CONFIG` record as an array of one, as for
+    every kernel called from Python. The loop is sequential: numba's ``prange`` over it ran at half the
+    speed on the project's 2-core machines (``benchmarks/README.md``)."""
+    for i in range(state.shape[0]):
         if active[i]:
-            r = transition(config[0], params, omega, phase, state, i, actions[i, 0], actions[i, 1], draws[i], lines[i],
+            r = transition(config, params, omega, phase, state, i, actions[i, 0], actions[i, 1], draws[i], lines[i],
                            rows[i])
             o = out[i]
             o["reward"], o["tracking"], o["chattering"], o["code"], o["truncated"], o["clipped"] = r
 
 
 @kernel
-def start(cfg, params, omega, phase, state, i, q1, q2, draws, line, row):
+def start(config, params, omega, phase, state, i, q1, q2, draws, line, row):
     """Start env ``i``'s episode (its :data:`PARAMS` row written) at rest at ``(q1, q2)``: time and torques
     zero, the disturbance at ``t = 0``; writes the first observation and info into ``row``."""
-    p, s = params[i], state[i]
+    cfg, p, s = config[0], params[i], state[i]
     s["q"][0], s["q"][1], s["dq"][0], s["dq"][1] = q1, q2, 0.0, 0.0
     s["t"], s["steps"], s["clip_count"] = 0.0, 0, 0
     s["torque"][0], s["torque"][1], s["command"][0], s["command"][1] = 0.0, 0.0, 0.0, 0.0
@@ -413,8 +416,9 @@ class Core:
 
     def __init__(self, rules, n: int) -> None:
         self.rules, self.n = rules, int(n)
-        self._config = np.array([rules.config()], dtype=CONFIG)
-        self.config = self._config[0]  # a view: a change (the vector env's time limit) is seen by both
+        self.config_array = np.array([rules.config()], dtype=CONFIG)
+        """The :data:`CONFIG` record as an array of one, as the compiled entry points take it."""
+        self.config = self.config_array[0]  # a view: a change (the vector env's time limit) is seen by both
         self.disturbance = rules.scenario.make_disturbance()
         k = self.disturbance.form().omega.shape[1]
         self.params = np.zeros(self.n, PARAMS)
@@ -443,13 +447,13 @@ class Core:
     def start(self, i: int, q: tuple, draws: np.ndarray, row: np.ndarray) -> None:
         """Begin env ``i``'s episode at rest at the joint angles ``q`` (:func:`start`): its first
         observation (noise ``draws``) and info into ``row``."""
-        start(self.config, self.params, self.omega, self.phase, self.state, i, float(q[0]), float(q[1]), draws,
+        start(self.config_array, self.params, self.omega, self.phase, self.state, i, float(q[0]), float(q[1]), draws,
               self.lines[i], row)
 
     def step(self, actions: np.ndarray, active: np.ndarray, draws: np.ndarray) -> tuple:
         """:func:`transition_all`: ``(rows, outcomes)`` of a new ``(n, ROW_SIZE)`` block and :data:`OUTCOME`."""
         rows = np.empty((self.n, ROW_SIZE))
         out = np.zeros(self.n, OUTCOME)
-        transition_all(self._config, self.params, self.omega, self.phase, self.state, actions, active, draws,
+        transition_all(self.config_array, self.params, self.omega, self.phase, self.state, actions, active, draws,
                        self.lines, rows, out)
         return rows, out
