@@ -135,7 +135,7 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
     axes[1].set(xlim=(x0[0] - 0.015, x0[0] + 0.005), ylim=(x0[1] - 0.015, x0[1] + 0.03), xlabel="X [m]",
                 title="zoom on the start")
     axes[0].legend(fontsize=8)
-    fig.tight_layout()
+    _margins(fig)
     written.append(_save(fig, out / "path.png"))
 
     fig, axes = plt.subplots(len(recs), 2, figsize=(12, 2.0 * len(recs)), sharex=True, squeeze=False)
@@ -152,7 +152,7 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
     axes[0, 1].set_title("tracking error on Y (Figs. 5, 7b, 10)")
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
-    fig.tight_layout()
+    _margins(fig)
     written.append(_save(fig, out / "errors.png"))
 
     fig, axes = plt.subplots(len(recs), 2, figsize=(12, 2.0 * len(recs)), squeeze=False)
@@ -170,7 +170,7 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
     axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[-1, 0].set_xlabel("t [s]")
     axes[-1, 1].set_xlabel("t [s]")
-    fig.tight_layout()
+    _margins(fig)
     written.append(_save(fig, out / "torques.png"))
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
@@ -188,9 +188,17 @@ def figures(rows: list[dict], out: Path) -> list[Path]:
         ax.set(xlabel="frequency [Hz]", title=f"power spectrum of u{j + 1} after {SETTLE:g} s (cut-off {CUTOFF_HZ:g} Hz dotted)")
     axes[0].set_ylabel("power [(N m)^2]")
     axes[0].legend(fontsize=8)
-    fig.tight_layout()
+    _margins(fig)
     written.append(_save(fig, out / "spectra.png"))
     return written
+
+
+def _margins(fig) -> None:
+    """Fixed margins for the figures' grids of axes (``tight_layout`` measured every tick label and took
+    half the reproduction's time)."""
+    height = fig.get_figheight()
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.5 / height, top=1.0 - 0.45 / height, wspace=0.22,
+                        hspace=0.35 if height > 5 else 0.2)
 
 
 def _save(fig, path: Path) -> Path:
