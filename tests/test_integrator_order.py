@@ -1,9 +1,10 @@
-"""The integrators' order of accuracy (issue 12, item 2), measured against a much finer reference.
+"""The integrators' order of accuracy, measured against a much finer reference.
 
 A fixed sequence of control periods with a time-varying torque (held over each period: zero-order
 hold) and a time-varying task-space disturbance ``T_dx(t)``. Halving the integration step
-``h = period / substeps`` must divide the error at the end by ~16 for RK4 (fourth order) on the single
-analytic backend and on the batched (vector env) path, and by ~4 for the pymunk backend (position
+``h = period / substeps`` must divide the error at the end by ~16 for RK4 (fourth order) on the
+analytic backend and on the envs' compiled batch step (:func:`fsmc_gym.functional.transition_all`),
+and by ~4 for the pymunk backend (position
 Verlet, second order, as its docstring says). An RK4 that evaluates the forcing of its middle stages
 at the wrong time is of lower order whenever the forcing varies in time; this test sees it.
 """
@@ -13,9 +14,12 @@ import math
 import numpy as np
 import pytest
 
-from fsmc_gym.backends.analytic import AnalyticBackend, BatchedAnalyticBackend
+from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.backends.pymunk_backend import PymunkBackend
+from fsmc_gym.disturbances import DisturbanceForm, disturbance_at
+from fsmc_gym.functional import CONFIG, OUTCOME, PARAMS, ROW_SIZE, STATE, transition_all
 from fsmc_gym.model import ArmParams
+from fsmc_gym.trajectories import Circle
 
 ARM = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=10.0 * 0.02**2 / 2, I2=8.0 * 0.02**2 / 2)
 # links with their centres of mass inside (not the paper's point masses at the ends): the disturbance
@@ -31,34 +35,63 @@ def torque(t):
     return 150.0 + 120.0 * math.sin(7.0 * t), 60.0 * math.cos(11.0 * t)
 
 
-def disturbance(t):
-    """``T_dx(t)`` [N]: fast enough that a mistimed evaluation shows (a float or an array ``t``)."""
-    return 300.0 * np.sin(40.0 * t + 0.2), 250.0 * np.cos(55.0 * t)
+class Forcing:
+    """``T_dx(t) = (300 sin(40 t + 0.2), 250 sin(55 t + pi / 2))`` [N], as a disturbance process (its
+    ``form()`` is what the compiled integrator reads): fast enough that a mistimed evaluation shows."""
+
+    FORM = DisturbanceForm(np.array([300.0, 250.0]), np.array([[40.0], [55.0]]), np.array([[0.2], [math.pi / 2]]),
+                           np.zeros(2), math.inf, math.inf)
+
+    def form(self):
+        return self.FORM
+
+    def __call__(self, t):
+        return disturbance_at(*self.FORM, float(t))
 
 
-def scalar_disturbance(t):
-    fx, fy = disturbance(t)
-    return float(fx), float(fy)
+class Quiet(Forcing):
+    FORM = DisturbanceForm(np.zeros(2), np.zeros((2, 0)), np.zeros((2, 0)), np.zeros(2), math.inf, math.inf)
 
 
-def run_single(backend, arm=ARM):
+def run_single(backend, arm=ARM, disturbance=Forcing()):
     backend.reset(arm, START)
     for k in range(PERIODS):
         t = k * PERIOD
-        state = backend.advance(torque(t), t, PERIOD, scalar_disturbance)
+        state = backend.advance(torque(t), t, PERIOD, disturbance, t_end=(k + 1) * PERIOD)  # time as the envs count it
     return np.array(state)
 
 
+UMAX = 1024.0  # the batch step's torque limit [N m]: an action is torque / UMAX (exact: a power of 2)
+
+
 def run_batched(substeps, n=3):
-    """``n`` identical arms on the vector env's path (arrays of shape ``(n,)``), row 0 returned."""
-    backend = BatchedAnalyticBackend(n, ARM, substeps=substeps)
-    backend.reset(list(range(n)), [ARM] * n, [START] * n)
+    """``n`` identical arms stepped by the envs' compiled parallel loop (:func:`transition_all`) with
+    ``substeps`` RK4 steps per period, row 0 returned (the rows must agree bitwise)."""
+    cfg = np.zeros(1, CONFIG)
+    c = cfg[0]
+    c["dt"], c["substeps"], c["max_steps"], c["time_limit"] = PERIOD, substeps, 10**9, 10**9
+    c["umax"], c["rate_step"] = (UMAX, UMAX), (math.inf, math.inf)
+    c["max_joint_speed"], c["max_joint_angle"], c["max_error"] = 1e6, 1e6, math.inf
+    c["error_scale"], c["torque_rate_scale"] = 1.0, 1.0
+    params = np.zeros(n, PARAMS)
+    form = Forcing.FORM
+    for p in params:
+        p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"] = ARM.constants()
+        p["ref_kind"], p["ref"] = Circle.kind, Circle().params()
+        p["scale"], p["window"], p["t_on"], p["t_off"] = form.scale, form.window, form.t_on, form.t_off
+    omega, phase = np.repeat(form.omega[None], n, 0), np.repeat(form.phase[None], n, 0)
+    state = np.zeros(n, STATE)
+    state["q"], state["dq"] = START[:2], START[2:]
+    state["force"] = Forcing()(0.0)
+    lines, rows, out = np.zeros((n, 1, 8)), np.empty((n, ROW_SIZE)), np.zeros(n, OUTCOME)
+    active, draws = np.ones(n, bool), np.zeros((n, 0))
     for k in range(PERIODS):
-        t = k * PERIOD
-        u1, u2 = torque(t)
-        state = backend.advance(np.full(n, u1), np.full(n, u2), t, PERIOD, disturbance)
-    assert np.all(state == state[:, :1])  # the rows are the same arm
-    return state[:, 0].copy()
+        actions = np.tile(np.array(torque(k * PERIOD)) / UMAX, (n, 1))
+        transition_all(cfg, params, omega, phase, state, actions, active, draws, lines, rows, out)
+    assert not out["code"].any() and not out["clipped"].any()
+    final = np.concatenate([state["q"], state["dq"]], axis=1)
+    assert np.all(final == final[:1])  # the rows are the same arm
+    return final[0].copy()
 
 
 def error_ratios(final_state, substeps, reference):
@@ -84,9 +117,10 @@ def test_rk4_single_backend_is_fourth_order_with_time_varying_forcing():
         assert 13.0 < r < 19.0, (errors, ratios)
 
 
-def test_rk4_batched_path_is_fourth_order_with_time_varying_forcing():
+def test_rk4_of_the_compiled_batch_step_is_fourth_order_with_time_varying_forcing():
     errors, ratios = error_ratios(run_batched, (2, 4, 8), reference())
     assert errors[0] > 1e-7, errors
+    assert np.array_equal(run_batched(4), run_single(AnalyticBackend(substeps=4)))  # one kernel: bitwise
     for r in ratios:
         assert 13.0 < r < 19.0, (errors, ratios)
 
@@ -94,14 +128,8 @@ def test_rk4_batched_path_is_fourth_order_with_time_varying_forcing():
 def test_the_disturbance_is_what_moves_the_error_here():
     """Without the disturbance the same runs are far more accurate: the test above measures the
     disturbance's timing inside the step, not only the arm's own dynamics."""
-    def quiet(t):
-        return 0.0, 0.0
-
     def run(backend):
-        backend.reset(ARM, START)
-        for k in range(PERIODS):
-            state = backend.advance(torque(k * PERIOD), k * PERIOD, PERIOD, quiet)
-        return np.array(state)
+        return run_single(backend, disturbance=Quiet())
 
     noisy = float(np.max(np.abs(run_single(AnalyticBackend(substeps=2)) - reference())))
     still = float(np.max(np.abs(run(AnalyticBackend(substeps=2)) - run(AnalyticBackend(substeps=512)))))

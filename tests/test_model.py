@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from fsmc_gym import model
 from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.disturbances import NoDisturbance
-from fsmc_gym.elementwise import ARRAYS, FLOATS
+from fsmc_gym.functional import JointState, rk4_step
 from fsmc_gym.model import ArmParams
 
 PAPER = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8)
@@ -94,7 +94,7 @@ def test_float_path_equals_the_matrix_form(p, q, dq1, dq2, u1, u2):
     dq, u, f = np.array([dq1, dq2]), np.array([u1, u2]), np.array([3.0, -2.0])
     rhs = u - model.velocity_terms(p, q, dq) - model.gravity_terms(p, q) - model.jacobian(p, q).T @ f
     ref = np.linalg.solve(model.mass_matrix(p, q), rhs)
-    fast = model.forward_dynamics(p.constants(), float(q[0]), float(q[1]), dq1, dq2, u1, u2, 3.0, -2.0, FLOATS)
+    fast = model.forward_dynamics(p.constants(), float(q[0]), float(q[1]), dq1, dq2, u1, u2, 3.0, -2.0)
     assert all(type(v) is float for v in fast)
     assert np.allclose(fast, ref, rtol=1e-10, atol=1e-10)
     x = model.task_state(p.constants(), float(q[0]), float(q[1]), dq1, dq2)
@@ -103,55 +103,25 @@ def test_float_path_equals_the_matrix_form(p, q, dq1, dq2, u1, u2):
     assert x[4] == pytest.approx(math.sin(q[1]))
 
 
+def _python(f):
+    """The Python source of a compiled kernel (itself under ``NUMBA_DISABLE_JIT=1``)."""
+    return getattr(f, "py_func", f)
+
+
 @settings(max_examples=50, deadline=None)
 @given(arms(), st.floats(0.2, 2.9), st.lists(st.floats(-3, 3), min_size=5, max_size=5))
-def test_inlined_composites_equal_their_composition_bitwise_on_floats_and_arrays(p, q2, v):
-    """The flat copies made by fsmc_gym.inline run the composition's operations exactly."""
+def test_compiled_terms_equal_their_python_source_bitwise(p, q2, v):
+    """numba (no fastmath, the same libm) runs the source's operations exactly: the arm's composites
+    and an RK4 step give the Python function's floats to the last bit."""
     dc = p.constants()
     q1, w1, w2, a, b = v
     for f, args in ((model.forward_dynamics, (q1, q2, w1, w2, 10 * a, 10 * b, a, b)),
                     (model.task_state, (q1, q2, w1, w2)),
                     (model.computed_task_force, (q1, q2, w1, w2, a, b))):
-        assert f.__wrapped__ is not f and f.__code__ is not f.__wrapped__.__code__
-        assert f(dc, *args, FLOATS) == f.__wrapped__(dc, *args, FLOATS)
-        arrays = tuple(np.array([x, x]) for x in args)
-        for flat, composed in zip(f(dc, *arrays, ARRAYS), f.__wrapped__(dc, *arrays, ARRAYS)):
-            assert np.array_equal(flat, composed)
-        # each row of the array path is the float path, bit for bit (numpy's and math's cos/sin agree)
-        rows = f(dc, *arrays, ARRAYS)
-        assert [float(r[0]) for r in rows] == list(f(dc, *args, FLOATS))
-
-
-def test_the_models_composites_are_flat():
-    """No call of a term function is left in the flat copies (only xp's cos/sin are called)."""
-    terms = {"angles", "mass_terms", "velocity_torques", "gravity_torques", "jacobian_terms", "jacobian_dot_qdot_terms"}
-    for f in (model.forward_dynamics, model.task_state, model.computed_task_force):
-        assert not terms & set(f.__code__.co_names), (f.__name__, f.__code__.co_names)
-
-
-def _branchy_term(x):
-    if x > 0:
-        return x
-    return -x
-
-
-def _swap(a, b):
-    return b, a
-
-
-def _user(x, y):
-    z = _branchy_term(x)
-    a, b = _swap(x, y)
-    return z, a, b
-
-
-def test_inline_leaves_calls_it_cannot_flatten_as_calls():
-    from fsmc_gym.inline import inline
-
-    user = _user
-    flat = inline(_branchy_term, _swap)(_user)
-    assert "_branchy_term" in flat.__code__.co_names and "_swap" not in flat.__code__.co_names
-    assert flat(-2.0, 3.0) == user(-2.0, 3.0) == (2.0, 3.0, -2.0)
+        assert f(dc, *args) == _python(f)(dc, *args), f
+    x = JointState(q1, q2, w1, w2)
+    args = (dc, x, (10 * a, 10 * b), (9 * a, 9 * b), (8 * a, 8 * b), (a, b), (a, -b), (b, a), 1e-3)
+    assert tuple(rk4_step(*args)) == tuple(_python(rk4_step)(*args))
 
 
 def test_batched_over_leading_axes_and_parameter_arrays():
@@ -224,41 +194,3 @@ def test_params_reject_nonpositive_values():
         ArmParams(m2=-1.0)
     with pytest.raises(ValueError, match="ArmParams.I1"):
         ArmParams(I1=float("nan"))
-
-
-@settings(max_examples=30, deadline=None)
-@given(arms(), st.floats(0.2, 2.9), st.lists(st.floats(-3, 3), min_size=5, max_size=5))
-def test_rk4_substep_is_a_flat_copy_equal_to_its_composition(p, q2, v):
-    """The RK4 substep (its disturbance evaluations and rk4_step, itself a composite of
-    forward_dynamics) comes out flat and runs the composition's operations, on floats and rows."""
-    from fsmc_gym.backends.analytic import rk4_substep
-
-    dc = p.constants()
-    q1, w1, w2, a, b = v
-
-    def force(t):
-        return 4.0 * math.sin(t) + a, 4.0 * math.sin(t) - b
-
-    def forces(t):
-        return 4.0 * np.sin(t) + a, 4.0 * np.sin(t) - b
-
-    assert set(rk4_substep.__code__.co_names) <= {"cos", "sin"}, rk4_substep.__code__.co_names
-    args = (q1, q2, w1, w2, 10 * a, 10 * b, 9 * a, 9 * b, 8 * a, 8 * b, 0.25, 1e-3, 0.251)
-    flat = rk4_substep(dc, *args, force(0.25), force, FLOATS, FLOATS)
-    assert flat == rk4_substep.__wrapped__(dc, *args, force(0.25), force, FLOATS, FLOATS)
-    arrays = tuple(np.array([x, x]) for x in args)
-    rows = rk4_substep(dc, *arrays, forces(arrays[-3]), forces, ARRAYS, ARRAYS)
-    assert [float(r[0]) for r in rows[:4]] == list(flat[:4])
-
-
-def test_inline_source_flattens_a_generated_composite_and_keeps_unknown_calls():
-    from fsmc_gym.inline import inline_source
-
-    def twice(x, k):
-        y = k * x
-        return y + y
-
-    source = "def f(x):\n    a = twice(x, c)\n    b = other(a)\n    return a, b\n"
-    flat = inline_source(source, (twice,), {"c": 3.0, "other": abs}, "<test>")
-    assert "twice" not in flat.__code__.co_names and "other" in flat.__code__.co_names
-    assert flat(-2.0) == (-12.0, 12.0)

@@ -19,8 +19,10 @@ import numpy as np
 import pytest
 
 from fsmc_gym.backends import BACKENDS, make_backend
-from fsmc_gym.backends.analytic import AnalyticBackend, BatchedAnalyticBackend, TrigCache, lag_weights
+from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.backends.pymunk_backend import DEFAULT_ITERATIONS, DEFAULT_SUBSTEPS, PymunkBackend
+from fsmc_gym.disturbances import NoDisturbance, Sinusoid, Step
+from fsmc_gym.functional import lag_fraction
 from fsmc_gym.model import ArmParams
 
 RHO = 0.02  # point masses as discs of this radius: pymunk needs I > 0, both backends get the same arm
@@ -29,8 +31,7 @@ START = (0.4, 1.3, 0.8, -1.1)
 DT = 1e-3
 
 
-def zero(t):
-    return (0.0, 0.0)
+zero = NoDisturbance()  # a process: the analytic backend reads its form()
 
 
 def run(backend, torques, disturbance=zero, state=START, arm=ARM, torque0=(0.0, 0.0), dt=DT):
@@ -53,16 +54,15 @@ def test_a_rigid_spin_held_by_the_velocity_torque_is_uniform_rotation(substeps):
     np.testing.assert_allclose(states[:, 1:], np.tile([q2, w, 0.0], (20, 1)), rtol=0, atol=1e-12)
 
 
-def test_the_lag_weights_end_exactly_at_the_periods_ends():
-    """``g(0) = 0`` and ``g(dt) = 1`` exactly, also where ``substeps * (dt / substeps) != dt``
-    (0.013 s in 26 substeps with a 0.1 s lag: the exponential there rounds to 1 + 2.2e-16)."""
-    weights = lag_weights(0.1, 0.013, 26)
-    assert len(weights) == 26
-    assert weights[0][0] == 0.0 and weights[-1][2] == 1.0
-    h = 0.013 / 26
-    for k, (g0, gm, g1) in enumerate(weights[1:-1], start=1):
-        for s, g in ((k * h, g0), ((k + 0.5) * h, gm), ((k + 1) * h, g1)):
-            assert g == pytest.approx(math.expm1(-s / 0.1) / math.expm1(-0.013 / 0.1), rel=1e-13)
+def test_the_lag_fraction_ends_exactly_at_the_periods_ends():
+    """``g(0) = 0`` and ``g(dt) = 1`` exactly (0.013 s with a 0.1 s lag: the exponential there rounds
+    to 1 + 2.2e-16), and the closed form at every stage time of 26 substeps in between."""
+    lag, dt, n = 0.1, 0.013, 26
+    assert lag_fraction(lag, dt, 0.0) == 0.0 and lag_fraction(lag, dt, dt) == 1.0
+    h = dt / n
+    for k in range(1, n):
+        for s in (k * h, (k + 0.5) * h):
+            assert lag_fraction(lag, dt, s) == pytest.approx(math.expm1(-s / lag) / math.expm1(-dt / lag), rel=1e-13)
 
 
 @pytest.mark.parametrize("substeps", [1, 2])
@@ -121,7 +121,7 @@ def test_pymunk_lag_is_the_held_torque_of_the_lags_closed_form_at_each_kick(subs
 @pytest.mark.parametrize("force", [(0.0, 40.0), (40.0, 0.0)])
 def test_pymunk_disturbance_on_one_axis_only(force):
     """A task-space force with one zero component still acts (``-T_dx`` at the end effector)."""
-    disturbance = lambda t: force  # noqa: E731
+    disturbance = Step(magnitude=force, time=0.0)  # on from t = 0: a constant force
     u = [(100.0, 30.0)] * 20
     ref = run(AnalyticBackend(), u, disturbance)
     got = run(PymunkBackend(), u, disturbance)
@@ -148,77 +148,27 @@ def test_states_are_plain_floats_whatever_numbers_the_torque_holds(lag, torque):
 
 @pytest.mark.parametrize("lag", [0.0, 0.004])
 @pytest.mark.parametrize("substeps", [1, 3])
-def test_force_at_start_saves_one_disturbance_evaluation_and_force_at_end_is_the_last(lag, substeps):
-    """Each RK4 substep ``k`` evaluates ``T_dx`` at its middle ``t + (k + 1/2) h`` and its end
-    ``t + (k + 1) h``, the last one at the caller's ``t_end``; the start is the caller's
-    ``force_at_start`` when given (one evaluation fewer); ``force_at_end`` is ``T_dx(t_end)``."""
-    calls = []
+def test_force_at_start_is_the_callers_and_force_at_end_is_at_the_callers_end_time(lag, substeps):
+    """The first stage's force is the caller's ``force_at_start`` when given (bitwise the run that
+    evaluates it, another value moves the arm), and ``force_at_end`` is ``T_dx`` at the caller's
+    ``t_end``, also where it differs from ``t + dt`` (a step that switches on in between: 0 at
+    ``t + dt``, the step's magnitude at ``t_end``)."""
+    t = 0.7
+    wave = Sinusoid(amplitude=(300.0, -200.0), omega=40.0)
 
-    def disturbance(t):
-        calls.append(t)
-        return (3.0 * t, -2.0 * t)
-
-    t, t_end = 0.7, 0.7 + DT + 1e-12  # the caller's end time differs from t + dt: it is where the last is
-    h = DT / substeps
-    stages = [s for k in range(substeps) for s in (t + k * h + 0.5 * h, t + k * h + h)]
-    stages[-1] = t_end
-    for given in (None, (0.0, 0.0)):
+    def advance(force_at_start, disturbance=wave, t_end=None):
         b = AnalyticBackend(substeps=substeps, lag=lag)
         b.reset(ARM, START)
-        calls.clear()
-        b.advance((10.0, 5.0), t, DT, disturbance, force_at_start=given, t_end=t_end)
-        assert calls == ([t] if given is None else []) + stages
-        assert b.force_at_end == (3.0 * t_end, -2.0 * t_end)
-    b.advance((10.0, 5.0), t, DT, disturbance)  # no t_end: the last stage at t + dt
-    assert calls[-1] == t + DT
+        return b.advance((10.0, 5.0), t, DT, disturbance, force_at_start=force_at_start, t_end=t_end), b.force_at_end
 
-
-def test_trig_cache_serves_its_two_angles_and_computes_any_other():
-    q1, q2, other = np.array([0.1, 0.2]), np.array([1.0, 1.5]), np.array([2.0, -0.5])
-    cache = TrigCache(q1, q2)
-    for fn in ("cos", "sin"):
-        for x in (q1, q2, other, other.copy()):
-            assert np.array_equal(getattr(cache, fn)(x), getattr(np, fn)(x))
-    assert np.array_equal(cache.sqrt(other * other), np.abs(other))  # every other function is numpy's
-
-
-def test_batched_backend_keeps_float_constants_while_every_arm_is_the_same():
-    """:attr:`dc` is floats while the arms are shared (the cheap path), rows once one differs; the
-    values are the same either way."""
-    b = BatchedAnalyticBackend(3, ARM)
-    assert all(type(v) is float for v in b.dc) and all(type(v) is float for v in b.dc_at([0, 2]))
-    b.reset([0, 1, 2], [ARM] * 3, [START] * 3)
-    assert all(type(v) is float for v in b.dc)
-    shared = b.dc
-    b.reset([1], [ARM.replace(m2=9.0)], [START])
-    assert all(np.shape(v) == (3,) for v in b.dc)
-    assert [float(v[0]) for v in b.dc] == list(shared)
-    assert [float(v[0]) for v in b.dc_at(np.array([1]))] == list(ARM.replace(m2=9.0).constants())
-
-
-def test_batched_reset_restarts_the_lag_of_both_joints_from_zero():
-    """After ``reset`` a sub-env's lag starts from zero torque on both joints, as a fresh backend's."""
-    lag, u = 0.004, (np.full(2, 150.0), np.full(2, -80.0))
-    used = BatchedAnalyticBackend(2, ARM, lag=lag)
-    used.reset([0, 1], [ARM] * 2, [START] * 2)
-    used.advance(u[0].copy(), u[1].copy(), 0.0, DT, lambda t: (0.0, 0.0))
-    used.reset([0, 1], [ARM] * 2, [START] * 2)
-    fresh = BatchedAnalyticBackend(2, ARM, lag=lag)
-    fresh.reset([0, 1], [ARM] * 2, [START] * 2)
-    for b in (used, fresh):
-        b.advance(np.full(2, 40.0), np.full(2, 30.0), 0.0, DT, lambda t: (0.0, 0.0))
-    assert np.array_equal(used.state, fresh.state)
-
-
-def test_batched_lagged_backend_leaves_the_callers_torque_arrays_alone():
-    """The lag keeps the period's torques for the next period; a later ``reset`` must not write into
-    the arrays the caller passed (it once zeroed them in place)."""
-    u1, u2 = np.full(2, 150.0), np.full(2, -80.0)
-    b = BatchedAnalyticBackend(2, ARM, lag=0.004)
-    b.reset([0, 1], [ARM] * 2, [START] * 2)
-    b.advance(u1, u2, 0.0, DT, lambda t: (0.0, 0.0))
-    b.reset([0], [ARM], [START])
-    assert u1.tolist() == [150.0, 150.0] and u2.tolist() == [-80.0, -80.0]
+    evaluated, end = advance(None)
+    assert advance(wave(t)) == (evaluated, end) and end == wave(t + DT)
+    moved, _ = advance((wave(t)[0] + 50.0, wave(t)[1]))
+    assert moved != evaluated
+    t_end = t + DT + 1e-12
+    step = Step(magnitude=(7.0, -3.0), time=t + DT + 0.5e-12)
+    assert advance(None, step)[1] == (0.0, 0.0)
+    assert advance(None, step, t_end)[1] == (7.0, -3.0)
 
 
 # ---------------------------------------------------------------------------------- the refusals
@@ -230,12 +180,6 @@ BAD_LAGS = [-0.001, float("inf"), float("nan"), True, "0.01", None]
 def test_bad_lag_is_refused_naming_it(backend, bad):
     with pytest.raises(ValueError, match=r"lag must be a finite time constant >= 0 s, got " + re.escape(repr(bad))):
         backend(lag=bad)
-
-
-@pytest.mark.parametrize("bad", BAD_LAGS)
-def test_batched_backend_refuses_a_bad_lag(bad):
-    with pytest.raises(ValueError, match=r"lag.*" + re.escape(repr(bad))):
-        BatchedAnalyticBackend(2, ARM, lag=bad)
 
 
 @pytest.mark.parametrize("bad", [0, -2, 1.5, True])
@@ -285,15 +229,3 @@ def test_make_backend_defaults_and_arguments():
 def test_make_backend_refuses_an_unknown_name_naming_it_and_the_choices(bad):
     with pytest.raises(ValueError, match=re.escape(f"unknown backend {bad!r}; choose one of analytic, pymunk")):
         make_backend(bad)
-
-
-def test_batched_backend_defaults_to_the_single_backends_one_substep_and_follows_it_bitwise():
-    single = AnalyticBackend()
-    batched = BatchedAnalyticBackend(2, ARM)
-    assert batched.substeps == single.substeps == 1 and batched.lag == 0.0
-    single.reset(ARM, START)
-    batched.reset([0, 1], [ARM] * 2, [START] * 2)
-    for k in range(3):
-        s = single.advance((120.0, -30.0), k * DT, DT, zero)
-        b = batched.advance(np.full(2, 120.0), np.full(2, -30.0), k * DT, DT, lambda t: (0.0, 0.0))
-    assert b[:, 0].tolist() == list(s) == b[:, 1].tolist()
