@@ -158,6 +158,11 @@ class EpisodeRules:
         c["joint_noise"], c["noise_q"], c["noise_dq"] = sensors.joint_noise, sensors.q, sensors.dq
         c["camera_noise"], c["noise_x"], c["noise_dx"] = sensors.camera_noise, sensors.x, sensors.dx
         c["from_joints"], c["delay"] = self.from_joints, self.delay
+        c["encoder_step"] = 2.0 * math.pi / sensors.encoder_counts if sensors.encoder_counts else 0.0
+        act = sc.actuators
+        c["torque_step"] = act.torque_resolution
+        c["frictional"], c["coulomb"], c["viscous"] = act.frictional, act.coulomb, act.viscous
+        c["friction_speed"] = act.friction_speed
         return c
 
     def draw_episode(self, rng: np.random.Generator, pinned: ArmParams | None) -> tuple:

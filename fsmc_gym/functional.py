@@ -69,12 +69,12 @@ _F8, _I8, _B1 = np.float64, np.int64, np.bool_
 
 CONFIG = np.dtype([
     ("dt", _F8), ("substeps", _I8), ("max_steps", _I8), ("time_limit", _I8),
-    ("umax", _F8, (2,)), ("rate_limited", _B1), ("rate_step", _F8, (2,)), ("lag", _F8), ("lag_decay", _F8),
+    ("umax", _F8, (2,)), ("torque_step", _F8), ("rate_limited", _B1), ("rate_step", _F8, (2,)), ("lag", _F8), ("lag_decay", _F8),
     ("max_joint_speed", _F8), ("max_joint_angle", _F8), ("min_abs_sin_q2", _F8), ("max_error", _F8),
     ("tracking_weight", _F8), ("chattering_weight", _F8), ("error_scale", _F8), ("torque_rate_scale", _F8),
-    ("penalty", _F8),
+    ("penalty", _F8), ("frictional", _B1), ("coulomb", _F8, (2,)), ("viscous", _F8, (2,)), ("friction_speed", _F8),
     ("joint_noise", _B1), ("noise_q", _F8), ("noise_dq", _F8), ("camera_noise", _B1), ("noise_x", _F8),
-    ("noise_dx", _F8), ("from_joints", _B1), ("delay", _I8),
+    ("noise_dx", _F8), ("from_joints", _B1), ("delay", _I8), ("encoder_step", _F8),
 ])
 """The scenario's constants (one record): time step and horizon, actuators, state bound, termination,
 reward, sensors."""
@@ -125,6 +125,22 @@ def _clip(x, lo, hi):
 
 
 @kernel
+def quantize(x, step):
+    """``x`` rounded to the nearest multiple of ``step`` (an encoder's count, a DAC's step); halves
+    round to even, as ``numpy.round`` does."""
+    return np.round(x / step) * step
+
+
+@kernel
+def friction(cfg, dq1, dq2):
+    """The joints' friction torques [N m] at the joint speeds ``(dq1, dq2)``: ``coulomb_i tanh(q_i' /
+    friction_speed) + viscous_i q_i'``, a smooth Coulomb model (``fsmc_gym.scenario.ActuatorConfig``)."""
+    v = cfg["friction_speed"]
+    return (cfg["coulomb"][0] * np.tanh(dq1 / v) + cfg["viscous"][0] * dq1,
+            cfg["coulomb"][1] * np.tanh(dq2 / v) + cfg["viscous"][1] * dq2)
+
+
+@kernel
 def arm_of(p) -> ArmConstants:
     """The true arm's :class:`~fsmc_gym.model.ArmConstants` of a :data:`PARAMS` record."""
     return ArmConstants(p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"])
@@ -141,13 +157,15 @@ def actuate(cfg, s, a1, a2):
     """``(u1, u2, c1, c2, clipped)`` for the action ``(a1, a2)`` in state ``s``: ``u`` is the torque applied
     at the period's end [N m], ``c`` the actuators' new command.
 
-    In order: ``u_cmd = clip(a, -1, 1) * torque_limit`` (``clipped``: an action outside ``[-1, 1]``);
-    the command's change is limited to ``rate_limit * dt`` per joint, ``c = c_prev + clip(u_cmd -
+    In order: ``u_cmd = clip(a, -1, 1) * torque_limit`` (``clipped``: an action outside ``[-1, 1]``),
+    rounded to the DAC's ``torque_resolution`` if it has one (:func:`quantize`); the command's change is limited to ``rate_limit * dt`` per joint, ``c = c_prev + clip(u_cmd -
     c_prev, -r dt, r dt)``; the lag ``lag u' = c - u`` takes the torque from the last period's towards
     ``c``, ``u = c + (u_prev - c) exp(-dt / lag)`` (without a lag ``u = c``)."""
     clipped = abs(a1) > 1.0 or abs(a2) > 1.0
     c1 = _clip(a1, -1.0, 1.0) * cfg["umax"][0]
     c2 = _clip(a2, -1.0, 1.0) * cfg["umax"][1]
+    if cfg["torque_step"] > 0.0:  # the DAC's resolution
+        c1, c2 = quantize(c1, cfg["torque_step"]), quantize(c2, cfg["torque_step"])
     if cfg["rate_limited"]:
         p1, p2 = s["command"][0], s["command"][1]
         r1, r2 = cfg["rate_step"][0], cfg["rate_step"][1]
@@ -167,27 +185,37 @@ def lag_fraction(lag, dt, s):
 
 
 @kernel
-def rk4_step(dc, x, u0, um, u1, f0, fm, f1, h):
+def joint_acceleration(cfg, dc, q1, q2, w1, w2, u, f):
+    """``q''`` under the joint torques ``u`` less the joints' friction (:func:`friction`, if the scenario
+    has any) and the disturbance force ``f`` (:func:`~fsmc_gym.model.forward_dynamics`, paper eq. 4)."""
+    if cfg["frictional"]:
+        r1, r2 = friction(cfg, w1, w2)
+        return forward_dynamics(dc, q1, q2, w1, w2, u[0] - r1, u[1] - r2, f[0], f[1])
+    return forward_dynamics(dc, q1, q2, w1, w2, u[0], u[1], f[0], f[1])
+
+
+@kernel
+def rk4_step(cfg, dc, x, u0, um, u1, f0, fm, f1, h):
     """One classic RK4 step of ``h`` from ``x`` (:class:`JointState`) with the torques ``u0``, ``um``,
     ``u1`` (pairs [N m]) and the disturbance forces ``f0``, ``fm``, ``f1`` (pairs [N]) at its start,
-    middle and end (paper eq. 4 through :func:`~fsmc_gym.model.forward_dynamics`)."""
+    middle and end (:func:`joint_acceleration`)."""
     q1, q2, w1, w2 = x
-    a1, b1 = forward_dynamics(dc, q1, q2, w1, w2, u0[0], u0[1], f0[0], f0[1])
+    a1, b1 = joint_acceleration(cfg, dc, q1, q2, w1, w2, u0, f0)
     qa1 = q1 + 0.5 * h * w1
     qa2 = q2 + 0.5 * h * w2
     wa1 = w1 + 0.5 * h * a1
     wa2 = w2 + 0.5 * h * b1
-    a2, b2 = forward_dynamics(dc, qa1, qa2, wa1, wa2, um[0], um[1], fm[0], fm[1])
+    a2, b2 = joint_acceleration(cfg, dc, qa1, qa2, wa1, wa2, um, fm)
     qb1 = q1 + 0.5 * h * wa1
     qb2 = q2 + 0.5 * h * wa2
     wb1 = w1 + 0.5 * h * a2
     wb2 = w2 + 0.5 * h * b2
-    a3, b3 = forward_dynamics(dc, qb1, qb2, wb1, wb2, um[0], um[1], fm[0], fm[1])
+    a3, b3 = joint_acceleration(cfg, dc, qb1, qb2, wb1, wb2, um, fm)
     qc1 = q1 + h * wb1
     qc2 = q2 + h * wb2
     wc1 = w1 + h * a3
     wc2 = w2 + h * b3
-    a4, b4 = forward_dynamics(dc, qc1, qc2, wc1, wc2, u1[0], u1[1], f1[0], f1[1])
+    a4, b4 = joint_acceleration(cfg, dc, qc1, qc2, wc1, wc2, u1, f1)
     step = h / 6.0
     return JointState(q1 + step * (w1 + 2.0 * wa1 + 2.0 * wb1 + wc1), q2 + step * (w2 + 2.0 * wa2 + 2.0 * wb2 + wc2),
                       w1 + step * (a1 + 2.0 * a2 + 2.0 * a3 + a4), w2 + step * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
@@ -221,7 +249,7 @@ def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_s
             torque_end if cfg["lag"] == 0.0 else torque_start)
         um = _stage_torque(cfg, torque_start, torque_end, k * h + 0.5 * h)
         u1 = torque_end if k == n - 1 else _stage_torque(cfg, torque_start, torque_end, (k + 1) * h)
-        x = rk4_step(dc, x, u0, um, u1, f0, fm, f1, h)
+        x = rk4_step(cfg, dc, x, u0, um, u1, f0, fm, f1, h)
         f0 = f1
     return x, f0
 
@@ -239,7 +267,8 @@ def measure(cfg, dc, x, task, draws):
     """The measured ``(q1, q2, q1', q2', x, y, x', y')`` of the true joint state ``x`` and end-effector
     state ``task = (x, y, x', y')``, with the scenario's sensors: ``draws`` are standard normal draws
     (limited to :data:`NOISE_CLIP`), four for the joints first if they are noisy, then four for a noisy
-    camera; ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'`` with the true arm's
+    camera; the angles are then rounded to the encoders' counts (:func:`quantize`), if given;
+    ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'`` with the true arm's
     kinematics ``dc`` (a calibrated kinematic model)."""
     c = NOISE_CLIP
     q1, q2, dq1, dq2 = x
@@ -250,6 +279,8 @@ def measure(cfg, dc, x, task, draws):
         q1, q2 = q1 + sq * _clip(draws[0], -c, c), q2 + sq * _clip(draws[1], -c, c)
         dq1, dq2 = dq1 + sdq * _clip(draws[2], -c, c), dq2 + sdq * _clip(draws[3], -c, c)
         k = 4
+    if cfg["encoder_step"] > 0.0:  # the encoders' counts
+        q1, q2 = quantize(q1, cfg["encoder_step"]), quantize(q2, cfg["encoder_step"])
     if cfg["from_joints"]:
         px, py, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2)
     elif cfg["camera_noise"]:

@@ -51,6 +51,7 @@ from fsmc_gym.resources import SCENARIO_DIR
 
 CONFIG_DIR = SCENARIO_DIR
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
+MAX_ENCODER_COUNTS = 2**32  # counts per revolution (a 32-bit encoder)
 MAX_SUBSTEPS = 1000  # integrator steps per control period (1 us steps at the paper's 1 ms)
 DEFAULT_SETTLE_TIME = 1.0  # s (DESIGN section 2's metrics window)
 PERIOD_TOLERANCE = 1e-3  # how far horizon / control_period may be from a whole number (float32 periods pass)
@@ -101,7 +102,10 @@ class SensorConfig:
       measured joints with the true arm's kinematics: a calibrated kinematic model; ``x``, ``dx``
       must then be 0);
     * ``delay``: the observation at step ``n`` shows the measurement taken at step ``n - delay``
-      (control periods; the first measurement is repeated until there is one that old).
+      (control periods; the first measurement is repeated until there is one that old);
+    * ``encoder_counts``: the joint encoders' resolution, counts per revolution (0: exact): a
+      measured angle is rounded to the nearest multiple of ``2 pi / encoder_counts`` (after the
+      angle noise, if any), and ``task_space: from_joints`` is computed from the rounded angles.
     """
 
     q: float = field(default=0.0, metadata=checked(nonnegative()))
@@ -110,6 +114,7 @@ class SensorConfig:
     x: float = field(default=0.0, metadata=checked(nonnegative()))
     dx: float = field(default=0.0, metadata=checked(nonnegative()))
     delay: int = field(default=0, metadata=checked(integer(0, MAX_DELAY)))
+    encoder_counts: int = field(default=0, metadata=checked(integer(0, MAX_ENCODER_COUNTS)))  # counts per revolution of each joint encoder (0: exact angles)
 
     @property
     def joint_noise(self) -> bool:
@@ -122,7 +127,8 @@ class SensorConfig:
     @property
     def active(self) -> bool:
         """Anything to do beyond the exact measurement (a branch taken once, at construction)."""
-        return self.joint_noise or self.camera_noise or self.delay > 0 or self.task_space != "camera"
+        return (self.joint_noise or self.camera_noise or self.delay > 0 or self.task_space != "camera"
+                or self.encoder_counts > 0)
 
 
 @dataclass(frozen=True)
@@ -131,14 +137,28 @@ class ActuatorConfig:
     clipped to ``torque_limit``, then its change from the previous command is limited to
     ``rate_limit * control_period`` per joint (``rate_limit`` [N m/s], null: none), then the applied
     torque follows it through a first-order lag ``lag u' = u_cmd - u`` (``lag`` [s], 0: none), which
-    the integrators follow exactly (``u(t) = u_cmd + (u_0 - u_cmd) exp(-t / lag)`` over the period)."""
+    the integrators follow exactly (``u(t) = u_cmd + (u_0 - u_cmd) exp(-t / lag)`` over the period).
+
+    ``torque_resolution`` [N m] (0: exact) rounds the clipped command to the DAC's step, before the
+    rate limit. Joint friction opposes each joint's motion inside the dynamics, at every integration
+    stage: ``tau_f,i = coulomb_i tanh(q_i' / friction_speed) + viscous_i q_i'`` (a smooth Coulomb
+    model: within ``friction_speed`` of rest it is viscous-like, so there is no stick-slip), subtracted
+    from the joint torque ``u_i``."""
 
     lag: float = field(default=0.0, metadata=checked(nonnegative()))
     rate_limit: tuple | None = field(default=None, metadata=checked(optional(pair(positive()))))
+    torque_resolution: float = field(default=0.0, metadata=checked(nonnegative()))  # N m: the DAC's step (0: exact)
+    coulomb: tuple = field(default=(0.0, 0.0), metadata=checked(pair(nonnegative())))  # N m: Coulomb friction per joint
+    viscous: tuple = field(default=(0.0, 0.0), metadata=checked(pair(nonnegative())))  # N m s: viscous friction per joint
+    friction_speed: float = field(default=0.01, metadata=checked(positive()))  # rad/s: the Coulomb term's tanh width
 
     @property
     def active(self) -> bool:
-        return self.lag > 0.0 or self.rate_limit is not None
+        return self.lag > 0.0 or self.rate_limit is not None or self.torque_resolution > 0.0 or self.frictional
+
+    @property
+    def frictional(self) -> bool:
+        return any(self.coulomb) or any(self.viscous)
 
 
 def _arm(value: Any, at: At) -> ArmParams:

@@ -9,13 +9,16 @@ from fsmc_gym.backends.pymunk_backend import PymunkBackend
 BACKENDS = ("analytic", "pymunk")
 
 
-def make_backend(name: str, substeps: int | None = None, lag: float = 0.0) -> Backend:
+def make_backend(name: str, substeps: int | None = None, lag: float = 0.0, friction: tuple | None = None) -> Backend:
     """Build the backend called ``name`` (``"analytic"`` or ``"pymunk"``); ``lag`` [s] > 0 makes the
-    joint torque follow a first-order lag within each period (:mod:`fsmc_gym.backends.base`)."""
+    joint torque follow a first-order lag within each period (:mod:`fsmc_gym.backends.base`);
+    ``friction = (coulomb, viscous, friction_speed)`` is pymunk's (the analytic backend's integrator
+    reads the scenario's friction from the step's constants)."""
     if name == "analytic":
         return AnalyticBackend(substeps=1 if substeps is None else substeps, lag=lag)
     if name == "pymunk":
-        return PymunkBackend(lag=lag) if substeps is None else PymunkBackend(substeps=substeps, lag=lag)
+        extra = {} if substeps is None else {"substeps": substeps}
+        return PymunkBackend(lag=lag, friction=friction, **extra)
     raise ValueError(f"unknown backend {name!r}; choose one of {', '.join(BACKENDS)}")
 
 

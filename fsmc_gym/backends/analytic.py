@@ -62,7 +62,7 @@ class AnalyticBackend:
         p = self._params[0]
         p["scale"], p["window"], p["t_on"], p["t_off"] = form.scale, form.window, form.t_on, form.t_off
         cfg = np.zeros(1, CONFIG)[0]
-        cfg["dt"], cfg["substeps"], cfg["lag"] = dt, self.substeps, self.lag
+        cfg["dt"], cfg["substeps"], cfg["lag"] = dt, self.substeps, self.lag  # frictionless: no friction fields
         t_end = t + dt if t_end is None else t_end
         start = disturbance(t) if force_at_start is None else force_at_start
         u = (float(torque[0]), float(torque[1]))
