@@ -26,6 +26,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet "torch==2.13.*"
 	$(PY) -m pip install --quiet -e ".[dev]"
+	$(PY) tools/warm_numba_cache.py
 	touch $(STAMP)
 
 run: $(STAMP)

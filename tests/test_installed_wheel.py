@@ -88,3 +88,35 @@ print("ok")
 """
     out = _run([str(installed / "python"), "-c", script], cwd=tmp_path)
     assert out.stdout.strip().endswith("ok")
+
+
+@pytest.mark.slow
+def test_the_installed_wheel_runs_where_numba_cannot_cache(installed, tmp_path):
+    """Installed read-only (a read-only bind mount of site-packages, in a mount namespace of its own)
+    with no writable home: numba finds no cache folder, and the kernels compile in memory instead."""
+    unshare = shutil.which("unshare")
+    if unshare is None:
+        pytest.skip("util-linux's unshare is not installed")
+    site = next((installed.parent / "lib").glob("python*/site-packages"))
+    probe = subprocess.run([unshare, "-m", "sh", "-c", f"mount --bind {site} {site} && mount -o remount,bind,ro {site}"],
+                           capture_output=True, text=True, timeout=30)
+    if probe.returncode != 0:
+        pytest.skip(f"cannot make a read-only mount here: {probe.stderr.strip()}")
+    script = """
+import numpy as np, gymnasium as gym, fsmc_gym, agents
+env = gym.make("TaskSpaceTwoLink-v0")
+obs, _ = env.reset(seed=0)
+action, _ = agents.make("fsmc", env).predict(obs)
+obs, reward, *_ = env.step(action)
+vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2)
+o, _ = vec.reset(seed=0)
+vec.step(np.zeros((2, 2)))
+print("ok", np.isfinite(obs).all())
+"""
+    python = installed / "python"
+    command = (f"mount --bind {site} {site} && mount -o remount,bind,ro {site} && "
+               f"HOME=/proc NUMBA_CACHE_DIR= {python} -c '{script}'")
+    out = subprocess.run([unshare, "-m", "sh", "-c", command], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert out.stdout.strip().endswith("ok True"), out.stdout
+    assert not list((site / "fsmc_gym").rglob("*.nbi")), "numba wrote a cache into the read-only package"
