@@ -341,10 +341,14 @@ def test_reference_bounds_come_from_the_reference():
 
 
 # ---------------------------------------------------------------- the spec's step limit (item 15)
-def test_the_registered_spec_carries_the_default_step_limit():
+def test_the_registered_spec_carries_no_step_limit_and_the_env_its_scenarios():
+    """No TimeLimit from the registry (the env truncates at its own horizon); the env's spec gives
+    its scenario's step limit."""
     spec = gym.spec("TaskSpaceTwoLink-v0")
-    assert spec.max_episode_steps == fsmc_gym.MAX_EPISODE_STEPS == fsmc_gym.Scenario().max_episode_steps == 10_000
-    assert gym.make("TaskSpaceTwoLink-v0").spec.max_episode_steps == 10_000
+    assert spec.max_episode_steps is None
+    assert fsmc_gym.MAX_EPISODE_STEPS == fsmc_gym.Scenario().max_episode_steps == 10_000
+    env = gym.make("TaskSpaceTwoLink-v0")
+    assert env.unwrapped.spec.max_episode_steps == 10_000 == env.unwrapped.max_episode_steps
 
 
 def test_time_aware_observation_counts_to_the_scenarios_own_horizon():
@@ -370,9 +374,9 @@ def test_a_shorter_horizon_truncates_once_under_the_registered_time_limit():
 
 
 def test_observation_and_info_arrays_are_fresh_and_disjoint():
-    """One new array per step: the observation and the info pairs (fsmc_gym.env.INFO_PAIRS) are views
+    """One new array per step: the observation and the info pairs (fsmc_gym.env.INFO_FIELDS) are views
     of it that overlap neither each other nor anything returned by another call; all writable."""
-    from fsmc_gym.env import INFO_PAIRS
+    from fsmc_gym.env import INFO_FIELDS
 
     env = gym.make("TaskSpaceTwoLink-v0")
     returned = [env.reset(seed=0)]
@@ -382,7 +386,7 @@ def test_observation_and_info_arrays_are_fresh_and_disjoint():
     arrays = []
     for obs, info in returned:
         pairs = [k for k, v in info.items() if isinstance(v, np.ndarray)]
-        assert pairs == list(INFO_PAIRS) and all(info[k].shape == (2,) for k in pairs)
+        assert pairs == list(INFO_FIELDS) and all(info[k].shape == (2,) for k in pairs)
         arrays += [obs, *(info[k] for k in pairs)]
     assert all(a.flags.writeable and a.dtype == np.float64 for a in arrays)
     for i, a in enumerate(arrays):

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from fsmc_gym import model
 from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.disturbances import NoDisturbance
-from fsmc_gym.functional import JointState, rk4_step
+from fsmc_gym.functional import CONFIG, JointState, rk4_step
 from fsmc_gym.model import ArmParams
 
 PAPER = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8)
@@ -120,7 +120,8 @@ def test_compiled_terms_equal_their_python_source_bitwise(p, q2, v):
                     (model.computed_task_force, (q1, q2, w1, w2, a, b))):
         assert f(dc, *args) == _python(f)(dc, *args), f
     x = JointState(q1, q2, w1, w2)
-    args = (dc, x, (10 * a, 10 * b), (9 * a, 9 * b), (8 * a, 8 * b), (a, b), (a, -b), (b, a), 1e-3)
+    cfg = np.zeros(1, CONFIG)[0]  # no friction
+    args = (cfg, dc, x, (10 * a, 10 * b), (9 * a, 9 * b), (8 * a, 8 * b), (a, b), (a, -b), (b, a), 1e-3)
     assert tuple(rk4_step(*args)) == tuple(_python(rk4_step)(*args))
 
 

@@ -1,11 +1,11 @@
 """The episode's rules (:mod:`fsmc_gym.episode`) against their definitions (issue 12).
 
 Oracles: the measurement noise's statistics (Gaussian, of the scenario's standard deviation,
-independent per channel, zero mean, on the observation only: ``info`` is true); the closed forms of
-the action's clip and its flag, the state bound (``<=`` at the bound itself), the actuators' rate
-limit and lag, the joints' noise with given draws; the observation space's bounds written out from
-the module docstring (twice the largest reach, the velocities it gives, the noise, the reference's
-largest values from a second, scalar evaluation at every control instant, the horizon); the reset's
+independent per channel, zero mean, on the observation only: ``info`` is true); the constants the compiled
+rules read (:meth:`EpisodeRules.config`; the rules themselves are tested in ``test_functional.py``);
+the observation space's bounds written out from the module docstring (twice the largest reach, the
+velocities it gives, the noise, the reference's closed-form box, which contains its values at every
+control instant, the horizon); the reset's
 refusals (unknown option, wrong type, too long an arm, an arm that cannot reach the start) and
 the initial state by forward kinematics; the action's structure checks (dtype, shape) through the env.
 """
@@ -18,13 +18,13 @@ import pytest
 from gymnasium.utils import seeding
 
 import fsmc_gym  # noqa: F401  (registers the env)
-from fsmc_gym.elementwise import ARRAYS
 from fsmc_gym.env import TaskSpaceTwoLinkEnv
-from fsmc_gym.episode import MAX_JOINT_SPEED, NOISE_CLIP, EpisodeRules, ResetError, action_array
+from fsmc_gym.episode import MAX_JOINT_SPEED, EpisodeRules, ResetError, action_array
 from fsmc_gym.model import ArmParams, forward_kinematics
 from fsmc_gym.observation import OBS_SLICES, unpack
 from fsmc_gym.scenario import Scenario
-from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv, _NoiseStreams
+from fsmc_gym.noise import NoiseStreams
+from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
 
 
 def rules(**keys) -> EpisodeRules:
@@ -52,19 +52,6 @@ def test_observation_noise_per_channel():
 
 
 # ---------------------------------------------------------------------------------- actions
-def test_torques_clip_and_scale_and_flag_only_actions_beyond_one():
-    r = rules(torque_limit=(100.0, 200.0))
-    assert r.torques(1.0, -1.0) == (100.0, -200.0, False)  # the bound itself is not clipped
-    assert r.torques(0.25, -0.5) == (25.0, -100.0, False)
-    assert r.torques(1.5, 0.0) == (100.0, 0.0, True)
-    assert r.torques(0.0, 1.5) == (0.0, 200.0, True)
-    assert r.torques(0.0, -1.5) == (0.0, -200.0, True)
-    u1, u2, clipped = r.torques(np.array([1.0, -3.0, 0.5]), np.array([-1.0, 0.2, 1.0 + 1e-12]), ARRAYS)
-    np.testing.assert_array_equal(u1, [100.0, -100.0, 50.0])
-    np.testing.assert_array_equal(u2, [-200.0, 40.0, 200.0])
-    np.testing.assert_array_equal(clipped, [False, True, True])
-
-
 def test_action_array_refuses_non_numeric_dtypes_and_wrong_shapes():
     for bad in (np.array([True, False]), np.array([1 + 1j, 0j]), np.array(["a", "b"]), np.array([None, None])):
         with pytest.raises(ValueError, match="not numeric"):
@@ -95,85 +82,7 @@ def test_env_step_takes_lists_and_integer_arrays_as_the_same_float_action():
         env.step(np.array([True, False]))
 
 
-# ---------------------------------------------------------------------------------- state bound
-def test_state_bound_includes_the_bound_itself():
-    r = rules()
-    w, a = r.max_joint_speed, r.max_joint_angle
-    assert w == MAX_JOINT_SPEED
-    assert a == pytest.approx(2 * math.pi + w * (0.5 + 0.001), rel=1e-15)
-    assert r.in_bounds(a, -a, w, -w)
-    for state in ((0.0, 0.0, w * (1 + 1e-12), 0.0), (0.0, 0.0, 0.0, -w * (1 + 1e-12)),
-                  (a * (1 + 1e-12), 0.0, 0.0, 0.0), (0.0, -a * (1 + 1e-12), 0.0, 0.0),
-                  (math.nan, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, math.nan)):
-        assert not r.in_bounds(*state), state
-
-
-# ---------------------------------------------------------------------------------- actuators
-def test_actuate_rate_limit_then_lag_closed_form():
-    dt, lag = 0.001, 0.01
-    r = rules(actuators={"lag": lag, "rate_limit": (1000.0, 2000.0)})
-    assert r.rate_step == pytest.approx((1.0, 2.0), rel=1e-15)
-    decay = math.exp(-dt / lag)
-    (c1, c2), (e1, e2) = r.actuate((10.0, -10.0), (4.0, -6.0), 500.0, -500.0)
-    assert (c1, c2) == pytest.approx((11.0, -12.0), rel=1e-15)  # each command moves by at most r dt
-    assert (e1, e2) == pytest.approx((11.0 + (4.0 - 11.0) * decay, -12.0 + (-6.0 + 12.0) * decay), rel=1e-14)
-    (c1, c2), _ = r.actuate((10.0, -10.0), (0.0, 0.0), 10.5, -11.5)  # within the rate: the command itself
-    assert (c1, c2) == pytest.approx((10.5, -11.5), rel=1e-15)
-    (c1, c2), _ = r.actuate((10.0, -10.0), (0.0, 0.0), -500.0, 500.0)
-    assert (c1, c2) == pytest.approx((9.0, -8.0), rel=1e-15)
-
-
-def test_actuate_without_lag_applies_the_rate_limited_command_and_without_rate_the_lagged_one():
-    r = rules(actuators={"rate_limit": (1000.0, 1000.0)})
-    assert r.lag_decay is None
-    assert r.actuate((0.0, 0.0), (7.0, 7.0), 5.0, -5.0) == ((1.0, -1.0), (1.0, -1.0))
-    r = rules(actuators={"lag": 0.002})
-    assert r.rate_step is None
-    d = math.exp(-0.5)
-    (c1, c2), (e1, e2) = r.actuate((0.0, 0.0), (2.0, -4.0), 100.0, -100.0)
-    assert (c1, c2) == (100.0, -100.0)
-    assert (e1, e2) == pytest.approx((100.0 + (2.0 - 100.0) * d, -100.0 + (-4.0 + 100.0) * d), rel=1e-14)
-
-
-# ---------------------------------------------------------------------------------- sensors
-def test_measure_adds_each_joint_draw_with_its_sign_and_clips_at_noise_clip():
-    sq, sdq, sx, sdx = 0.01, 0.1, 0.001, 0.02
-    r = rules(sensors={"q": sq, "dq": sdq, "x": sx, "dx": sdx})
-    assert r.noise_width == 8
-    true = (0.3, 1.2, -0.4, 0.5, 1.1, 0.7, -0.2, 0.3)
-    draws = [0.5, -1.5, 2.0, -3.0, 0.25, -0.75, 1.25, -9.0]
-    m = r.measure(*true, draws, None)
-    expected = (0.3 + sq * 0.5, 1.2 - sq * 1.5, -0.4 + sdq * 2.0, 0.5 - sdq * 3.0,
-                1.1 + sx * 0.25, 0.7 - sx * 0.75, -0.2 + sdx * 1.25, 0.3 - sdx * NOISE_CLIP)
-    assert m == pytest.approx(expected, rel=1e-15, abs=1e-15)
-    r = rules(sensors={"q": sq, "dq": sdq, "task_space": "from_joints"})
-    assert r.noise_width == 4
-    arm = Scenario().true_arm
-    m = r.measure(*true, [1.0, -1.0, 1.0, -1.0], arm.constants())
-    q1, q2, dq1, dq2 = 0.3 + sq, 1.2 - sq, -0.4 + sdq, 0.5 - sdq
-    assert m[:4] == pytest.approx((q1, q2, dq1, dq2), rel=1e-15)
-    x = forward_kinematics(arm, np.array([q1, q2]))
-    assert m[4:6] == pytest.approx(tuple(x), rel=1e-12)  # X = FK(q_m) of the true arm
-
-
-# ---------------------------------------------------------------------------------- observation
-def test_observation_layout_through_unpack():
-    ref = (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
-    obs = np.array(EpisodeRules.observation(0.1, 0.2, 0.3, 0.4, 10.0, 20.0, 30.0, 40.0, ref, 7.0, 8.0, 0.5))
-    o = unpack(obs)
-    np.testing.assert_array_equal(o["q"], [0.1, 0.2])
-    np.testing.assert_array_equal(o["dq"], [0.3, 0.4])
-    np.testing.assert_array_equal(o["x"], [10.0, 20.0])
-    np.testing.assert_array_equal(o["dx"], [30.0, 40.0])
-    np.testing.assert_array_equal(o["e"], [9.0, 18.0])
-    np.testing.assert_array_equal(o["de"], [27.0, 36.0])
-    np.testing.assert_array_equal(o["x_ref"], [1.0, 2.0])
-    np.testing.assert_array_equal(o["dx_ref"], [3.0, 4.0])
-    np.testing.assert_array_equal(o["ddx_ref"], [5.0, 6.0])
-    np.testing.assert_array_equal(o["torque"], [7.0, 8.0])
-    assert float(np.ravel(o["t"])[0]) == 0.5
-
-
+# ---------------------------------------------------------------------------------- spaces
 def _reference_maxima(sc: Scenario) -> np.ndarray:
     """The reference's largest |values| at every control instant, by scalar evaluation (a second path)."""
     ref = sc.make_reference()
@@ -196,8 +105,11 @@ def test_observation_space_bounds_written_out(keys):
     assert r.max_reach == pytest.approx(reach, rel=1e-15)
     s = sc.sensors
     w, a = MAX_JOINT_SPEED, 2 * math.pi + MAX_JOINT_SPEED * (0.5 + 0.001)
-    ref = _reference_maxima(sc)
-    assert np.all(r.reference_bounds() >= ref) and np.allclose(r.reference_bounds(), ref, rtol=1e-8, atol=1e-11)
+    circle = sc.make_reference()
+    (cx, cy), rho, om = circle.center, circle.radius, circle.omega
+    ref = np.array([abs(cx) + rho, abs(cy) + rho, rho * om, rho * om, rho * om * om, rho * om * om])
+    np.testing.assert_allclose(r.reference_bounds(), ref, rtol=2e-9, atol=2e-12)  # the circle's box
+    assert np.all(r.reference_bounds() >= ref) and np.all(ref >= _reference_maxima(sc))
     v = 2 * reach * (w + 8 * s.dq)
     expected = {"q": a + 8 * s.q, "dq": w + 8 * s.dq, "x": reach + 8 * s.x, "dx": v + 8 * s.dx,
                 "e": reach + 8 * s.x + ref[0:2], "de": v + 8 * s.dx + ref[2:4], "x_ref": ref[0:2],
@@ -219,7 +131,31 @@ def test_observation_space_bounds_written_out(keys):
                                              ({"task_space": "from_joints", "dq": 0.1}, 4)])
 def test_noise_width_is_four_draws_per_noisy_source(sensors, width):
     r = rules(sensors=sensors)
-    assert r.noise_width == width and r.measuring == bool(sensors) and r.delay == sensors.get("delay", 0)
+    cfg = r.config()
+    assert r.noise_width == width and r.delay == cfg["delay"] == sensors.get("delay", 0)
+    assert 4 * cfg["joint_noise"] + 4 * cfg["camera_noise"] == width
+    assert bool(cfg["joint_noise"] or cfg["camera_noise"] or cfg["from_joints"] or cfg["delay"]) == bool(sensors)
+
+
+def test_config_carries_the_scenarios_constants():
+    sc = Scenario.from_dict({"horizon": 0.5, "torque_limit": (800.0, 600.0), "substeps": 3,
+                             "actuators": {"lag": 0.01, "rate_limit": (1000.0, 2000.0)},
+                             "termination": {"min_abs_sin_q2": 0.04, "max_error": 0.3},
+                             "sensors": {"q": 0.01, "dx": 0.02, "delay": 2}})
+    r = EpisodeRules(sc)
+    c = r.config()
+    assert (c["dt"], c["substeps"], c["max_steps"]) == (0.001, 3, 500) and c["time_limit"] == np.iinfo(np.int64).max
+    assert tuple(c["umax"]) == (800.0, 600.0) and c["rate_limited"]
+    assert tuple(c["rate_step"]) == pytest.approx((1.0, 2.0), rel=1e-15)
+    assert (c["lag"], c["lag_decay"]) == (0.01, math.exp(-0.1))
+    assert (c["min_abs_sin_q2"], c["max_error"]) == (0.04, 0.3)
+    assert (c["joint_noise"], c["noise_q"], c["noise_dq"], c["camera_noise"], c["noise_dx"]) == (True, 0.01, 0.0, True, 0.02)
+    assert (c["from_joints"], c["delay"]) == (False, 2)
+    rw = sc.reward
+    assert (c["tracking_weight"], c["chattering_weight"], c["error_scale"], c["torque_rate_scale"], c["penalty"]) == (
+        rw.tracking_weight, rw.chattering_weight, rw.error_scale, rw.torque_rate_scale, rw.termination_penalty)
+    plain = EpisodeRules(Scenario(horizon=0.5)).config()
+    assert not plain["rate_limited"] and plain["lag"] == 0.0 and tuple(plain["rate_step"]) == (math.inf, math.inf)
 
 
 def test_a_random_reference_bounds_are_its_draws_bounds():
@@ -318,7 +254,6 @@ def test_vector_env_equals_single_envs_out_of_lockstep_with_terminations_and_a_m
             np.testing.assert_array_equal(obs_v[1], o)
             _same_info(info_v, 1, info)
             assert not info_v["_t"][0] and info_v["t"][0] == 0.0  # the others' rows masked out
-            assert not vec._lockstep  # the premise: sub-envs at different steps from here on
             done[1] = False
             continue
         obs_v, rew_v, term_v, trunc_v, info_v = vec.step(a)
@@ -332,6 +267,8 @@ def test_vector_env_equals_single_envs_out_of_lockstep_with_terminations_and_a_m
             _same_info(info_v, i, info)
             reasons.add(info.get("termination_reason"))
             done[i] = term or trunc
+        if k == 8:  # the premise: sub-envs at different steps from here on
+            assert len(set(info_v["t"].tolist())) > 1, info_v["t"]
     assert "left_workspace" in reasons
 
 
@@ -359,12 +296,12 @@ def test_vector_env_num_envs_must_be_a_positive_integer(num_envs):
 
 
 def test_a_vector_env_of_one_is_the_single_env():
-    vec = TaskSpaceTwoLinkVectorEnv(1.0, horizon=0.002)
+    vec = TaskSpaceTwoLinkVectorEnv(1, horizon=0.002)
     env = gym.make("TaskSpaceTwoLink-v0", horizon=0.002).unwrapped
     np.testing.assert_array_equal(vec.reset(seed=4)[0][0], env.reset(seed=4)[0])
     for _ in range(3):  # two steps, then the autoreset step
         out_v = vec.step(np.array([[0.2, -0.1]]))
-        np.testing.assert_array_equal(out_v[0][0], env.step(np.array([0.2, -0.1]))[0] if env._steps < 2
+        np.testing.assert_array_equal(out_v[0][0], env.step(np.array([0.2, -0.1]))[0] if env.core.state[0]["steps"] < 2
                                       else env.reset()[0])
 
 
@@ -388,10 +325,10 @@ def test_reset_draws_the_arm_then_the_reference_then_the_disturbance_from_the_se
 
 
 def test_noise_streams_give_each_sub_env_its_generators_draws_in_order_and_rewind_to_the_used_ones():
-    """``_NoiseStreams`` against a second generator of the same seed drawing ``normal(size=width)``
+    """:class:`~fsmc_gym.noise.NoiseStreams` against a second generator of the same seed drawing ``normal(size=width)``
     once per observation (the single env's order), across blocks cut at the episode's length."""
     width, n = 4, 2
-    streams = _NoiseStreams(n, block=3, width=width)
+    streams = NoiseStreams(n, block=3, width=width)
     rngs = [np.random.default_rng(s) for s in (1, 2)]
     oracle = [np.random.default_rng(s) for s in (1, 2)]
     for i in range(n):
@@ -433,8 +370,9 @@ class _ForcedState:
 def test_one_bad_state_component_ends_the_episode_with_its_reason(component, value, reason):
     """Any one of ``q1, q2, q1', q2'`` non-finite gives ``state_not_finite``; finite but beyond the bound
     (twice ``max_joint_angle`` or twice ``max_joint_speed``) gives ``state_bound``; the
-    observation keeps the last state inside the bound."""
-    env = TaskSpaceTwoLinkEnv()
+    observation keeps the last state inside the bound. On a backend of its own (pymunk): the env's
+    step around its ``advance`` (the compiled step's order is ``test_functional.py``'s outcome test)."""
+    env = TaskSpaceTwoLinkEnv(backend="pymunk")
     obs, _ = env.reset(seed=0)
     state = [0.1, 0.2, 0.0, 0.0]
     bound = env.rules.max_joint_angle if component < 2 else MAX_JOINT_SPEED

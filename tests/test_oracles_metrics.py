@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import fsmc_gym  # noqa: F401  (registers the env)
-from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share, reward_terms, run_episode
+from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share, run_episode
 from fsmc_gym.scenario import RewardConfig
 
 DT = 1e-3
@@ -185,13 +185,19 @@ def test_episode_return_sums_the_rewards_of_every_step_but_not_the_reset_row():
 
 
 def test_reward_terms_closed_form():
+    """The reward's terms (:func:`fsmc_gym.functional.outcome`, from the scenario's reward config)."""
+    from fsmc_gym.episode import EpisodeRules
+    from fsmc_gym.functional import outcome
+    from fsmc_gym.scenario import Scenario
+
     rw = RewardConfig(tracking_weight=2.0, chattering_weight=0.5, error_scale=0.004, torque_rate_scale=8.0)
-    tracking, chattering, total = reward_terms(0.002, 4.0, rw)
+    cfg = EpisodeRules(Scenario(horizon=0.5, reward=rw)).config()
+    _, tracking, chattering, total, _ = outcome(cfg, True, True, 0.5, 0.002, 4.0, 1)
     assert tracking == pytest.approx(math.exp(-0.5))
     assert chattering == pytest.approx(math.tanh(0.5))
     assert total == pytest.approx(2.0 * math.exp(-0.5) - 0.5 * math.tanh(0.5))
-    arr = reward_terms(np.array([0.0, 0.004]), np.array([0.0, 8.0]), rw, exp=np.exp, tanh=np.tanh)
-    assert np.allclose(arr[2], [2.0, 2.0 * math.exp(-1) - 0.5 * math.tanh(1.0)])
+    totals = [outcome(cfg, True, True, 0.5, e, du, 1)[3] for e, du in ((0.0, 0.0), (0.004, 8.0))]
+    assert np.allclose(totals, [2.0, 2.0 * math.exp(-1) - 0.5 * math.tanh(1.0)])
 
 
 class _Constant:

@@ -86,17 +86,19 @@ def test_dynamics_constants_closed_form():
     L1, L2, m1, m2, g, I1, I2, r1, r2 = 1.0, 0.8, 10.0, 8.0, 9.8, 0.3, 0.2, 0.55, 0.35
     m22 = m2 * r2**2 + I2
     expected = (L1, L2, m2 * L1 * r2, m22, m1 * r1**2 + I1 + m2 * L1**2 + m22, (m1 * r1 + m2 * L1) * g, m2 * g * r2)
-    np.testing.assert_allclose(dynamics_constants(SOLID.floats()), expected, rtol=1e-15)
+    np.testing.assert_allclose(dynamics_constants(*SOLID.floats()), expected, rtol=1e-15)
     np.testing.assert_allclose(SOLID.constants(), expected, rtol=1e-15)
     assert SOLID.floats() == (L1, L2, m1, m2, g, I1, I2, r1, r2) and all(type(v) is float for v in SOLID.floats())
     assert ARM.fields()[7:] == (ARM.L1, ARM.L2) and (ARM.r1, ARM.r2) == (1.0, 0.8)  # point masses at the ends
 
 
 def test_constants_of_a_batch_of_arms_are_rows():
+    """A batch of arms (an ArmParams of arrays) gives each arm's fields by row: their constants
+    (:func:`dynamics_constants`, one arm at a time) are the single arms'."""
     batch = ArmParams(np.array([1.0, 1.2]), 0.8, 10.0, np.array([8.0, 6.0]), 9.8)
-    dc = batch.constants()
     for k, arm in enumerate((ArmParams(1.0, 0.8, 10.0, 8.0, 9.8), ArmParams(1.2, 0.8, 10.0, 6.0, 9.8))):
-        np.testing.assert_allclose([np.broadcast_to(v, (2,))[k] for v in dc], arm.constants(), rtol=1e-15)
+        row = [float(np.broadcast_to(v, (2,))[k]) for v in batch.fields()]
+        assert dynamics_constants(*row) == arm.constants()
 
 
 @pytest.mark.parametrize("field, bad", [

@@ -14,6 +14,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # works without fs
 
 from fsmc_gym.backends.analytic import AnalyticBackend  # noqa: E402
 from fsmc_gym.backends.pymunk_backend import DEFAULT_SUBSTEPS, PymunkBackend  # noqa: E402
+from fsmc_gym.disturbances import NoDisturbance, Sinusoid, Step  # noqa: E402
 from fsmc_gym.model import ArmParams, inverse_kinematics  # noqa: E402
 
 DT = 1e-3  # the paper scenario's control period [s]
@@ -30,8 +31,12 @@ def _initial_state(params: ArmParams = TRUE_ARM) -> tuple:
     return (float(q[0]), float(q[1]), 0.0, 0.0)
 
 
-def _zero(t: float) -> tuple:
-    return (0.0, 0.0)
+_zero = NoDisturbance()  # processes: the analytic backend reads their form(), pymunk calls them
+
+
+def _constant(force) -> Step:
+    """``T_dx = force`` from ``t = 0`` on."""
+    return Step(magnitude=force, time=0.0)
 
 
 def _run(backend, torques, disturbance, params=TRUE_ARM, state=None) -> np.ndarray:
@@ -77,12 +82,12 @@ def test_torque_and_disturbance_signs_agree_and_are_discriminating():
     u = (150.0, -40.0)
     f = (30.0, -20.0)
     torques = [u] * 300
-    ref = _run(AnalyticBackend(substeps=1), torques, lambda t: f)
-    assert _max_angle_gap(ref, _run(PymunkBackend(), torques, lambda t: f)) < tol
+    ref = _run(AnalyticBackend(substeps=1), torques, _constant(f))
+    assert _max_angle_gap(ref, _run(PymunkBackend(), torques, _constant(f))) < tol
     # Discriminating: a pymunk arm pushed the other way, or driven by the opposite torque, disagrees.
-    flipped_f = _run(PymunkBackend(), torques, lambda t: (-f[0], -f[1]))
+    flipped_f = _run(PymunkBackend(), torques, _constant((-f[0], -f[1])))
     assert _max_angle_gap(ref, flipped_f) > 100 * tol
-    flipped_u = _run(PymunkBackend(), [(-u[0], -u[1])] * 300, lambda t: f)
+    flipped_u = _run(PymunkBackend(), [(-u[0], -u[1])] * 300, _constant(f))
     assert _max_angle_gap(ref, flipped_u) > 100 * tol
     # And the disturbance matters at all (not a test passing because the force is ignored).
     assert _max_angle_gap(ref, _run(AnalyticBackend(substeps=1), torques, _zero)) > 100 * tol
@@ -92,7 +97,7 @@ def test_time_varying_torque_and_paper_disturbance_agree():
     """The paper's ``T_dx = [4 sin t, 4 sin t]`` (E6) and a torque that jumps every period."""
     rng = np.random.default_rng(0)
     torques = [(250.0 + 100.0 * a, 60.0 + 60.0 * b) for a, b in rng.choice([-1.0, 1.0], size=(300, 2))]
-    dist = lambda t: (4.0 * math.sin(t + 1.0), 4.0 * math.sin(t + 1.0))  # noqa: E731
+    dist = Sinusoid(amplitude=(4.0, 4.0), omega=1.0, phase=(1.0, 1.0))
     ref = _run(AnalyticBackend(substeps=1), torques, dist)
     got = _run(PymunkBackend(), torques, dist)
     assert _max_angle_gap(ref, got) < 1e-4
@@ -101,7 +106,7 @@ def test_time_varying_torque_and_paper_disturbance_agree():
 def test_bit_reproducible_across_resets():
     rng = np.random.default_rng(1)
     torques = [tuple(v) for v in rng.uniform(-200.0, 200.0, size=(200, 2))]
-    dist = lambda t: (4.0 * math.sin(t), 4.0 * math.sin(t))  # noqa: E731
+    dist = Sinusoid()
     backend = PymunkBackend()
     first = [tuple(s) for s in _run(backend, torques, dist)]
     second = [tuple(s) for s in _run(backend, torques, dist)]

@@ -1,7 +1,8 @@
 """Sensors and actuators (issue 10 item 3): the lag against its closed form and an independent
 integration of the augmented ODE, the rate limit, the noise statistics per channel, the delay of
 exactly k steps, info noise-free, q/dq noise present, the vector env equal to single envs with all
-of it on (bitwise, with autoreset), and the default path's code unchanged when all is off."""
+of it on (bitwise, with autoreset). The compiled rules' closed forms (``actuate``, ``measure``) are in
+``test_functional.py``, the lag's fraction at the stage times in ``test_oracles_backends.py``."""
 
 import math
 
@@ -12,10 +13,12 @@ import yaml
 from gymnasium.utils import seeding
 
 import fsmc_gym  # noqa: F401
-from fsmc_gym.backends.analytic import AnalyticBackend, lag_weights
+from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.backends.pymunk_backend import PymunkBackend
-from fsmc_gym.env import TaskSpaceTwoLinkEnv
-from fsmc_gym.model import ArmParams, dynamics_constants, forward_dynamics, task_state
+from fsmc_gym.disturbances import NoDisturbance
+from fsmc_gym.episode import EpisodeRules
+from fsmc_gym.functional import Core, force_at
+from fsmc_gym.model import ArmParams, forward_dynamics, task_state
 from fsmc_gym.observation import OBS_SLICES, unpack
 from fsmc_gym.scenario import Scenario, ScenarioError
 from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
@@ -26,6 +29,12 @@ CHANNELS = ("q", "dq", "x", "dx")
 
 def make(**kw):
     return gym.make("TaskSpaceTwoLink-v0", **kw).unwrapped
+
+
+def joints(env) -> tuple:
+    """The env's true joint state ``(q1, q2, q1', q2')`` (the functional core's state row)."""
+    s = env.core.state[0]
+    return (*s["q"].tolist(), *s["dq"].tolist())
 
 
 def measured_and_true(obs, info):
@@ -48,23 +57,14 @@ def test_lag_step_response_is_the_closed_form_at_the_period_boundaries(backend):
         assert np.array_equal(info["torque"], unpack(obs)["torque"])  # the torque applied at the period's end
 
 
-def test_lag_weights_are_the_exponential_at_each_stage():
-    lag, dt, n = 0.005, 0.001, 3
-    h = dt / n
-    for k, (g0, gm, g1) in enumerate(lag_weights(lag, dt, n)):
-        for s, g in ((k * h, g0), ((k + 0.5) * h, gm), ((k + 1) * h, g1)):
-            assert g == pytest.approx((1 - math.exp(-s / lag)) / (1 - math.exp(-dt / lag)), rel=1e-14, abs=1e-16)
-    assert lag_weights(lag, dt, n)[0][0] == 0.0 and lag_weights(lag, dt, n)[-1][2] == 1.0
-
-
 def augmented_rk4(arm, state, commands, tau, dt, fine=200):
     """An independent oracle: the 6-state ODE (q, q', u) with tau u' = u_cmd - u, integrated by a
     fine RK4 of its own (no closed form of the lag), zero disturbance."""
-    dc = dynamics_constants(arm.floats())
+    dc = arm.constants()
     y = np.array([*state, 0.0, 0.0])
 
     def f(y, c):
-        a1, a2 = forward_dynamics(dc, y[0], y[1], y[2], y[3], y[4], y[5])
+        a1, a2 = forward_dynamics(dc, y[0], y[1], y[2], y[3], y[4], y[5], 0.0, 0.0)
         return np.array([y[2], y[3], a1, a2, (c[0] - y[4]) / tau, (c[1] - y[5]) / tau])
 
     h = dt / fine
@@ -88,15 +88,20 @@ def test_lagged_integration_matches_the_augmented_ode_and_pymunk():
     for substeps in (1, 4):
         env = make(actuators={"lag": tau}, disturbance=None, substeps=substeps)
         env.reset(seed=0)
-        states, torques = [env.backend.state], []
+        states, torques = [joints(env)], []
         for a in actions:
             obs, *_ = env.step(a)
-            states.append(env.backend.state)
+            states.append(joints(env))
             torques.append(unpack(obs)["torque"].copy())
         if oracle is None:
             oracle = augmented_rk4(env.true_arm, states[0], actions * 1500.0, tau, dt)
         errors[substeps] = np.abs(np.array(states[1:]) - oracle[:, :4]).max()
         assert np.abs(np.array(torques) - oracle[:, 4:]).max() < 1e-9  # the applied torque: exact
+        # the AnalyticBackend, given the applied torques at the periods' ends, is the env's integrator
+        backend = AnalyticBackend(substeps=substeps, lag=tau)
+        backend.reset(env.true_arm, states[0])
+        for k, u in enumerate(torques):
+            assert backend.advance(tuple(u), k * dt, dt, NoDisturbance(), t_end=(k + 1) * dt) == states[k + 1], k
     # RK4 with the lag's torque at each stage's time converges at fourth order to the augmented ODE
     assert errors[1] < 2e-7 and errors[4] < 1e-9 and errors[1] / errors[4] > 150
     # pymunk (second order, its own lag per kick) follows the same arm
@@ -104,13 +109,14 @@ def test_lagged_integration_matches_the_augmented_ode_and_pymunk():
     p.reset(seed=0)
     for a in actions:
         p.step(a)
-    assert np.abs(np.array(p.backend.state) - oracle[-1, :4]).max() < 1e-4
+    assert np.abs(np.array(joints(p)) - oracle[-1, :4]).max() < 1e-4
+    assert joints(p) == p.backend.state
     # and without the lag the arm moves measurably otherwise
     plain = make(disturbance=None)
     plain.reset(seed=0)
     for a in actions:
         plain.step(a)
-    assert np.abs(np.array(plain.backend.state) - oracle[-1, :4]).max() > 1e-3
+    assert np.abs(np.array(joints(plain)) - oracle[-1, :4]).max() > 1e-3
 
 
 def test_rate_limit_bounds_the_change_per_period_after_the_clip():
@@ -172,7 +178,7 @@ def test_joint_noise_is_really_there_fk_of_the_observed_q_is_not_x():
     gaps = []
     for _ in range(200):
         o = unpack(obs)
-        x, y, *_ = task_state(env._dc, *o["q"], *o["dq"])
+        x, y, *_ = task_state(env.true_arm.constants(), *o["q"], *o["dq"])
         gaps.append(math.hypot(x - info["x"][0], y - info["x"][1]))
         assert not np.array_equal(o["q"], info["q"]) and not np.array_equal(o["dq"], info["dq"])
         obs, _, _, _, info = env.step(np.zeros(2))
@@ -184,7 +190,7 @@ def test_from_joints_measures_fk_and_jacobian_of_the_measured_joints():
     obs, info = env.reset(seed=1)
     for _ in range(50):
         o = unpack(obs)
-        x, y, vx, vy, _ = task_state(env._dc, *o["q"], *o["dq"])
+        x, y, vx, vy, _ = task_state(env.true_arm.constants(), *o["q"], *o["dq"])
         assert (x, y, vx, vy) == tuple(o["x"]) + tuple(o["dx"])
         assert np.array_equal(o["e"], o["x"] - o["x_ref"]) and np.array_equal(o["de"], o["dx"] - o["dx_ref"])
         obs, _, _, _, info = env.step(np.zeros(2))
@@ -270,19 +276,6 @@ def test_vector_env_equals_single_envs_with_everything_on(kwargs):
     assert resets >= 2 * n
 
 
-# ---------------------------------------------------------------------------------------- zero cost
-def test_default_path_runs_the_same_functions_as_before():
-    env = make()
-    assert env._observe.__func__ is TaskSpaceTwoLinkEnv._observe  # no measurement step
-    assert env._command == env.rules.torques  # the action's torques, nothing after
-    assert type(env.backend).advance is env.backend.advance.__func__  # the held-torque RK4
-    assert not env.rules.measuring and not env.rules.actuated and env.rules.noise_width == 0
-    on = make(scenario="measurement_noise", actuators={"lag": 0.007})
-    assert on._observe.__func__ is TaskSpaceTwoLinkEnv._observe_measured
-    assert on._command.__func__ is TaskSpaceTwoLinkEnv._actuate
-    assert on.backend.advance.__func__ is AnalyticBackend._advance_lagged
-
-
 def test_legacy_observation_noise_gives_the_same_episode_as_before():
     """observation_noise {x, dx} maps to sensors {x, dx}: the draws of the code before sensors, one
     np_random.normal(size=4) per observation for (x, y, x', y')."""
@@ -355,22 +348,23 @@ def test_null_sensors_and_actuators_mean_exact_and_ideal():
     assert Scenario.from_yaml("actuator_lag").replace(actuators=None).actuators == Scenario().actuators
 
 
-def test_sinusoid_ranges_are_drawn_after_the_phases_and_batched_equal_scalar():
-    from fsmc_gym.disturbances import DisturbanceBatch, make_disturbance
+def test_sinusoid_ranges_are_drawn_after_the_phases_and_the_cores_rows_equal_the_process():
+    """The draw order (two phases, omega, then the amplitude of x; y is fixed), and each env's row of
+    the core (:meth:`Core.set_episode`, read by the compiled ``force_at``) gives the process's force."""
+    from fsmc_gym.disturbances import make_disturbance
     spec = {"type": "sinusoid", "amplitude": [[1.0, 8.0], 4.0], "omega": [0.5, 3.0], "random_phase": True}
     process = make_disturbance(spec)
-    batch = DisturbanceBatch(make_disturbance(spec), 6)
-    rngs = [np.random.default_rng(i) for i in range(6)]
-    singles = []
-    for i, rng in enumerate(rngs):
-        batch.reset_one(i, np.random.default_rng(i))
-        process.reset(rng)
-        singles.append((process.phase, process.omega, process.amplitude))
-        check = np.random.default_rng(i)  # the draw order: 2 phases, omega, then amplitude x (y is fixed)
-        phase = tuple(check.uniform(0, 2 * np.pi, 2))
-        assert (phase, float(check.uniform(0.5, 3.0)), (float(check.uniform(1.0, 8.0)), 4.0)) == singles[-1]
+    sc = Scenario.from_dict({"horizon": 0.5, "disturbance": spec})
+    core = Core(EpisodeRules(sc), 6)
     t = np.linspace(0.0, 3.0, 6)
-    fx, fy = batch(t)
-    for i, (phase, omega, amplitude) in enumerate(singles):
-        process.phase, process.omega, process.amplitude = phase, omega, amplitude
-        assert (fx[i], fy[i]) == process(float(t[i]))
+    for i in range(6):
+        core.set_episode(i, sc.true_arm, core.rules.reference, np.random.default_rng(i))
+        process.reset(np.random.default_rng(i))
+        check = np.random.default_rng(i)
+        phase = tuple(check.uniform(0, 2 * np.pi, 2))
+        assert (process.phase, process.omega, process.amplitude) == (
+            phase, float(check.uniform(0.5, 3.0)), (float(check.uniform(1.0, 8.0)), 4.0))
+        fx, fy = force_at(core.params[i], core.omega[i], core.phase[i], t[i])
+        assert (fx, fy) == process(float(t[i]))
+        assert (fx, fy) == pytest.approx((process.amplitude[0] * math.sin(process.omega * t[i] + phase[0]),
+                                          4.0 * math.sin(process.omega * t[i] + phase[1])), rel=1e-15, abs=1e-15)

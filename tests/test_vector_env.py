@@ -1,4 +1,5 @@
-"""The native vector env against the single env (through SyncVectorEnv), its parts, autoreset and seeding."""
+"""The native vector env against the single env (through SyncVectorEnv), bitwise; its parts, autoreset
+and seeding. The compiled batch loop's rows against the one-env transition are ``test_functional.py``'s."""
 
 import warnings
 
@@ -8,13 +9,14 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import fsmc_gym
-from fsmc_gym.backends.analytic import AnalyticBackend, BatchedAnalyticBackend, rk4_advance
-from fsmc_gym.disturbances import DISTURBANCES, DisturbanceBatch
-from fsmc_gym.elementwise import ARRAYS
-from fsmc_gym.model import ArmParams, dynamics_constants, gravity_terms
+from fsmc_gym.disturbances import DISTURBANCES
+from fsmc_gym.episode import EpisodeRules
+from fsmc_gym.functional import Core, force_at
+from fsmc_gym.model import ArmParams, gravity_terms
+from fsmc_gym.scenario import Scenario
 from fsmc_gym.vector_env import TaskSpaceTwoLinkVectorEnv
 
-ATOL = 1e-12
+ATOL = 0.0  # one kernel on the same numbers: bitwise
 N = 4
 
 SCENARIOS = {
@@ -202,44 +204,23 @@ def test_sync_mode_still_available_for_pymunk():
 
 
 @pytest.mark.parametrize("kind", list(DISTURBANCES))
-def test_disturbance_batch_equals_scalar_call(kind):
+def test_each_rows_disturbance_equals_the_process_call(kind):
+    """Each env's row of the core (the process's ``form()`` after its ``reset`` from the env's
+    generator, read by the compiled ``force_at``) gives the scalar process's force, bitwise."""
     spec = {"sinusoid": {"random_phase": True}, "band_limited_noise": {"n_components": 7}}.get(kind, {})
     n = 6
     singles = [DISTURBANCES[kind](**spec) for _ in range(n)]
-    batch = DisturbanceBatch(DISTURBANCES[kind](**spec), n)
+    sc = Scenario.from_dict({"horizon": 0.5, "disturbance": {"type": kind, **spec}})
+    core = Core(EpisodeRules(sc), n)
     for i, d in enumerate(singles):
         d.reset(np.random.default_rng(i))
-        batch.reset_one(i, np.random.default_rng(i))
+        core.set_episode(i, sc.true_arm, core.rules.reference, np.random.default_rng(i))
     for t0 in (0.0, 0.0123, 4.9995, 5.0, 5.005, 7.3):
         t = t0 + 0.001 * np.arange(n)
-        fx, fy = batch(t)
+        got = np.array([force_at(core.params[i], core.omega[i], core.phase[i], t[i]) for i in range(n)])
         expected = np.array([d(float(ti)) for d, ti in zip(singles, t)])
-        assert np.array_equal(np.stack([fx, fy], -1), expected), kind
+        assert np.array_equal(got, expected), kind
         assert np.allclose(np.array([d.evaluate(ti) for d, ti in zip(singles, t)]), expected, atol=1e-12)
-
-
-def test_batched_rk4_equals_the_scalar_backend_bitwise():
-    rng = np.random.default_rng(0)
-    n = 7
-    arms = [ArmParams(*(np.array([1.0, 0.8, 10.0, 8.0]) * rng.uniform(0.8, 1.2, 4)), 9.8, I1=0.002, I2=0.001)
-            for _ in range(n)]
-    states = rng.uniform(-2, 2, (n, 4))
-    u = rng.uniform(-100, 100, (n, 2))
-    t = rng.uniform(0, 5, n)
-    dist = DISTURBANCES["sinusoid"](amplitude=(30.0, -20.0))
-    for substeps in (1, 3):
-        batch = BatchedAnalyticBackend(n, arms[0], substeps)
-        batch.reset(np.arange(n), arms, states)
-        new = batch.advance(u[:, 0], u[:, 1], t, 0.001, DisturbanceBatch(dist, n))
-        for i in range(n):
-            single = AnalyticBackend(substeps)
-            single.reset(arms[i], states[i])
-            assert np.array_equal(new[:, i], single.advance(u[i], float(t[i]), 0.001, dist))
-    one, _ = rk4_advance(dynamics_constants(arms[0].floats()), states[:1].T, u[:1, 0], u[:1, 1], t[:1], 0.001, 1,
-                         DisturbanceBatch(dist, 1), ARRAYS)
-    single = AnalyticBackend()
-    single.reset(arms[0], states[0])
-    assert np.array_equal(np.concatenate(one), single.advance(u[0], float(t[0]), 0.001, dist))
 
 
 def _run_fixed(kwargs, actions, steps):
@@ -281,23 +262,47 @@ def test_max_episode_steps_truncates_like_a_time_limit():
     assert vec.max_episode_steps == 3
 
 
-def test_batched_arms_are_arm_params_of_arrays():
-    """The vector env's randomized arms as one ArmParams of (N,) arrays: M q'' = u - V q' - G - J^T f
-    solved by np.linalg.solve agrees with the closed form the batched RK4 evaluates."""
+def test_the_vector_envs_randomized_arms_are_the_dynamics_it_integrates():
+    """The randomized arms of the episode's rows (``core.params``) are each sub-env's ``true_arms``
+    constants, and ``forward_dynamics`` on them (what the compiled RK4 evaluates) agrees with
+    M q'' = u - V q' - G - J^T f solved by np.linalg.solve for the arms as one ArmParams of arrays."""
     from fsmc_gym import model
+    from fsmc_gym.functional import arm_of
 
     env = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=5, scenario="randomized")
     env.reset(seed=2)
-    arms = env.unwrapped.backend.arm_params
-    assert arms.L1.shape == (5,) and np.array_equal(arms.m1, [a.m1 for a in env.unwrapped.true_arms])
+    true_arms = env.unwrapped.true_arms
+    assert len({a.m1 for a in true_arms}) == 5
+    fields = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "r1", "r2")  # r: the centres of mass, lc or L
+    arms = ArmParams(**{f.replace("r", "lc"): np.array([float(getattr(a, f)) for a in true_arms]) for f in fields})
     rng = np.random.default_rng(0)
     q, dq, u, f = (rng.uniform(-1, 1, (5, 2)) for _ in range(4))
-    fast = model.forward_dynamics(env.unwrapped.backend.dc, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1], u[:, 0] * 50,
-                                  u[:, 1] * 50, f[:, 0], f[:, 1], ARRAYS)
+    fast = []
+    for i, arm in enumerate(true_arms):
+        dc = arm_of(env.unwrapped.core.params[i])
+        assert tuple(dc) == tuple(arm.constants())
+        fast.append(model.forward_dynamics(dc, q[i, 0], q[i, 1], dq[i, 0], dq[i, 1], u[i, 0] * 50, u[i, 1] * 50,
+                                           f[i, 0], f[i, 1]))
     rhs = (u * 50 - model.velocity_terms(arms, q, dq) - model.gravity_terms(arms, q)
            - np.einsum("...ji,...j->...i", model.jacobian(arms, q), f))
     ref = np.linalg.solve(model.mass_matrix(arms, q), rhs[..., None])[..., 0]
-    assert np.allclose(np.stack(fast, -1), ref, rtol=1e-10, atol=1e-10)
+    assert np.allclose(np.array(fast), ref, rtol=1e-10, atol=1e-10)
+
+
+def test_a_reset_restarts_the_lag_of_both_joints_from_zero_and_leaves_the_callers_actions_alone():
+    """After ``reset`` a sub-env's lag starts from zero torque on both joints, as a fresh env's; the
+    actions array the caller passed is never written."""
+    kw = dict(actuators={"lag": 0.004}, horizon=0.05)
+    used = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, **kw)
+    fresh = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=2, **kw)
+    a = np.array([[0.1, -0.05], [0.1, -0.05]])
+    used.reset(seed=0)
+    used.step(a)
+    assert np.all(used.unwrapped.core.state["torque"] != 0.0)
+    compare(used.reset(seed=0), fresh.reset(seed=0))
+    b = np.array([[0.03, 0.02], [-0.01, 0.04]])
+    compare(used.step(b), fresh.step(b))
+    assert b.tolist() == [[0.03, 0.02], [-0.01, 0.04]] and a.tolist() == [[0.1, -0.05], [0.1, -0.05]]
 
 
 def test_a_failed_reset_leaves_every_sub_env_as_it_was():
@@ -311,12 +316,14 @@ def test_a_failed_reset_leaves_every_sub_env_as_it_was():
         vec.reset(seed=1)
         vec.step(a)
         if with_failed_reset:
-            before = [rng.bit_generator.state for rng in vec.unwrapped.np_randoms], vec.unwrapped.backend.state.copy()
+            core = vec.unwrapped.core
+            before = [rng.bit_generator.state for rng in vec.unwrapped.np_randoms], core.state.copy(), core.params.copy()
             for options in ({"true_arm": bad}, {"true_arm": bad, "reset_mask": np.array([False, True, False])}):
                 with pytest.raises(ValueError, match="cannot put its end effector"):
                     vec.reset(seed=9, options=options)
-            after = [rng.bit_generator.state for rng in vec.unwrapped.np_randoms], vec.unwrapped.backend.state
-            assert after[0] == before[0] and np.array_equal(after[1], before[1])
+            after = [rng.bit_generator.state for rng in vec.unwrapped.np_randoms], core.state, core.params
+            assert after[0] == before[0] and after[1].tobytes() == before[1].tobytes()
+            assert after[2].tobytes() == before[2].tobytes()
         return [vec.step(a) for _ in range(3)]
 
     for k, (good, after) in enumerate(zip(run(False), run(True))):
