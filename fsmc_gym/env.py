@@ -283,8 +283,11 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
             x = JointState(math.nan, math.nan, math.nan, math.nan)
         outcome = conclude(core.config_array, p, s, x, disturbance(t_end), u1, u2, self._draws(), core.lines[0], row)
-        if outcome[5]:  # restored: the backend goes on from the last state inside the bound
-            backend.reset(self.true_arm, (*s["q"], *s["dq"]), (u1, u2))
+        payload = self.scenario.payload
+        picked_up = payload.mass > 0.0 and t < payload.time <= t_end + 1e-12 * self.dt
+        if outcome[5] or picked_up:  # the state is not the backend's (kept, stopped) or the arm changed
+            arm = payload.carrying(self.true_arm) if payload.mass > 0.0 and t_end >= payload.time else self.true_arm
+            backend.reset(arm, (*s["q"], *s["dq"]), (u1, u2))
         return (*outcome[:5], clipped)
 
     def _outputs(self, row: np.ndarray, tracking: float, chattering: float, clipped: bool, code: int) -> tuple:

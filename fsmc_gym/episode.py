@@ -163,6 +163,10 @@ class EpisodeRules:
         c["torque_step"] = act.torque_resolution
         c["frictional"], c["coulomb"], c["viscous"] = act.frictional, act.coulomb, act.viscous
         c["friction_speed"] = act.friction_speed
+        c["limited"] = sc.joint_limits is not None
+        if sc.joint_limits is not None:
+            (lo1, hi1), (lo2, hi2) = sc.joint_limits
+            c["q_min"], c["q_max"] = (lo1, lo2), (hi1, hi2)
         return c
 
     def draw_episode(self, rng: np.random.Generator, pinned: ArmParams | None) -> tuple:

@@ -70,7 +70,7 @@ _F8, _I8, _B1 = np.float64, np.int64, np.bool_
 CONFIG = np.dtype([
     ("dt", _F8), ("substeps", _I8), ("max_steps", _I8), ("time_limit", _I8),
     ("umax", _F8, (2,)), ("torque_step", _F8), ("rate_limited", _B1), ("rate_step", _F8, (2,)), ("lag", _F8), ("lag_decay", _F8),
-    ("max_joint_speed", _F8), ("max_joint_angle", _F8), ("min_abs_sin_q2", _F8), ("max_error", _F8),
+    ("max_joint_speed", _F8), ("max_joint_angle", _F8), ("limited", _B1), ("q_min", _F8, (2,)), ("q_max", _F8, (2,)), ("min_abs_sin_q2", _F8), ("max_error", _F8),
     ("tracking_weight", _F8), ("chattering_weight", _F8), ("error_scale", _F8), ("torque_rate_scale", _F8),
     ("penalty", _F8), ("frictional", _B1), ("coulomb", _F8, (2,)), ("viscous", _F8, (2,)), ("friction_speed", _F8),
     ("joint_noise", _B1), ("noise_q", _F8), ("noise_dq", _F8), ("camera_noise", _B1), ("noise_x", _F8),
@@ -81,10 +81,12 @@ reward, sensors."""
 
 PARAMS = np.dtype([
     ("L1", _F8), ("L2", _F8), ("a", _F8), ("m22", _F8), ("m11_0", _F8), ("g1", _F8), ("g2", _F8),
+    ("payload_time", _F8), ("loaded", _F8, (7,)),
     ("ref_kind", _I8), ("ref", _F8, (REFERENCE_WIDTH,)),
     ("scale", _F8, (2,)), ("window", _F8, (2,)), ("t_on", _F8), ("t_off", _F8),
 ])
-"""One episode's draws per env: the true arm's :class:`~fsmc_gym.model.ArmConstants`, the reference
+"""One episode's draws per env: the true arm's :class:`~fsmc_gym.model.ArmConstants` (and, from
+``payload_time`` on, those of the arm carrying the payload, ``loaded``), the reference
 (:func:`~fsmc_gym.trajectories.reference_at`), the disturbance's form without its sinusoid arrays
 (:class:`~fsmc_gym.disturbances.DisturbanceForm`)."""
 
@@ -141,9 +143,28 @@ def friction(cfg, dq1, dq2):
 
 
 @kernel
-def arm_of(p) -> ArmConstants:
-    """The true arm's :class:`~fsmc_gym.model.ArmConstants` of a :data:`PARAMS` record."""
+def arm_of(p, t) -> ArmConstants:
+    """The true arm's :class:`~fsmc_gym.model.ArmConstants` at time ``t`` of a :data:`PARAMS` record:
+    carrying the payload from ``payload_time`` on."""
+    if t >= p["payload_time"]:
+        k = p["loaded"]
+        return ArmConstants(k[0], k[1], k[2], k[3], k[4], k[5], k[6])
     return ArmConstants(p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"])
+
+
+@kernel
+def stop_at_limits(cfg, x):
+    """``(x, stopped)``: ``x`` held at the joint limits (hard stops): a joint past its limit is put on it
+    at rest (a perfectly plastic stop, at the control instant); ``stopped``: a joint was."""
+    if not cfg["limited"]:
+        return x, False
+    q1, q2, w1, w2 = x
+    stopped = False
+    if q1 < cfg["q_min"][0] or q1 > cfg["q_max"][0]:
+        q1, w1, stopped = _clip(q1, cfg["q_min"][0], cfg["q_max"][0]), 0.0, True
+    if q2 < cfg["q_min"][1] or q2 > cfg["q_max"][1]:
+        q2, w2, stopped = _clip(q2, cfg["q_min"][1], cfg["q_max"][1]), 0.0, True
+    return JointState(q1, q2, w1, w2), stopped
 
 
 @kernel
@@ -236,7 +257,7 @@ def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_s
     ``substeps`` classic RK4 steps (:func:`rk4_step`), with the torque held at ``torque_end`` (or,
     with a lag, following it from ``torque_start``: :func:`lag_fraction`) and the disturbance at every
     stage's time; ``force_start`` is the disturbance at ``t``, ``force_end`` the one at ``t_end``."""
-    dc = arm_of(p)
+    dc = arm_of(p, t)
     n = cfg["substeps"]
     h = cfg["dt"] / n
     f0 = force_start
@@ -299,7 +320,7 @@ def observe(cfg, p, s, draws, line, row):
     (:func:`measure`), seen ``delay`` steps late through the delay ``line`` ``(delay + 1, 8)`` (at step
     0 the first measurement fills it), the errors ``e = X_m - X_d``, ``e' = X_m' - X_d'`` (paper
     eq. 14), the reference now, the applied torque, the time. The info holds the true values."""
-    dc = arm_of(p)
+    dc = arm_of(p, s["t"])
     x = JointState(s["q"][0], s["q"][1], s["dq"][0], s["dq"][1])
     px, py, vx, vy, sin_q2 = task_state(dc, x.q1, x.q2, x.dq1, x.dq2)
     rx, ry, rvx, rvy, rax, ray = reference_at(p["ref_kind"], p["ref"], s["t"])
@@ -355,10 +376,10 @@ def outcome(cfg, bounded, finite, sin_q2, error_norm, torque_change_norm, steps)
 @kernel
 def conclude(config, p, s, x_new, force, u1, u2, draws, line, row):
     """The second half of a step, after the backend moved the arm to ``x_new`` with the disturbance
-    ``force`` at the period's end [N]: the state bound (an env that would leave it ends with its last
+    ``force`` at the period's end [N]: the joint limits (:func:`stop_at_limits`), the state bound (an env that would leave it ends with its last
     state inside), the observation and info into ``row`` (:func:`observe`), the outcome. Returns
-    ``(reward, tracking, chattering, code, truncated, restored)``; ``restored``: the state was kept
-    (a backend with a state of its own must be put back to it). ``config``: the :data:`CONFIG` record as
+    ``(reward, tracking, chattering, code, truncated, restored)``; ``restored``: the state is not the
+    backend's (kept, or stopped at a limit: a backend with a state of its own must be put to it). ``config``: the :data:`CONFIG` record as
     an array of one (numba reads an array's type much faster than a record's)."""
     cfg = config[0]
     du1, du2 = u1 - s["torque"][0], u2 - s["torque"][1]
@@ -366,6 +387,7 @@ def conclude(config, p, s, x_new, force, u1, u2, draws, line, row):
     s["t"] = s["steps"] * cfg["dt"]
     s["torque"][0], s["torque"][1] = u1, u2
     s["force"][0], s["force"][1] = force[0], force[1]
+    x_new, stopped = stop_at_limits(cfg, x_new)
     bounded = in_bounds(cfg, x_new)
     finite = True
     if bounded:
@@ -376,7 +398,7 @@ def conclude(config, p, s, x_new, force, u1, u2, draws, line, row):
     sin_q2, ex, ey = observe(cfg, p, s, draws, line, row)
     code, tracking, chattering, reward, truncated = outcome(cfg, bounded, finite, sin_q2, math.hypot(ex, ey),
                                                            math.hypot(du1, du2), s["steps"])
-    return reward, tracking, chattering, code, truncated, not bounded
+    return reward, tracking, chattering, code, truncated, (not bounded) or stopped
 
 
 @kernel
@@ -470,6 +492,9 @@ class Core:
         form = self.disturbance.form()
         p = self.params[i]
         p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"] = arm.constants()
+        payload = self.rules.scenario.payload
+        p["payload_time"] = payload.time if payload.mass > 0.0 else math.inf
+        p["loaded"] = payload.carrying(arm).constants() if payload.mass > 0.0 else arm.constants()
         p["ref_kind"], p["ref"] = reference.kind, reference.params()
         p["scale"], p["window"], p["t_on"], p["t_off"] = form.scale, form.window, form.t_on, form.t_off
         self.omega[i], self.phase[i] = form.omega, form.phase

@@ -161,6 +161,40 @@ class ActuatorConfig:
         return any(self.coulomb) or any(self.viscous)
 
 
+@dataclass(frozen=True)
+class PayloadConfig:
+    """An end-effector payload (``payload:``): a point ``mass`` [kg] at the tip of link 2 from ``time``
+    [s] on (0 kg: none), as when the arm picks up a part. From the first control instant at or after
+    ``time`` the true arm is :meth:`carrying` it (the nominal arm, what the agents know, is not)."""
+
+    mass: float = field(default=0.0, metadata=checked(nonnegative()))
+    time: float = field(default=0.0, metadata=checked(nonnegative()))
+
+    def carrying(self, arm: ArmParams) -> ArmParams:
+        """``arm`` with the payload: link 2's mass, centre of mass and inertia about it combined with a
+        point ``mass`` at ``L2`` (``m2' = m2 + m``, ``r2' = (m2 r2 + m L2) / m2'``, ``I2' = I2 + m2 (r2 -
+        r2')^2 + m (L2 - r2')^2``)."""
+        m, m2, r2, L2 = self.mass, float(arm.m2), float(arm.r2), float(arm.L2)
+        total = m2 + m
+        r = (m2 * r2 + m * L2) / total
+        return arm.replace(m2=total, lc2=r, I2=float(arm.I2) + m2 * (r2 - r) ** 2 + m * (L2 - r) ** 2)
+
+
+def _joint_limits(value: Any, at: At):
+    """``[[q1_min, q1_max], [q2_min, q2_max]]`` [rad], each ``min < max``, or null: no limits."""
+    if value is None:
+        return None
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        at.fail("must be [[q1_min, q1_max], [q2_min, q2_max]] (radians) or null", value)
+    limits = []
+    for k, joint in enumerate(value):
+        lo, hi = pair(real(), scalar=False)(joint, at / f"q{k + 1}")
+        if not lo < hi:
+            (at / f"q{k + 1}").fail(f"must be [min, max] with min < max, got [{lo:g}, {hi:g}]")
+        limits.append((lo, hi))
+    return tuple(limits)
+
+
 def _arm(value: Any, at: At) -> ArmParams:
     """An :class:`ArmParams` with every parameter a checked scalar (stored as ``float``)."""
     if not isinstance(value, ArmParams):
@@ -238,6 +272,8 @@ class Scenario:
     observation_noise: dict = field(default_factory=lambda: {"x": 0.0, "dx": 0.0},
                                     metadata=checked(_observation_noise))
     sensors: SensorConfig = field(default_factory=SensorConfig, metadata=checked(_sub(SensorConfig)))
+    payload: PayloadConfig = field(default_factory=PayloadConfig, metadata=checked(_sub(PayloadConfig)))
+    joint_limits: tuple | None = field(default=None, metadata=checked(_joint_limits))  # [[q1_min, q1_max], [q2_min, q2_max]] rad: hard stops (null: none)
     actuators: ActuatorConfig = field(default_factory=ActuatorConfig, metadata=checked(_sub(ActuatorConfig)))
     reward: RewardConfig = field(default_factory=RewardConfig, metadata=checked(_sub(RewardConfig)))
     termination: TerminationConfig = field(default_factory=TerminationConfig,
@@ -320,9 +356,9 @@ class Scenario:
         for key, value in data.items():
             if key in ("true_arm", "nominal_arm"):
                 value = _arm_from(value, getattr(defaults, key), at / key)
-            elif key in ("reward", "termination", "sensors", "actuators"):
+            elif key in ("reward", "termination", "sensors", "actuators", "payload"):
                 base_value = kwargs[key] if key == "sensors" and base is not None else getattr(defaults, key)
-                if value is None and key in ("sensors", "actuators"):  # null: exact sensors, ideal drives
+                if value is None and key in ("sensors", "actuators", "payload"):  # null: exact sensors, ideal drives, no payload
                     value, base_value = {}, type(base_value)()
                 value = check_fields(type(base_value), value, at / key, base=base_value)
             elif key == "reference" and value is None:

@@ -107,3 +107,65 @@ def test_the_vector_env_has_the_same_hardware():
         a = rng.uniform(-0.1, 0.1, (2, 2))
         obs, *_ = vec.step(a)
         assert np.array_equal(obs, np.array([e.step(a[i])[0] for i, e in enumerate(singles)]))
+
+
+def test_a_payload_combines_with_link_two_by_the_parallel_axis_theorem():
+    from fsmc_gym.model import ArmParams
+    from fsmc_gym.scenario import PayloadConfig
+
+    point = PayloadConfig(mass=2.0).carrying(ArmParams())  # the paper's point masses: stays a point mass
+    assert (point.m2, point.r2, point.I2) == (10.0, 0.8, 0.0)
+    arm = ArmParams(m2=8.0, lc2=0.5, I2=0.3)
+    loaded = PayloadConfig(mass=2.0).carrying(arm)
+    assert loaded.m2 == 10.0 and loaded.r2 == pytest.approx((8.0 * 0.5 + 2.0 * 0.8) / 10.0)
+    # the inertia about joint 2 and the first moment are the two bodies' sums
+    assert loaded.m2 * loaded.r2 ** 2 + loaded.I2 == pytest.approx(8.0 * 0.5 ** 2 + 0.3 + 2.0 * 0.8 ** 2)
+    assert loaded.m2 * loaded.r2 == pytest.approx(8.0 * 0.5 + 2.0 * 0.8)
+
+
+def test_a_payload_from_the_start_is_the_arm_that_carries_it():
+    """The env picks the payload up at ``time``: from t = 0 its episode is bitwise the episode of an env
+    whose true arm is the carrying one; picked up later, it is the plain arm's episode until then."""
+    from fsmc_gym.scenario import PayloadConfig, load_scenario
+
+    actions = np.tile([0.05, 0.02], (150, 1))
+    base = load_scenario(None, horizon=0.15)
+    carrying = PayloadConfig(mass=3.0).carrying(base.true_arm)
+    at_start = _run(TaskSpaceTwoLinkEnv(horizon=0.15, payload={"mass": 3.0, "time": 0.0}), actions)
+    heavy = _run(TaskSpaceTwoLinkEnv(horizon=0.15, true_arm=dict(carrying.__dict__)), actions)
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(at_start, heavy, strict=True))
+    later = _run(TaskSpaceTwoLinkEnv(horizon=0.15, payload={"mass": 3.0, "time": 0.05}), actions)
+    plain = _run(TaskSpaceTwoLinkEnv(horizon=0.15), actions)
+    k = 50  # the step that starts at t = 0.05 s is the first with the payload
+    assert all(np.array_equal(a[0], b[0]) for a, b in zip(later[:k + 1], plain[:k + 1]))
+    assert not np.array_equal(later[k + 1][0], plain[k + 1][0])
+    assert np.max(np.abs(later[-1][1]["q"] - plain[-1][1]["q"])) > 1e-4
+
+
+def test_a_payload_on_pymunk_follows_the_analytic_backend():
+    actions = np.tile([0.03, 0.01], (150, 1))
+    kw = dict(horizon=0.15, payload={"mass": 3.0, "time": 0.05})
+    qa = np.array([i["q"] for _, i in _run(TaskSpaceTwoLinkEnv(**kw), actions)])
+    qp = np.array([i["q"] for _, i in _run(TaskSpaceTwoLinkEnv(backend="pymunk", **kw), actions)])
+    assert np.max(np.abs(qa - qp)) < 1e-5
+
+
+@pytest.mark.parametrize("backend", ["analytic", "pymunk"])
+def test_joint_limits_stop_the_joint_at_rest(backend):
+    env = TaskSpaceTwoLinkEnv(backend=backend, horizon=0.3, joint_limits=[[-3.0, 3.0], [1.0, 1.35]],
+                              termination={"max_error": 10.0})
+    steps = _run(env, np.tile([0.0, 0.3], (300, 1)))  # drive the elbow into its upper stop
+    q2 = np.array([i["q"][1] for _, i in steps])
+    dq2 = np.array([i["dq"][1] for _, i in steps])
+    assert np.all(q2 <= 1.35) and np.all(q2 >= 1.0)
+    hit = np.flatnonzero(q2 == 1.35)
+    assert hit.size > 100, "the joint reaches its stop and stays there"
+    assert np.all(dq2[hit] == 0.0)
+    assert np.all(np.diff(q2[:hit[0]]) > 0)  # it moved freely until the stop
+
+
+def test_joint_limits_are_checked():
+    from fsmc_gym.scenario import ScenarioError, load_scenario
+
+    with pytest.raises(ScenarioError, match=r"joint_limits.*q2.*min < max"):
+        load_scenario(None, joint_limits=[[-3.0, 3.0], [1.0, 0.5]])

@@ -46,6 +46,7 @@ class AnalyticBackend:
         """Put the arm ``params`` at ``state``; ``torque`` is the applied torque now (the lag's start)."""
         p = self._params[0]
         p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"] = params.constants()
+        p["payload_time"] = math.inf  # the arm is the one given: no payload
         self._state = tuple(float(v) for v in state)
         self._u0 = (float(torque[0]), float(torque[1]))
         self.force_at_end = None
