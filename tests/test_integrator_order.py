@@ -17,8 +17,10 @@ import pytest
 from fsmc_gym.backends.analytic import AnalyticBackend
 from fsmc_gym.backends.pymunk_backend import PymunkBackend
 from fsmc_gym.disturbances import DisturbanceForm, disturbance_at
-from fsmc_gym.functional import CONFIG, OUTCOME, PARAMS, ROW_SIZE, STATE, transition_all
+from fsmc_gym.episode import EpisodeRules
+from fsmc_gym.functional import OUTCOME, ROW_SIZE, Core, transition_all
 from fsmc_gym.model import ArmParams
+from fsmc_gym.scenario import Scenario
 from fsmc_gym.trajectories import Circle
 
 ARM = ArmParams(1.0, 0.8, 10.0, 8.0, 9.8, I1=10.0 * 0.02**2 / 2, I2=8.0 * 0.02**2 / 2)
@@ -67,23 +69,21 @@ UMAX = 1024.0  # the batch step's torque limit [N m]: an action is torque / UMAX
 def run_batched(substeps, n=3):
     """``n`` identical arms stepped by the envs' compiled parallel loop (:func:`transition_all`) with
     ``substeps`` RK4 steps per period, row 0 returned (the rows must agree bitwise)."""
-    cfg = np.zeros(1, CONFIG)
+    core = Core(EpisodeRules(Scenario(horizon=1.0)), n)  # the rows as an env writes them, then this test's
+    for i in range(n):
+        core.set_episode(i, ARM, Circle(), np.random.default_rng(i))
+    cfg = core.config_array
     c = cfg[0]
     c["dt"], c["substeps"], c["max_steps"], c["time_limit"] = PERIOD, substeps, 10**9, 10**9
-    c["umax"], c["rate_step"] = (UMAX, UMAX), (math.inf, math.inf)
-    c["max_joint_speed"], c["max_joint_angle"], c["max_error"] = 1e6, 1e6, math.inf
-    c["error_scale"], c["torque_rate_scale"] = 1.0, 1.0
-    params = np.zeros(n, PARAMS)
+    c["umax"] = (UMAX, UMAX)
+    c["max_joint_speed"], c["max_joint_angle"], c["max_error"], c["min_abs_sin_q2"] = 1e6, 1e6, math.inf, 0.0
     form = Forcing.FORM
-    for p in params:
-        p["L1"], p["L2"], p["a"], p["m22"], p["m11_0"], p["g1"], p["g2"] = ARM.constants()
-        p["ref_kind"], p["ref"] = Circle.kind, Circle().params()
-        p["scale"], p["window"], p["t_on"], p["t_off"] = form.scale, form.window, form.t_on, form.t_off
-    omega, phase = np.repeat(form.omega[None], n, 0), np.repeat(form.phase[None], n, 0)
-    state = np.zeros(n, STATE)
+    params, omega, phase, state = core.params, core.omega, core.phase, core.state
+    params["scale"], params["window"], params["t_on"], params["t_off"] = form.scale, form.window, form.t_on, form.t_off
+    omega[:], phase[:] = form.omega, form.phase
     state["q"], state["dq"] = START[:2], START[2:]
     state["force"] = Forcing()(0.0)
-    lines, rows, out = np.zeros((n, 1, 8)), np.empty((n, ROW_SIZE)), np.zeros(n, OUTCOME)
+    lines, rows, out = core.lines, np.empty((n, ROW_SIZE)), np.zeros(n, OUTCOME)
     active, draws = np.ones(n, bool), np.zeros((n, 0))
     for k in range(PERIODS):
         actions = np.tile(np.array(torque(k * PERIOD)) / UMAX, (n, 1))
