@@ -1,7 +1,5 @@
-"""Reading the project's YAML config files (errors name the file) and writing its results.
+"""Writing the project's results (the YAML config files are read by :func:`fsmc_gym.config.read_yaml`).
 
-The YAML reading itself is :func:`fsmc_gym.config.read_yaml` (safe, libyaml, size- and
-alias-bounded, duplicate keys refused); :func:`read_mapping` is its name kept for the callers.
 :func:`write_atomic` writes a result file whole or not at all, and names it when it cannot (a full
 disk, ``ulimit -f``: the operating system's "File too large" names no file by itself)."""
 
@@ -13,14 +11,6 @@ from pathlib import Path
 
 import numpy as np
 
-from fsmc_gym.config import read_yaml
-
-
-def read_mapping(path: str | Path, error: type[ValueError] = ValueError, what: str = "keys") -> dict:
-    """The mapping in the YAML file ``path`` (an empty file is ``{}``); ``error`` names the file
-    when it is too large, not valid YAML, has a duplicate key or an alias bomb, or its top level is
-    not a mapping of ``what`` (see :func:`fsmc_gym.config.read_yaml`)."""
-    return read_yaml(path, error, what)
 
 
 def write_atomic(path: str | Path, data: bytes) -> None:

@@ -41,12 +41,11 @@ from typing import Any
 import numpy as np
 
 from fsmc_gym.config import (At, ConfigError, check_fields, check_instance, checked, choice, flag, integer,
-                             mapping, nonnegative, optional, pair, positive, real)
+                             mapping, nonnegative, optional, pair, positive, read_yaml, real)
 from fsmc_gym.config import name as identifier
 from fsmc_gym.disturbances import check_disturbance, make_disturbance
 from fsmc_gym.model import ArmParams
 from fsmc_gym.trajectories import check_reachable, check_reference, make_reference
-from fsmc_gym.files import read_mapping
 from fsmc_gym.resources import SCENARIO_DIR
 
 CONFIG_DIR = SCENARIO_DIR
@@ -167,8 +166,8 @@ class PayloadConfig:
     [s] on (0 kg: none), as when the arm picks up a part. From the first control instant at or after
     ``time`` the true arm is :meth:`carrying` it (the nominal arm, what the agents know, is not)."""
 
-    mass: float = field(default=0.0, metadata=checked(nonnegative()))
-    time: float = field(default=0.0, metadata=checked(nonnegative()))
+    mass: float = field(default=0.0, metadata=checked(nonnegative()))  # kg: the point mass at the tip of link 2 (0: none)
+    time: float = field(default=0.0, metadata=checked(nonnegative()))  # s: when the arm picks it up
 
     def carrying(self, arm: ArmParams) -> ArmParams:
         """``arm`` with the payload: link 2's mass, centre of mass and inertia about it combined with a
@@ -333,7 +332,7 @@ class Scenario:
         """Load ``path`` (or a name in ``configs/scenarios``) and apply keyword ``overrides``,
         nested mappings merged into the file's (``reference={"omega": 2}`` keeps its other keys)."""
         path = resolve_scenario_path(path)
-        data = read_mapping(path, ScenarioError, "scenario keys")
+        data = read_yaml(path, ScenarioError, "scenario keys")
         for key, value in overrides.items():
             data[key] = _merged(key, data.get(key), value)
         return cls.from_dict(data, source=str(path))

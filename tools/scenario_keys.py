@@ -31,11 +31,11 @@ from pathlib import Path
 from typing import Any
 
 from fsmc_gym import scenario as scenario_module
+from fsmc_gym.config import read_yaml
 from fsmc_gym.disturbances import FIELDS as DISTURBANCE_FIELDS
-from fsmc_gym.files import read_mapping
 from fsmc_gym.resources import SCENARIO_DIR
-from fsmc_gym.scenario import (ARM_KEYS, ActuatorConfig, RewardConfig, Scenario, ScenarioError, SensorConfig,
-                               TerminationConfig)
+from fsmc_gym.scenario import (ARM_KEYS, ActuatorConfig, PayloadConfig, RewardConfig, Scenario, ScenarioError,
+                               SensorConfig, TerminationConfig)
 from fsmc_gym.trajectories import REFERENCES
 
 SECTIONS: tuple[tuple[str, type], ...] = (
@@ -44,6 +44,7 @@ SECTIONS: tuple[tuple[str, type], ...] = (
     ("termination", TerminationConfig),
     ("sensors", SensorConfig),
     ("actuators", ActuatorConfig),
+    ("payload", PayloadConfig),
 )
 """The config dataclasses: the top-level keys, then each nested mapping's keys (``reward.<key>`` ...)."""
 
@@ -51,6 +52,9 @@ HIDDEN = {"source"}
 """Fields that are not keys (``source`` records where a scenario was read from)."""
 
 MEANING: dict[str, str] = {
+    "payload": "an end-effector payload picked up at a given time (below); the nominal arm does not know it",
+    "joint_limits": "[[q1_min, q1_max], [q2_min, q2_max]] rad: hard stops, a joint past one is put on it at rest "
+                    "(null: none)",
     "name": "the scenario's name (tables, file names)",
     "true_arm": f"the simulated arm: a mapping of {', '.join(ARM_KEYS)} (m, kg, m/s², kg m²; lc1, lc2 the "
                 "centre-of-mass distances, null: at the distal end)",
@@ -102,6 +106,8 @@ ACCEPTS: dict[str, str] = {
     "actuators": "a mapping of the actuators keys below; null: the defaults",
     "reward": "a mapping of the reward keys below",
     "termination": "a mapping of the termination keys below",
+    "payload": "a mapping of the payload keys below; null: no payload",
+    "joint_limits": "two pairs [min, max] of finite numbers with min < max, or null",
 }
 """What the keys accept whose checker carries no ``what`` (a function of :mod:`fsmc_gym.scenario`'s own)."""
 
@@ -223,7 +229,7 @@ def shipped_scenarios() -> list[tuple[str, str]]:
                 break
             head.append(line)
         if not head:
-            data = read_mapping(path, ScenarioError, "scenario keys")
+            data = read_yaml(path, ScenarioError, "scenario keys")
             head = ["keys: " + ", ".join(sorted(data))]
         out.append((path.stem, " ".join(h for h in head if h).rstrip(":")))
     return out
