@@ -32,7 +32,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     ## Description
 
     The arm of the paper (Table 1): two links with point masses at their distal ends, joint
-    torques as inputs, a task-space disturbance ``T_dx = [4 sin t, 4 sin t]`` N (DESIGN E6), and a
+    torques as inputs, a task-space disturbance ``T_dx = [4 sin t, 4 sin t]`` N (docs/design.md, erratum E6), and a
     nominal model that differs from the true one (lengths +10 % / +12.5 %, masses -5 % / -6.25 %).
     The agent must make the end effector ``X`` follow ``X_d(t)`` (a 0.2 m circle at 1 rad/s in the
     paper scenario) with small error and without chattering torques. The true arm is simulated by the
@@ -80,8 +80,8 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     measured joints with the true arm's kinematics (a calibrated kinematic model); with ``delay: k``
     the observation at step ``n`` shows the measurement of step ``n - k`` (the first one repeated
     until then). ``e = x - x_ref`` and ``de = dx - dx_ref`` are computed from the measured ``x``,
-    ``dx`` and the current reference. ``observation_noise: {x, dx}`` is the older name of
-    ``sensors: {x, dx}`` (a camera). ``torque`` is the torque applied at the end of the previous
+    ``dx`` and the current reference. With ``sensors: {encoder_counts: n}`` the measured angles are
+    rounded to the encoders' counts (``2 pi / n``). ``torque`` is the torque applied at the end of the previous
     period: the command itself, or with ``actuators`` the actuator's state (see Action Space).
     ``info`` holds the noise-free values.
 
@@ -111,7 +111,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
                      - termination_penalty * [terminated]
 
     Defaults (``scenario.reward``): weights 1 and 0.1, ``error_scale`` 1 mm, ``torque_rate_scale``
-    300 N m per step (calibrated: fsmc_gym/experiments/leaderboard/score.py), ``termination_penalty`` 10. Both terms are in ``info["reward_terms"]``.
+    300 N m per step, ``termination_penalty`` 10. Both terms are in ``info["reward_terms"]``.
 
     ## Starting State
 
@@ -129,11 +129,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     the last state inside the bound), ``|sin q2|`` falls below ``termination.min_abs_sin_q2``
     (``"near_singularity"``), the end effector is more than ``termination.max_error`` from the
     reference (``"left_workspace"``). Truncated at the horizon: ``max_episode_steps = horizon /
-    control_period`` (10 000 in the paper scenario), which the registered spec carries (``gym.make``
-    adds the ``TimeLimit`` of 10 000 steps; it and the env truncate at the same step). The env's
-    ``spec.max_episode_steps`` is its scenario's; for a scenario with another horizon pass it to
-    ``gym.make(..., max_episode_steps=scenario.max_episode_steps)`` so that the ``TimeLimit`` agrees
-    (:func:`fsmc_gym.make_env` does).
+    control_period`` (10 000 in the paper scenario). The env truncates by itself, so the registered spec
+    carries no step limit and ``gym.make`` adds no ``TimeLimit`` (a longer horizon is never cut short);
+    the env's ``spec.max_episode_steps`` reports its scenario's limit, for wrappers that read it.
 
     ## Arguments
 
@@ -263,7 +261,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
             reward, tracking, chattering, code, truncated, clipped = self._step_backend(a0, a1, row)
         self._row = row
         obs, info = self._outputs(row, tracking, chattering, clipped, code)
-        return obs, reward, code != 0, truncated, info
+        return obs, float(reward), code != 0, bool(truncated), info  # plain types when the kernels run as Python
 
     # -------------------------------------------------------------- internals
     def _draws(self) -> np.ndarray:
@@ -299,7 +297,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
                 "reward_terms": {"tracking": tracking, "chattering": chattering},
                 "action_clipped": clipped, "clip_count": int(self.core.state["clip_count"][0])}
         if code:
-            info["termination_reason"] = TERMINATION_REASONS[code]
+            info["termination_reason"] = TERMINATION_REASONS[int(code)]
         if self.render_mode is not None:
             self._trace.append((x[0], x[1]))
             self._render_frame_if_due()

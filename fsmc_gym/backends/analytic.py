@@ -69,5 +69,5 @@ class AnalyticBackend:
         u = (float(torque[0]), float(torque[1]))
         x, force = advance(cfg, p, form.omega, form.phase, _Joints(*self._state), self._u0, u, float(t), float(t_end),
                            (float(start[0]), float(start[1])))
-        self._state, self.force_at_end, self._u0 = tuple(x), force, u
+        self._state, self.force_at_end, self._u0 = tuple(float(v) for v in x), (float(force[0]), float(force[1])), u
         return self._state
