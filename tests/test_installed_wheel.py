@@ -114,9 +114,10 @@ vec.step(np.zeros((2, 2)))
 print("ok", np.isfinite(obs).all())
 """
     python = installed / "python"
+    cached = sorted((site / "fsmc_gym").rglob("*.nbi"))  # what other tests' runs may have cached before
     command = (f"mount --bind {site} {site} && mount -o remount,bind,ro {site} && "
                f"HOME=/proc NUMBA_CACHE_DIR= {python} -c '{script}'")
     out = subprocess.run([unshare, "-m", "sh", "-c", command], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
     assert out.stdout.strip().endswith("ok True"), out.stdout
-    assert not list((site / "fsmc_gym").rglob("*.nbi")), "numba wrote a cache into the read-only package"
+    assert sorted((site / "fsmc_gym").rglob("*.nbi")) == cached, "numba wrote a cache into the read-only package"
