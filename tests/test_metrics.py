@@ -170,14 +170,15 @@ def test_metrics_reexports_the_loop_whichever_module_is_imported_first(first):
 
 def test_episode_metrics_carry_the_chattering_measure_in_newton_metres():
     """hf_torque_rms_j: a 50 Hz tone of amplitude a on joint 1 and 2 Hz on joint 2 read a / sqrt 2 and
-    ~0 over the window (the settle window's steps only); hf_torque_rms is their norm."""
+    ~0 over the window (the settle window's steps only; to 0.3 %, what the padding's cubic takes of a
+    tone within 0.1 s of each edge of a 3 s window); hf_torque_rms is their norm."""
     t = np.arange(0, 4 + DT / 2, DT)
     a = 12.0
     u = np.stack([100 + a * np.sin(2 * np.pi * 50 * t), 80 * np.sin(2 * np.pi * 2 * t)], axis=-1)
     u[t < 1.0, 0] += 500 * np.sign(np.sin(2 * np.pi * 200 * t[t < 1.0]))  # chatter inside the settle window
     m = episode_metrics(record(t, np.zeros((t.size, 2)), u), DT, settle_time=1.0)
-    assert m["hf_torque_rms_1"] == pytest.approx(a / math.sqrt(2), rel=1e-3)
-    assert m["hf_torque_rms_2"] < 1e-6
+    assert m["hf_torque_rms_1"] == pytest.approx(a / math.sqrt(2), rel=3e-3)
+    assert m["hf_torque_rms_2"] < 0.01  # 80 N m at 2 Hz: a fifth of the board's resolution floor (0.046 N m)
     assert m["hf_torque_rms"] == pytest.approx(math.hypot(m["hf_torque_rms_1"], m["hf_torque_rms_2"]))
     for name in ("hf_torque_rms", "hf_torque_rms_1", "hf_torque_rms_2"):
         assert METRICS[name].unit == "N m" and METRICS[name].lower_is_better

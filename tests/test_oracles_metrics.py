@@ -271,14 +271,16 @@ def test_run_episode_records_every_array():
 # ------------------------------------------------------------------------------------ added for mutation testing
 def test_hf_torque_rms_is_the_norm_over_both_joints():
     """Joint 1 carries a 40 Hz tone of amplitude a, joint 2 one of amplitude b, both well above the
-    10 Hz cut-off: hf_1 = a / sqrt 2, hf_2 = b / sqrt 2, and the board's measure is their norm."""
+    10 Hz cut-off: hf_1 = a / sqrt 2, hf_2 = b / sqrt 2 (to 0.3 %: the edges of a 2 s window), and the
+    board's measure is exactly their norm."""
     a, b, n = 3.0, 4.0, 2001
     t = np.arange(n) * DT
     u = np.stack([a * np.sin(2 * np.pi * 40.0 * t), b * np.sin(2 * np.pi * 40.0 * t)], -1)
     met = episode_metrics(record(np.zeros((n, 2)), u), DT, settle_time=0.0, cutoff_hz=10.0)
-    assert met["hf_torque_rms_1"] == pytest.approx(a / math.sqrt(2), rel=1e-6)
-    assert met["hf_torque_rms_2"] == pytest.approx(b / math.sqrt(2), rel=1e-6)
-    assert met["hf_torque_rms"] == pytest.approx(5.0 / math.sqrt(2), rel=1e-6)
+    assert met["hf_torque_rms_1"] == pytest.approx(a / math.sqrt(2), rel=3e-3)
+    assert met["hf_torque_rms_2"] == pytest.approx(b / math.sqrt(2), rel=3e-3)
+    assert met["hf_torque_rms"] == pytest.approx(math.hypot(met["hf_torque_rms_1"], met["hf_torque_rms_2"]), rel=1e-12)
+    assert met["hf_torque_rms_2"] == pytest.approx(met["hf_torque_rms_1"] * b / a, rel=1e-9)  # linear in the signal
 
 
 def test_predict_time_of_a_one_step_episode():

@@ -109,7 +109,7 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
         "Metrics after each scenario's settle window (1 s): mean ± half-width of the 95 % interval "
         f"(Student t) over episodes; the All scenarios table holds the mean of the scenario means. Max error and "
         f"RMSE in {unit['rmse']}; HF torque = chattering in N m, the norm over both joints of each joint torque's "
-        f"RMS above {cfg.cutoff_hz} Hz (Hann^3-windowed, detrended); secondary: torque total-variation rate (TV) in "
+        f"RMS above {cfg.cutoff_hz} Hz (zero-phase 4th-order Butterworth high-pass, forward and backward: every sample of the window weighted alike); secondary: torque total-variation rate (TV) in "
         f"{unit['torque_tv_rate_1']} and HF share = share of a joint torque's power above {cfg.cutoff_hz} Hz; "
         f"{unit['predict_us']}/action = median compute "
         "time of one predict on one observation (timed on the machine that ran the board, which may be shared). "
