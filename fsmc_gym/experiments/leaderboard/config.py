@@ -16,6 +16,10 @@ key                     meaning
 ``backend``             ``analytic`` (default) or ``pymunk``
 ``horizon``             episode length [s] for every scenario, or ``null`` for each scenario's own
 ``cutoff_hz``           the cut-off of the chattering measure and of the HF power share [Hz] (default 10)
+``chattering_weight``   the score's weight ``w`` [decades of tracking error per torque limit of HF torque]
+                        (:mod:`.score`; default 10: 10 % of the torque limit costs one decade), >= 0
+``dac_bits``            the resolution floor of the chattering measure: one step of a DAC of this many
+                        bits over ``[-u_max, u_max]`` (default 16: 0.046 N m at 1500 N m), 1 to 64
 ``chatter_share``       display only: the ``HF share`` flag column marks a joint share above this, in
                         (0, 1] (default 0.5); it decides no rank
 ``quick``               a mapping of ``horizon``, ``episodes``, ``seeds``, ``scenarios``, ``agents`` that
@@ -37,7 +41,8 @@ from typing import Any
 
 import agents
 from fsmc_gym.config import At, ConfigError, check_fields, check_instance, checked, choice, integer, mapping, \
-    name_list, optional, positive, read_yaml, real
+    name_list, nonnegative, optional, positive, read_yaml, real
+from fsmc_gym.experiments.leaderboard.score import CHATTERING_WEIGHT, DAC_BITS
 from fsmc_gym.metrics import require_metric_window
 from fsmc_gym.resources import LEADERBOARD_CONFIG
 from fsmc_gym.scenario import Scenario, load_scenario
@@ -48,7 +53,7 @@ __all__ = ["DEFAULT_CONFIG", "SPLITS", "LeaderboardConfig", "LeaderboardError", 
 DEFAULT_CONFIG = LEADERBOARD_CONFIG
 QUICK_KEYS = ("horizon", "seeds", "episodes", "scenarios", "agents")
 YAML_KEYS = ("agents", "splits", "episodes", "scenarios", "seeds", "backend", "horizon", "cutoff_hz",
-             "chatter_share", "quick")
+             "chattering_weight", "dac_bits", "chatter_share", "quick")
 
 
 class LeaderboardError(ConfigError):
@@ -73,6 +78,8 @@ class LeaderboardConfig:
     backend: str = field(default="analytic", metadata=checked(choice(("analytic", "pymunk"))))
     horizon: float | None = field(default=None, metadata=checked(optional(positive())))
     cutoff_hz: float = field(default=10.0, metadata=checked(positive()))
+    chattering_weight: float = field(default=CHATTERING_WEIGHT, metadata=checked(nonnegative()))
+    dac_bits: int = field(default=DAC_BITS, metadata=checked(integer(1, 64)))
     chatter_share: float = field(default=0.5, metadata=checked(real(0.0, 1.0, low_open=True)))
     source: str = "<config>"
     quick: bool = False

@@ -1,4 +1,5 @@
-"""The leaderboard's plots: tracking error against chattering, and error and torque traces per agent.
+"""The leaderboard's plots: tracking error against chattering, rank against the chattering weight, and
+error and torque traces per agent.
 
 This module imports matplotlib at its top: import it only where the plots are wanted."""
 
@@ -15,30 +16,56 @@ import numpy as np  # noqa: E402
 
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore  # noqa: E402
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig  # noqa: E402
+from fsmc_gym.experiments.leaderboard.ranking import WEIGHT_GRID, ranks_by_weight  # noqa: E402
 from fsmc_gym.metrics import METRICS  # noqa: E402
 
+WEIGHT_CURVE = tuple(float(w) for w in np.unique(np.concatenate([[0.0], np.geomspace(0.1, 1000.0, 61), WEIGHT_GRID])))
+"""The chattering weights of :func:`plot_rank_vs_weight`'s curves (the table's grid among them)."""
 
-HF_FLOOR = 1e-12
-"""Chattering measures below this [N m] are drawn at it (a log axis has no zero)."""
+
+def plot_rank_vs_weight(out: Path, cfg: LeaderboardConfig, rows: list[dict]) -> None:
+    """``rank_vs_chattering_weight.png``: each agent's overall rank against the chattering weight ``w``
+    (symmetric-log axis: ``w = 0`` ranks by tracking alone), the board's weight marked."""
+    ranks = ranks_by_weight(rows, WEIGHT_CURVE, cfg.dac_bits)
+    weights = list(ranks)
+    board = ranks_by_weight(rows, [cfg.chattering_weight], cfg.dac_bits)[float(cfg.chattering_weight)]
+    agents = sorted(board, key=board.get)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for agent in agents:
+        ys = [ranks[w][agent] for w in weights]
+        ax.step(weights, ys, where="mid", lw=1.2, label=agent)
+        ax.annotate(agent, (weights[-1], ys[-1]), textcoords="offset points", xytext=(4, 0), fontsize=7, va="center")
+    ax.axvline(cfg.chattering_weight, color="k", ls="--", lw=0.8, label=f"board (w = {cfg.chattering_weight:g})")
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set(xlim=(0, weights[-1]), ylim=(len(agents) + 0.5, 0.5),
+           xlabel="chattering weight w [decades of tracking error per torque limit of HF torque]",
+           ylabel="overall rank", title="rank against the chattering weight (w = 0: tracking alone)")
+    ax.set_yticks(range(1, len(agents) + 1))
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.12, 1.0), fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "rank_vs_chattering_weight.png", dpi=100)
+    plt.close(fig)
 
 
 def plot_pareto(out: Path, cfg: LeaderboardConfig, table: list[dict]) -> None:
     """``pareto_<scenario>.png``: RMSE against the chattering measure per agent, the front joined."""
-    rmse, hf = METRICS["rmse"], METRICS["hf_torque_rms"]
+    rmse, hf = METRICS["rmse"], METRICS["hf_torque_rms"]  # chattering drawn floored (hf_scored), as ranked
     for scenario in cfg.scenarios:
         entries = [e for e in table if e["scenario"] == scenario and math.isfinite(e["rmse"])
-                   and math.isfinite(e["hf_torque_rms"])]
+                   and math.isfinite(e["hf_scored"])]
         if not entries:
             continue
         fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        front = sorted((e for e in entries if not e["dominated_by"]), key=lambda e: e["hf_torque_rms"])
+        front = sorted((e for e in entries if not e["dominated_by"]), key=lambda e: (e["hf_scored"], e["rmse"]))
+        ax.axvline(entries[0]["hf_floor"], color="grey", ls=":", lw=0.8, label="resolution floor")
         for e in entries:
-            x, y = max(e["hf_torque_rms"], HF_FLOOR), e["rmse"] * rmse.scale()
+            x, y = e["hf_scored"], e["rmse"] * rmse.scale()
             ax.scatter([x], [y], s=50, marker="o" if not e["dominated_by"] else "x")
             ax.annotate(f"{e['agent']} (#{e['rank']})", (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
-        ax.step([max(e["hf_torque_rms"], HF_FLOOR) for e in front], [e["rmse"] * rmse.scale() for e in front],
+        ax.step([e["hf_scored"] for e in front], [e["rmse"] * rmse.scale() for e in front],
                 where="post", color="k", lw=0.8, alpha=0.6, label="Pareto front")
-        ax.set(xscale="log", yscale="log", xlabel=f"chattering: {hf.header()} (> {cfg.cutoff_hz} Hz)",
+        ax.set(xscale="log", yscale="log", xlabel=f"chattering: {hf.header()} (> {cfg.cutoff_hz} Hz, floored)",
                ylabel=rmse.header(), title=f"{scenario}: tracking against chattering (o front, x dominated)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="best", fontsize=8)
@@ -50,16 +77,18 @@ def plot_pareto(out: Path, cfg: LeaderboardConfig, table: list[dict]) -> None:
 def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table: list[dict]) -> None:
     """Write ``error_vs_chattering.png``, ``pareto_<scenario>.png`` and ``traces_<scenario>.png`` into ``out``."""
     plot_pareto(out, cfg, table)
+    plot_rank_vs_weight(out, cfg, rows)
     rmse, error = METRICS["rmse"], METRICS["max_abs_error"]
     fig, axes = plt.subplots(1, 2, figsize=(12, 5))
     for e in (e for e in table if e["scenario"] == "all"):
-        tv = max(e["hf_torque_rms"], HF_FLOOR)
+        tv = e["hf_scored"]
         if not (math.isfinite(e["rmse"]) and math.isfinite(tv)):
             continue
         for ax, x in zip(axes, (tv, max(e["hf_power_share_1"], e["hf_power_share_2"]))):
             ax.scatter([x], [e["rmse"] * rmse.scale()], s=60)
             ax.annotate(e["agent"], (x, e["rmse"] * rmse.scale()), textcoords="offset points", xytext=(5, 5))
-    axes[0].set(xscale="log", yscale="log", xlabel=f"chattering: {METRICS['hf_torque_rms'].header()} (mean of scenarios)",
+    axes[0].set(xscale="log", yscale="log",
+                xlabel=f"chattering: {METRICS['hf_torque_rms'].header()} (floored, mean of scenarios)",
                 ylabel=f"RMSE after settling [{rmse.display_unit}]",
                 title="tracking against chattering (all scenarios)")
     axes[1].set(yscale="log", xlabel=f"max HF power share (> {cfg.cutoff_hz} Hz)", ylabel=rmse.header(),

@@ -1,23 +1,25 @@
 """The leaderboard's aggregation and ranking rule, and the Student t interval it reports.
 
 **Ranking** (printed in ``leaderboard.md``): agents rank by their score, highest first -- the mean
-over the split's scenarios of each scenario's mean (over seeds) per-step score, every scenario
-weighted equally (:mod:`.score`: the env's tracking term minus its weighted chattering term, with
-terminated episodes' missing steps scored as the worst step and the termination penalty); ties by
-name. Within one scenario, agents rank by that scenario's mean score. No flag or threshold decides
-a rank: the HF-share flag is a display column.
+over the split's scenarios of each scenario's mean (over seeds) cell score, every scenario weighted
+equally (:mod:`.score`: decades of tracking error below 1 mm minus ``w`` times the floored HF torque
+per torque limit, a terminated episode's missing steps at the termination bound); ties by name.
+Within one scenario, agents rank by that scenario's mean score. No flag or threshold decides a
+rank: the HF-share flag is a display column. Whether a rank is *resolved* is :mod:`.intervals`'
+question (paired bootstrap intervals; "tie" where the difference's interval includes 0).
 
 Why this aggregate: each scenario asks one question (a reference, a disturbance, an arm, a sensor)
 and the suite's scenarios run 1 (deterministic) to 5 (stochastic) seeds; a mean over cells would let
 the stochastic scenarios outvote the others five to one. The per-step score is bounded
 (``[-w_c - P, w_t]``) and on one scale in every scenario, so a plain mean of scenario means is
 meaningful, keeps how much better an agent is (ranks averaged would not) and is linear in the
-chattering weight, which makes the sensitivity line exact.
+chattering weight, so :func:`ranks_by_weight` (the board's rank-against-weight figure and table) is
+exact.
 
 **Beside the score** (per scenario): the Pareto front of tracking error (RMSE) against the
-chattering measure (``hf_torque_rms``, N m); the "dominated by" column lists the agents at least as
-good on both and strictly better on one (:func:`dominated_by`). **Sensitivity**:
-:func:`sensitivity` says which ranks change when the chattering weight is halved or doubled.
+chattering measure floored at the resolution (``hf_scored = max(hf_torque_rms, floor)``, N m): agents
+below the floor tie on chattering and are told apart by RMSE alone; the "dominated by" column lists
+the agents at least as good on both and strictly better on one (:func:`dominated_by`).
 
 The 95 % interval of a mean is ``t_{0.975, n-1} s / sqrt(n)``; :func:`t_quantile` computes Student's
 t quantile from its distribution function, written with the regularized incomplete beta function
@@ -33,20 +35,25 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
-from fsmc_gym.experiments.leaderboard.score import cell_score
+from fsmc_gym.experiments.leaderboard.intervals import overall_intervals
+from fsmc_gym.experiments.leaderboard.score import CHATTERING_WEIGHT, DAC_BITS, cell_score, chattering_term, \
+    resolution_floor
 
-__all__ = ["PARETO_AXES", "RANKED_METRICS", "SCORED", "aggregate", "dominated_by", "mean_ci", "rank_agents",
-           "sensitivity", "student_t_cdf", "t_quantile", "t_quantile_975"]
+__all__ = ["PARETO_AXES", "RANKED_METRICS", "SCORED", "WEIGHT_GRID", "aggregate", "dominated_by", "mean_ci",
+           "rank_agents", "ranks_by_weight", "scenario_scores", "scored_rows", "student_t_cdf", "t_quantile",
+           "t_quantile_975"]
 
 RANKED_METRICS = ("max_abs_error", "max_abs_error_x", "max_abs_error_y", "rmse", "hf_torque_rms", "hf_torque_rms_1",
                   "hf_torque_rms_2", "torque_tv_rate_1", "torque_tv_rate_2", "hf_power_share_1", "hf_power_share_2",
                   "saturated_share", "episode_return", "predict_us")
 """The registered metrics (:data:`fsmc_gym.metrics.METRICS`) the board averages per (scenario, agent)."""
-SCORED = ("score", "tracking_term", "chattering_term", "penalty_term")
-"""The score and its terms (:mod:`.score`), averaged like the metrics."""
-PARETO_AXES = ("rmse", "hf_torque_rms")
-"""Tracking error and the chattering measure, both lower-is-better: the axes of the Pareto front."""
-SENSITIVITY_FACTORS = (0.5, 2.0)
+SCORED = ("score", "tracking_decades", "chattering_decades", "hf_scored")
+"""The score, its two terms in decades (:mod:`.score`) and the floored chattering measure, averaged
+like the metrics."""
+PARETO_AXES = ("rmse", "hf_scored")
+"""Tracking error and the floored chattering measure, both lower-is-better: the Pareto front's axes."""
+WEIGHT_GRID = (0.0, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0)
+"""The chattering weights [decades per torque limit] of the board's rank-against-weight figure and table."""
 
 
 # ----------------------------------------------------------------------------- Student t
@@ -128,8 +135,24 @@ def mean_ci(values: Sequence[float | None]) -> tuple[float, float]:
 
 
 # ----------------------------------------------------------------------------- the table
-def _config(cfg: LeaderboardConfig | Mapping[str, Any]) -> tuple[Sequence[str], float]:
-    return (cfg["scenarios"], cfg["chatter_share"]) if isinstance(cfg, Mapping) else (cfg.scenarios, cfg.chatter_share)
+def _config(cfg: LeaderboardConfig | Mapping[str, Any]) -> tuple[Sequence[str], float, float, int]:
+    """``(scenarios, chatter_share, chattering_weight, dac_bits)`` of a config or a mapping (the last
+    two default to :mod:`.score`'s)."""
+    if isinstance(cfg, Mapping):
+        return (cfg["scenarios"], cfg["chatter_share"], cfg.get("chattering_weight", CHATTERING_WEIGHT),
+                cfg.get("dac_bits", DAC_BITS))
+    return cfg.scenarios, cfg.chatter_share, cfg.chattering_weight, cfg.dac_bits
+
+
+def scored_rows(rows: list[dict], weight: float = CHATTERING_WEIGHT, bits: int = DAC_BITS) -> list[dict]:
+    """``rows`` each with its :data:`SCORED` values for ``weight`` and ``bits`` (:mod:`.score`)."""
+    out = []
+    for r in rows:
+        c = chattering_term(r, bits)
+        out.append({**r, "score": cell_score(r, weight, bits), "chattering_decades": weight * c,
+                    "hf_scored": c * float(r["torque_limit"]),
+                    "hf_floor": resolution_floor(float(r["torque_limit"]), bits)})
+    return out
 
 
 def _finite_or(value: float, default: float) -> float:
@@ -152,11 +175,12 @@ def rank_agents(scores: Mapping[str, float]) -> dict[str, int]:
     return {a: i + 1 for i, a in enumerate(order)}
 
 
-def _scenario_scores(rows: list[dict], factor: float) -> dict[str, dict[str, float]]:
-    """``{agent: {scenario: mean over its seeds of the cell score}}`` with the chattering weight times ``factor``."""
+def scenario_scores(rows: list[dict], weight: float = CHATTERING_WEIGHT,
+                    bits: int = DAC_BITS) -> dict[str, dict[str, float]]:
+    """``{agent: {scenario: mean over its seeds of the cell score}}`` with chattering weight ``weight``."""
     cells: dict[tuple[str, str], list[float]] = {}
     for r in rows:
-        cells.setdefault((r["agent"], r["scenario"]), []).append(cell_score(r, factor))
+        cells.setdefault((r["agent"], r["scenario"]), []).append(cell_score(r, weight, bits))
     out: dict[str, dict[str, float]] = {}
     for (agent, scenario), values in cells.items():
         out.setdefault(agent, {})[scenario] = math.fsum(values) / len(values)
@@ -168,15 +192,28 @@ def _overall(per_scenario: Mapping[str, Mapping[str, float]]) -> dict[str, float
     return {agent: math.fsum(sorted(s.values())) / len(s) for agent, s in per_scenario.items()}
 
 
-def sensitivity(rows: list[dict], factors: Sequence[float] = SENSITIVITY_FACTORS) -> list[dict]:
-    """For each factor on the chattering weight: the overall ranks that change, as
-    ``{"factor": f, "changes": {agent: (rank, rank with f)}}`` (empty when no rank moves)."""
-    base = rank_agents(_overall(_scenario_scores(rows, 1.0)))
-    out = []
-    for f in factors:
-        ranks = rank_agents(_overall(_scenario_scores(rows, f)))
-        out.append({"factor": f, "changes": {a: (base[a], ranks[a]) for a in sorted(base) if ranks[a] != base[a]}})
-    return out
+def ranks_by_weight(rows: list[dict], weights: Sequence[float] = WEIGHT_GRID,
+                    bits: int = DAC_BITS) -> dict[float, dict[str, int]]:
+    """``{w: {agent: overall rank with chattering weight w}}``: the board's rank-against-weight table."""
+    return {float(w): rank_agents(_overall(scenario_scores(rows, w, bits))) for w in weights}
+
+
+INTERVAL_KEYS = ("ci_low", "ci_high", "rank_low", "rank_high", "next", "diff", "diff_low", "diff_high", "tie")
+"""What :func:`.intervals.overall_intervals` adds to each overall entry (``None`` where it has none)."""
+
+
+def _attach_intervals(overall: list[dict], rows: list[dict], weight: float, bits: int) -> None:
+    """The paired bootstrap's intervals (:mod:`.intervals`) on each overall entry; on a grid that is
+    not paired (agents on different episodes) every key is ``None`` and ``intervals_error`` says why."""
+    try:
+        found = overall_intervals(rows, weight, bits)
+        error = None
+    except ValueError as exc:
+        found, error = {}, str(exc)
+    for e in overall:
+        got = found.get(e["agent"], {})
+        e.update({k: got.get(k) for k in INTERVAL_KEYS})
+        e["intervals_error"] = error
 
 
 def aggregate(rows: list[dict], cfg: LeaderboardConfig | Mapping[str, Any]) -> list[dict]:
@@ -184,15 +221,16 @@ def aggregate(rows: list[dict], cfg: LeaderboardConfig | Mapping[str, Any]) -> l
     by score (module docstring).
 
     Of ``cfg`` (a :class:`~.config.LeaderboardConfig`, or a mapping with these keys) it reads only
-    ``scenarios`` (the order of the tables) and ``chatter_share`` (the display flag)."""
-    scenarios, chatter_share = _config(cfg)
+    ``scenarios`` (the order of the tables), ``chatter_share`` (the display flag) and the score's
+    ``chattering_weight`` and ``dac_bits`` (:mod:`.score`; defaults when a mapping lacks them)."""
+    scenarios, chatter_share, weight, bits = _config(cfg)
     groups: dict[tuple, list[dict]] = {}
-    for r in rows:
+    for r in scored_rows(rows, weight, bits):
         groups.setdefault((r["scenario"], r["agent"]), []).append(r)
     table = []
     for (scenario, agent), rs in sorted(groups.items()):
         entry = {"scenario": scenario, "agent": agent, "episodes": len(rs),
-                 "terminated": sum(bool(r.get("terminated")) for r in rs)}
+                 "terminated": sum(bool(r.get("terminated")) for r in rs), "hf_floor": max(r["hf_floor"] for r in rs)}
         for m in (*SCORED, *RANKED_METRICS):
             entry[m], entry[m + "_ci"] = mean_ci(sorted(r.get(m) for r in rs if r.get(m) is not None))
         entry["chatters"] = bool(max(entry["hf_power_share_1"], entry["hf_power_share_2"]) > chatter_share)
@@ -209,6 +247,7 @@ def aggregate(rows: list[dict], cfg: LeaderboardConfig | Mapping[str, Any]) -> l
         entry = {"scenario": "all", "agent": agent, "episodes": sum(e["episodes"] for e in own),
                  "terminated": sum(e["terminated"] for e in own), "scenarios": len(own),
                  "chatters_in": [e["scenario"] for e in own if e["chatters"]],
+                 "hf_floor": max(e["hf_floor"] for e in own),
                  "pareto_in": [e["scenario"] for e in own if not e["dominated_by"]]}
         entry["chatters"] = bool(entry["chatters_in"])
         for m in (*SCORED, *RANKED_METRICS):  # the mean of the scenario means, every scenario weighted equally
@@ -217,6 +256,7 @@ def aggregate(rows: list[dict], cfg: LeaderboardConfig | Mapping[str, Any]) -> l
         overall.append(entry)
     for agent, rank in rank_agents({e["agent"]: e["score"] for e in overall}).items():
         next(e for e in overall if e["agent"] == agent)["rank"] = rank
+    _attach_intervals(overall, rows, weight, bits)
     order = {name: i for i, name in enumerate(["all", *scenarios])}
     table = overall + table
     table.sort(key=lambda e: (order[e["scenario"]], e["rank"]))

@@ -12,27 +12,34 @@ from pathlib import Path
 import fsmc_gym
 from fsmc_gym.experiments.leaderboard.cells import agent_fingerprint, atomic_write_bytes, stable_hash
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
-from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, SCORED, sensitivity
+from fsmc_gym.experiments.leaderboard.intervals import BOOTSTRAP_REPS
+from fsmc_gym.experiments.leaderboard.ranking import INTERVAL_KEYS, RANKED_METRICS, SCORED, WEIGHT_GRID, \
+    ranks_by_weight
+from fsmc_gym.experiments.leaderboard.score import REFERENCE_ERROR, resolution_floor
 from fsmc_gym.experiments.leaderboard.seeds import seeds_markdown
 from fsmc_gym.files import json_default
 from fsmc_gym.metrics import METRICS
 from fsmc_gym.scenario import resolve_scenario_path
 from fsmc_gym.tables import format_value, markdown_table
 
-__all__ = ["TABLE_METRICS", "config_hash", "markdown", "write_outputs"]
+__all__ = ["TABLE_METRICS", "config_hash", "markdown", "weight_table", "write_outputs"]
 
 TABLE_METRICS = ("rmse", "max_abs_error", "hf_torque_rms", "torque_tv_rate_1", "torque_tv_rate_2",
                  "hf_power_share_1", "hf_power_share_2", "saturated_share", "predict_us")
 """The registered metrics in the markdown tables after the score, in this order (labels and scales from
 the registry): tracking, the chattering measure in N m (primary), then TV rate and HF share (secondary)."""
 CSV_KEYS = ("scenario", "rank", "agent", "episodes", "terminated", "dominated_by", "pareto_in", "chatters",
-            "chatters_in")
+            "chatters_in", "hf_floor", *INTERVAL_KEYS)
 RANKING_RULE = ("Ranking: by score, highest first -- the mean over the {split} split's scenarios of each scenario's "
-                "mean (over its seeds) per-step score, every scenario weighted equally; the per-step score is the "
-                "env's reward without shaping: tracking term exp(-|e|/{error_scale:g} mm) minus {w_c:g} x the "
-                "chattering term tanh(|du|/{rate_scale:g} N m); a terminated episode scores its missing steps as the "
-                "worst step (-{w_c:g}) and pays the env's termination penalty ({penalty:g}) spread over the window. "
-                "Ties by name. No flag or threshold decides a rank.")
+                "mean (over its seeds) episode score, every scenario weighted equally. An episode's score is "
+                "**tracking - chattering**, both in decades of tracking error: tracking = -log10(RMSE / {ref:g} mm) "
+                "(the RMSE column: 2 = 10 µm, 1 = 100 µm, 0 = 1 mm); chattering = {w:g} x HF torque / torque limit "
+                "(the HF torque column, floored at the resolution, over the {limit:g} N m limit). So an HF torque of "
+                "{tenth:g} N m (10 % of the limit) costs {tenth_cost:g} decade(s) of tracking -- the same as tracking "
+                "{factor:g} times worse --, {hundredth:g} N m costs {hundredth_cost:g} and a value below resolution "
+                "nothing that tells agents apart. A terminated episode's missing steps count at the termination "
+                "bound ({bound:g} m) in its RMSE. Ties by name. No flag or threshold decides a rank; whether a rank "
+                "is resolved is what the intervals say (\"to next\").")
 
 
 def config_hash(cfg: LeaderboardConfig) -> str:
@@ -46,19 +53,34 @@ def config_hash(cfg: LeaderboardConfig) -> str:
 
 
 def _mean_cell(entry: dict, name: str) -> str:
-    """``mean ± half-width`` in the metric's display unit (``n/a`` when there is no value)."""
+    """``mean ± half-width`` in the metric's display unit (``n/a`` when there is no value; the HF
+    torque below the resolution floor reads ``below resolution``)."""
     v, ci = entry[name], entry[name + "_ci"]
     if not math.isfinite(v):
         return "n/a"
+    if name == "hf_torque_rms" and v < entry["hf_floor"]:
+        return "below resolution"
     k = METRICS[name].scale()
     return f"{format_value(v, k, 4)} ± {format_value(ci, k, 2)}" if ci else format_value(v, k, 4)
 
 
-def _score_cell(entry: dict) -> str:
-    v, ci = entry["score"], entry["score_ci"]
+def _score_cell(entry: dict, name: str = "score") -> str:
+    v, ci = entry[name], entry[name + "_ci"]
     if not math.isfinite(v):
         return "n/a"
-    return f"{v:.4f} ± {ci:.2g}" if ci else f"{v:.4f}"
+    return f"{v:.3f} ± {ci:.2g}" if ci else f"{v:.3f}"
+
+
+def _interval_cells(entry: dict) -> list[str]:
+    """The overall row's ``95 % CI``, ``rank 90 %`` and ``to next`` cells (:mod:`.intervals`)."""
+    if entry.get("ci_low") is None:
+        return ["n/a", "n/a", "n/a"]
+    ci = f"[{entry['ci_low']:.3f}, {entry['ci_high']:.3f}]"
+    ranks = f"[{entry['rank_low']}, {entry['rank_high']}]"
+    if entry.get("next") is None:
+        return [ci, ranks, "(last)"]
+    diff = f"{entry['diff']:+.3f} [{entry['diff_low']:+.3f}, {entry['diff_high']:+.3f}]"
+    return [ci, ranks, f"tie with {entry['next']} ({diff})" if entry["tie"] else f"above {entry['next']} ({diff})"]
 
 
 def _chatter_cell(entry: dict) -> str:
@@ -73,26 +95,30 @@ def _pareto_cell(entry: dict) -> str:
     return ", ".join(entry["dominated_by"]) if entry["dominated_by"] else "front"
 
 
-def sensitivity_line(rows: list[dict]) -> str:
-    """One sentence: which overall ranks change when the chattering weight is halved or doubled."""
-    parts = []
-    for s in sensitivity(rows):
-        moved = ", ".join(f"{a} {r0} -> {r1}" for a, (r0, r1) in s["changes"].items())
-        parts.append(f"x{s['factor']:g}: {moved or 'no rank changes'}")
-    return "Sensitivity (chattering weight halved / doubled): " + "; ".join(parts) + "."
+def weight_table(rows: list[dict], cfg: LeaderboardConfig, weights=WEIGHT_GRID) -> str:
+    """The overall rank of each agent against the chattering weight (a markdown table; the board's
+    ``rank_vs_chattering_weight.png`` draws the same numbers)."""
+    table = ranks_by_weight(rows, weights, cfg.dac_bits)
+    base = ranks_by_weight(rows, [cfg.chattering_weight], cfg.dac_bits)[float(cfg.chattering_weight)]
+    headers = ["agent", *(f"w = {w:g}" + (" (board)" if w == cfg.chattering_weight else "") for w in table)]
+    body = [[agent, *(table[w][agent] for w in table)] for agent in sorted(base, key=base.get)]
+    return markdown_table(headers, body)
 
 
-def _reward_of(cfg: LeaderboardConfig) -> dict:
-    """The reward scales of the suite's first scenario (the board states them; every shipped scenario
-    uses the defaults)."""
-    rw = cfg.scenario(cfg.scenarios[0]).reward
-    return {"error_scale": 1e3 * rw.error_scale, "rate_scale": rw.torque_rate_scale, "w_c": rw.chattering_weight,
-            "penalty": rw.termination_penalty}
+def _score_rule(cfg: LeaderboardConfig) -> dict:
+    """The numbers the ranking rule states, for the suite's first scenario (every shipped scenario has
+    the same torque limit and termination bound)."""
+    sc = cfg.scenario(cfg.scenarios[0])
+    limit, w = float(max(sc.torque_limit)), cfg.chattering_weight
+    return {"ref": 1e3 * REFERENCE_ERROR, "w": w, "limit": limit, "tenth": 0.1 * limit, "tenth_cost": 0.1 * w,
+            "factor": 10 ** (0.1 * w), "hundredth": 0.01 * limit, "hundredth_cost": 0.01 * w,
+            "bound": sc.termination.max_error}
 
 
 def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[dict]) -> str:
     """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, one table per scenario."""
     unit = {name: METRICS[name].display_unit for name in ("rmse", "torque_tv_rate_1", "predict_us")}
+    floor = resolution_floor(float(max(cfg.scenario(cfg.scenarios[0]).torque_limit)), cfg.dac_bits)
     lines = [
         "# fsmc-gym leaderboard",
         "",
@@ -111,27 +137,42 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
         f"RMSE in {unit['rmse']}; HF torque = chattering in N m, the norm over both joints of each joint torque's "
         f"RMS above {cfg.cutoff_hz} Hz (zero-phase 4th-order Butterworth high-pass, forward and backward: every sample of the window weighted alike); secondary: torque total-variation rate (TV) in "
         f"{unit['torque_tv_rate_1']} and HF share = share of a joint torque's power above {cfg.cutoff_hz} Hz; "
+        f"HF torque below {floor:.3g} N m reads \"below resolution\": one step of a {cfg.dac_bits}-bit DAC over the "
+        "torque range, the finest torque a drive is commanded and a torque sensor of that range resolves; the score "
+        "and the Pareto fronts use max(HF torque, that floor), so nothing is ranked below it. "
         f"{unit['predict_us']}/action = median compute "
         "time of one predict on one observation (timed on the machine that ran the board, which may be shared). "
-        "Pareto = the agents that dominate this one on (RMSE, HF torque), or `front`. "
+        "Pareto = the agents that dominate this one on (RMSE, floored HF torque), or `front`. "
         f"HF flag (display only) = a joint's HF share above {cfg.chatter_share} (in how many scenarios).",
         "",
-        RANKING_RULE.format(split=cfg.split, **_reward_of(cfg)),
+        RANKING_RULE.format(split=cfg.split, **_score_rule(cfg)),
         "Deterministic scenarios run one seed (every seed gives the identical episode).",
         "",
-        sensitivity_line(rows),
+        f"Intervals on the overall row: a paired bootstrap ({BOOTSTRAP_REPS} resamples) over scenarios and, within "
+        "each, over its seeds -- every agent on the same resampled episodes. 95 % CI = of the overall score; rank "
+        "90 % = the 5th-95th percentile of the rank; to next = the difference to the agent ranked next below and "
+        "its 95 % interval: **tie** where that interval includes 0 (the order between the two is not resolved).",
+        "",
+        "Rank against the chattering weight w (decades of tracking error per torque limit of HF torque; figure "
+        "`rank_vs_chattering_weight.png`):",
+        "",
+        weight_table(rows, cfg),
     ]
     if cfg.quick:
         lines += ["", f"**Quick run** ({cfg.horizon} s episodes, seeds {list(cfg.seeds)}): a smoke test of the "
                   "pipeline. Its short metric windows make the HF share and the ranking unreliable; read the "
                   "full board (`fsmc-gym leaderboard`) for conclusions."]
-    headers = ["rank", "agent", "n", "score", *(METRICS[m].label for m in TABLE_METRICS), "Pareto", "HF flag"]
+    terms = ["score", "tracking [dec]", "chattering [dec]"]
     for scenario in ["all", *cfg.scenarios]:
+        overall = scenario == "all"
+        headers = ["rank", "agent", "n", *terms[:1], *(["95 % CI", "rank 90 %", "to next"] if overall else []),
+                   *terms[1:], *(METRICS[m].label for m in TABLE_METRICS), "Pareto", "HF flag"]
         body = []
         for e in (e for e in table if e["scenario"] == scenario):
             agent = e["agent"] + (f" ({e['terminated']} terminated)" if e["terminated"] else "")
-            body.append([e["rank"], agent, e["episodes"], _score_cell(e), *(_mean_cell(e, m) for m in TABLE_METRICS),
-                         _pareto_cell(e), _chatter_cell(e)])
+            body.append([e["rank"], agent, e["episodes"], _score_cell(e), *(_interval_cells(e) if overall else []),
+                         _score_cell(e, "tracking_decades"), _score_cell(e, "chattering_decades"),
+                         *(_mean_cell(e, m) for m in TABLE_METRICS), _pareto_cell(e), _chatter_cell(e)])
         title = f"All {cfg.split} scenarios (the mean of the scenario means)" if scenario == "all" else scenario
         lines += ["", f"## {title}", "", markdown_table(headers, body)]
     return "\n".join(lines) + "\n"

@@ -4,11 +4,15 @@ For each learned agent of the board with training-seed folders (``models/<agent>
 :mod:`fsmc_gym.experiments.training.ship`), each seed's model runs on the board's own episodes (the
 split's scenarios and seeds, one vector env per scenario, :func:`fsmc_gym.evaluation.run_episodes`),
 scored by the board's score (:func:`.score.score_terms`). Per scenario, a seed's score is the mean over
-that scenario's episodes; the table gives, over the seeds, the interquartile mean and the stratified
-bootstrap 95 % interval (:mod:`fsmc_gym.experiments.rl_statistics`, rliable's definitions) of the
-score per scenario (a ``(seeds, 1)`` matrix) and over all scenarios (a ``(seeds, scenarios)`` matrix,
-stratified by scenario), and names the default seed (``agent.json``'s ``default_seed``: the model
-the board's main tables run).
+that scenario's episodes, and over all scenarios (``"all"``) the mean of those, every scenario weighted
+equally -- the board's own overall score, one number per training run. Per scenario and over all, the
+table gives every seed's score, the **mean over seeds with its 95 % Student t interval**, and the
+interquartile mean **over runs** with rliable's stratified bootstrap 95 % interval
+(:mod:`fsmc_gym.experiments.rl_statistics`). The IQM is taken over the runs' own scores and never over a
+pool of runs x scenarios: the scenarios' score levels differ by decades, so a pooled trim drops whole
+scenarios and can exclude every run's own mean (issue 16: ppo's pooled IQM 0.957 against seeds at
+0.874-0.887). With fewer than 4 seeds the IQM drops no run (``floor(n / 4) = 0``) and equals the mean.
+The default seed (``agent.json``'s ``default_seed``) is the model the board's main tables run.
 
 A seed's results per scenario are stored in ``<out>/seeds/<agent>/seed-<k>/<scenario>.json`` with a
 fingerprint of the model folder and the episodes, so a second run reuses them (resume).
@@ -28,7 +32,8 @@ import agents
 from fsmc_gym.evaluation import run_episodes
 from fsmc_gym.experiments.leaderboard.cells import atomic_write_bytes, is_stochastic
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
-from fsmc_gym.experiments.leaderboard.score import score_terms
+from fsmc_gym.experiments.leaderboard.ranking import mean_ci
+from fsmc_gym.experiments.leaderboard.score import SCORE_VERSION, score_terms
 from fsmc_gym.experiments.rl_statistics import interquartile_mean, stratified_bootstrap_ci
 from fsmc_gym.resources import model_dir, seed_folder, seed_of
 from fsmc_gym.tables import markdown_table
@@ -61,7 +66,8 @@ def _fingerprint(folder: Path, scenario: str, seeds: Sequence[int], cfg: Leaderb
         p = folder / name
         if p.is_file():
             h.update(p.read_bytes())
-    h.update(json.dumps([scenario, list(seeds), cfg.horizon, cfg.backend, cfg.cutoff_hz]).encode())
+    h.update(json.dumps([scenario, list(seeds), cfg.horizon, cfg.backend, cfg.cutoff_hz, cfg.chattering_weight,
+                         cfg.dac_bits, SCORE_VERSION]).encode())
     return h.hexdigest()[:16]
 
 
@@ -90,27 +96,30 @@ def seed_job(agent: str, seed: int, folder: str, scenario: str, cfg: Leaderboard
     records = run_episodes(policy, vec, episode_seeds, cutoff_hz=cfg.cutoff_hz)
     vec.close()
     result = {"agent": agent, "seed": seed, "scenario": scenario, "episode_seeds": episode_seeds,
-              "scores": [score_terms(r, sc)["score"] for r in records], "fingerprint": key}
+              "scores": [score_terms(r, sc, cfg.chattering_weight, cfg.dac_bits)["score"] for r in records],
+              "fingerprint": key}
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(path, json.dumps(result).encode())
     return result
 
 
 def seeds_table(results: Sequence[dict], scenarios: Sequence[str], defaults: dict[str, int | None]) -> list[dict]:
-    """Per agent: per scenario and over all (``"all"``) the IQM and the stratified bootstrap 95 % CI
-    over its training seeds of the seed's mean score (module docstring)."""
+    """Per agent, per scenario and over all (``"all"``): each seed's score, the mean over seeds with its
+    95 % t interval, and the IQM over runs with its stratified bootstrap 95 % CI (module docstring)."""
     table = []
     for agent in sorted({r["agent"] for r in results}):
         per = {(r["seed"], r["scenario"]): math.fsum(r["scores"]) / len(r["scores"]) for r in results
                if r["agent"] == agent}
         seeds = sorted({s for s, _ in per})
-        matrix = [[per[(s, sc)] for sc in scenarios] for s in seeds]
-        columns = {"all": matrix, **{sc: [[row[j]] for row in matrix] for j, sc in enumerate(scenarios)}}
-        for scenario, m in columns.items():
-            lo, hi = stratified_bootstrap_ci(m)
+        columns = {sc: [per[(s, sc)] for s in seeds] for sc in scenarios}
+        columns = {"all": [math.fsum(columns[sc][i] for sc in scenarios) / len(scenarios) for i in range(len(seeds))],
+                   **columns}
+        for scenario, runs in columns.items():
+            mean, half = mean_ci(runs)
+            lo, hi = stratified_bootstrap_ci([[v] for v in runs])
             table.append({"agent": agent, "scenario": scenario, "seeds": seeds, "default_seed": defaults.get(agent),
-                          "iqm": interquartile_mean(m), "ci_low": lo, "ci_high": hi,
-                          "per_seed": {s: (math.fsum(row) / len(row)) for s, row in zip(seeds, m)}})
+                          "mean": mean, "mean_ci": half, "iqm": interquartile_mean(runs), "ci_low": lo, "ci_high": hi,
+                          "per_seed": dict(zip(seeds, runs))})
     return table
 
 
@@ -132,15 +141,17 @@ def seeds_markdown(table: Sequence[dict], split: str) -> list[str]:
     """The board's section "Learned agents over training seeds" (empty without seeds)."""
     if not table:
         return []
-    rows = [(e["agent"], e["scenario"], len(e["seeds"]), e["default_seed"], f"{e['iqm']:.4f}",
-             f"[{e['ci_low']:.4f}, {e['ci_high']:.4f}]", ", ".join(f"{s}: {v:.4f}" for s, v in e["per_seed"].items()))
-            for e in table]
+    rows = [(e["agent"], e["scenario"], len(e["seeds"]), e["default_seed"], f"{e['mean']:.3f} ± {e['mean_ci']:.2g}",
+             f"{e['iqm']:.3f}", f"[{e['ci_low']:.3f}, {e['ci_high']:.3f}]",
+             ", ".join(f"{s}: {v:.3f}" for s, v in e["per_seed"].items())) for e in table]
     return ["", "## Learned agents over training seeds", "",
-            f"Each training seed's model (models/<agent>/seeds/seed-<k>/) on the {split} episodes; per scenario a "
-            "seed's score is its mean over the scenario's episodes. IQM = interquartile mean over the seeds "
-            "(\"all\": pooled over seeds x scenarios); CI = stratified bootstrap 95 % percentile interval "
-            "(2000 resamples, seeds resampled within each scenario; rliable's definitions, "
-            "fsmc_gym/experiments/rl_statistics.py). With 3 seeds the IQM drops no seed (floor(3/4) = 0) and "
-            "the interval is coarse. The main tables run the default seed's model.", "",
-            *markdown_table(["agent", "scenario", "seeds", "default seed", "IQM score", "95 % CI", "per seed"],
-                            rows).split("\n")]
+            f"Each training seed's model (models/<agent>/seeds/seed-<k>/) on the {split} episodes, scored as the "
+            "board; per scenario a seed's score is its mean over the scenario's episodes, and \"all\" is its mean "
+            "over the scenarios (the board's overall score of that run). Mean = over the seeds, ± the half-width "
+            "of its 95 % Student t interval; IQM = interquartile mean over the runs' scores (rliable's measure, "
+            "never a pooled trim over runs x scenarios) with rliable's bootstrap 95 % percentile interval over runs "
+            "(2000 resamples; fsmc_gym/experiments/rl_statistics.py). With 3 seeds the IQM drops no run "
+            "(floor(3/4) = 0), equals the mean, and the bootstrap interval is coarse. The main tables run the "
+            "default seed's model.", "",
+            *markdown_table(["agent", "scenario", "seeds", "default seed", "mean score", "IQM", "IQM 95 % CI",
+                             "per seed"], rows).split("\n")]

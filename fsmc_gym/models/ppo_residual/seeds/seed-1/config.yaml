@@ -22,8 +22,6 @@ eval:
   freq: 100000
   split: validation
   seeds:
-    paper:
-    - 1000
     randomized:
     - 1000
     - 1001

@@ -22,11 +22,8 @@ eval:
   freq: 100000
   split: validation
   scenarios:
-  - paper
   - randomized
   seeds:
-    paper:
-    - 1000
     randomized:
     - 1000
     - 1001

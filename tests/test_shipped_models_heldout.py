@@ -1,0 +1,45 @@
+"""Held out in the shipped files too (issue 16 item 7): no shipped model folder carries an evaluation
+on a test-split scenario -- not its training config's eval section, not its eval.csv, not the
+reference metrics of its train_info.json. The board's own results on the test split
+(models/test_targets.json, models/README.md) are reports of the board, not training's evaluations."""
+
+import csv
+import io
+import json
+
+import pytest
+import yaml
+
+from fsmc_gym.resources import model_dir
+from fsmc_gym.splits import load_splits
+
+TEST = set(load_splits()["test"].scenarios)
+ROOT = model_dir("ppo").parent
+FOLDERS = sorted({p.parent for name in ("config.yaml", "eval.csv", "train_info.json", "model.zip")
+                  for p in ROOT.rglob(name)})
+
+
+def test_every_model_folder_is_checked():
+    assert len(FOLDERS) >= 8, FOLDERS   # ppo, ppo_residual and their three training seeds each
+    assert all((f / "model.zip").is_file() for f in FOLDERS)
+
+
+def keys_everywhere(obj):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield k
+            yield from keys_everywhere(v)
+    elif isinstance(obj, list):
+        for v in obj:
+            yield from keys_everywhere(v)
+
+
+@pytest.mark.parametrize("folder", FOLDERS, ids=lambda f: str(f.relative_to(ROOT)))
+def test_no_test_split_evaluation_is_shipped(folder):
+    config = yaml.safe_load((folder / "config.yaml").read_text())
+    evaluated = set(config["eval"].get("scenarios", [])) | set(config["eval"].get("seeds", {}))
+    assert evaluated and not evaluated & TEST, f"{folder}/config.yaml evaluates test scenarios {evaluated & TEST}"
+    rows = list(csv.DictReader(io.StringIO((folder / "eval.csv").read_bytes().decode())))
+    assert rows and not {r["scenario"] for r in rows} & TEST, f"{folder}/eval.csv holds test-split rows"
+    info = json.loads((folder / "train_info.json").read_text())
+    assert not set(keys_everywhere(info)) & TEST, f"{folder}/train_info.json holds test-split metrics"
