@@ -18,6 +18,10 @@ beyond each key's type:
 - ``disturbance: null`` means no disturbance (``{type: none}``); ``randomize: null`` means no
   randomization and ``observation_noise: null`` no noise; ``reference: null`` is refused;
 - ``name`` is 1 to 64 letters, digits or ``_ . + -``;
+- ``base`` (YAML files only): the name of a shipped scenario or a file path (relative to the file's
+  folder) that this file builds on: its keys are laid over the base as :meth:`Scenario.replace` lays
+  overrides (nested mappings merged); a base may have a base of its own, a cycle is an error naming
+  the chain;
 - the reference is reachable over the whole horizon by the true arm (and every corner of its
   randomized lengths), exactly or with a bounded error (:func:`fsmc_gym.trajectories.check_reachable`);
   a ``random`` reference by every draw of its ranges (:class:`fsmc_gym.trajectories.RandomReference`);
@@ -276,11 +280,26 @@ class Scenario:
     def from_yaml(cls, path: str | Path, **overrides: Any) -> "Scenario":
         """Load ``path`` (or a name in ``configs/scenarios``) and apply keyword ``overrides``,
         nested mappings merged into the file's (``reference={"omega": 2}`` keeps its other keys)."""
+        return cls._from_file(path, overrides, ())
+
+    @classmethod
+    def _from_file(cls, path: str | Path, overrides: dict, chain: tuple[Path, ...]) -> "Scenario":
+        """:meth:`from_yaml` with the ``base`` files already being read in ``chain`` (a cycle guard)."""
         path = resolve_scenario_path(path)
+        if path.resolve() in chain:
+            names = " -> ".join(str(p) for p in (*chain, path.resolve()))
+            raise ScenarioError(f"{path}: base: the scenario files build on one another in a cycle ({names})")
         data = read_mapping(path, ScenarioError, "scenario keys")
+        base = None
+        if "base" in data:
+            name = data.pop("base")
+            if not isinstance(name, str) or not name:
+                raise ScenarioError(f"{path}: base: must be a scenario name or file path, got {name!r}")
+            local = path.parent / name
+            base = cls._from_file(local if local.is_file() else name, {}, (*chain, path.resolve()))
         for key, value in overrides.items():
             data[key] = _merged(key, data.get(key), value)
-        return cls.from_dict(data, source=str(path))
+        return cls.from_dict(data, source=str(path), base=base)
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "<dict>", base: "Scenario | None" = None) -> "Scenario":

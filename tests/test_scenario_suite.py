@@ -11,12 +11,14 @@ import pytest
 import agents
 import gymnasium as gym
 import fsmc_gym  # noqa: F401
-from fsmc_gym.scenario import CONFIG_DIR, Scenario
+from fsmc_gym.scenario import CONFIG_DIR, Scenario, ScenarioError
+from fsmc_gym.splits import load_splits
 from fsmc_gym.trajectories import QuinticPointToPoint, check_reachable
 
 SUITE = ("paper", "circle_reverse", "circle_fast", "circle_offset", "figure_eight", "point_to_point",
          "disturbance_shift", "no_disturbance", "heavy_disturbance", "arm_beyond", "control_period_2ms",
-         "measurement_noise", "actuator_lag", "training", "validation")
+         "measurement_noise", "actuator_lag", "training", "validation", "hardware", "step_disturbance",
+         "band_disturbance", "near_singularity", "stress", "validation_hardware", "heavy_noise")
 SHIPPED = sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
 
 
@@ -131,3 +133,70 @@ def test_random_reference_bounds_hold_every_draw():
         x, dx, ddx = ref.draw(rng).evaluate(t)
         got = np.abs(np.concatenate([x, dx, ddx], -1)).max(0)
         assert np.all(got <= bounds * (1 + 1e-12)), (got, bounds)
+
+
+# ------------------------------------------------------------------ issue 16 item 2: a split like hardware
+SPLITS = load_splits()
+TEST = [n for n in SPLITS["test"].scenarios if n != "paper"]
+VALIDATION_HW = [n for n in SPLITS["validation"].scenarios if n.startswith("val_")]
+
+
+def kinds(names):
+    """The kinds of variation a list of scenarios covers (issue 16 item 2's list)."""
+    found = set()
+    for name in names:
+        sc = Scenario.from_yaml(name)
+        kind = sc.disturbance.get("type")
+        found |= {"step"} if kind == "step" else {"band"} if kind == "band_limited_noise" else set()
+        found |= {"fast"} if abs(sc.reference.get("omega", 0.0)) >= 3.0 else set()
+        found |= {"2 ms"} if sc.control_period == 0.002 else set()
+        if sc.reference.get("type") == "circle":
+            far = math.hypot(*sc.reference["center"]) + sc.reference["radius"]
+            reach = float(sc.true_arm.L1 + sc.true_arm.L2)
+            found |= {"near singularity"} if far > 0.96 * reach else set()
+        stress = sc.control_period == 0.002 and kind == "band_limited_noise" and bool(sc.randomize)
+        found |= {"stress"} if stress else set()
+    return found
+
+
+@pytest.mark.parametrize("name", TEST)
+def test_every_test_scenario_but_the_papers_carries_noise_and_a_few_ms_of_lag(name):
+    sc = Scenario.from_yaml(name)
+    assert all(getattr(sc.sensors, k) > 0 for k in ("q", "dq", "x", "dx")), name
+    assert 0.002 <= sc.actuators.lag <= 0.008, name
+    assert "base: hardware" in (CONFIG_DIR / f"{name}.yaml").read_text()
+
+
+def test_the_paper_scenario_stays_on_the_board_as_the_clean_case():
+    assert "paper" in SPLITS["test"].scenarios
+    sc = Scenario.from_yaml("paper")
+    assert not sc.sensors.active and not sc.actuators.active and sc == Scenario(source=sc.source)
+
+
+def test_the_test_split_has_every_kind_and_validation_the_same_kinds_with_other_values():
+    wanted = {"step", "band", "fast", "2 ms", "near singularity", "stress"}
+    assert kinds(TEST) >= wanted and kinds(VALIDATION_HW) >= wanted
+    test_values = [dataclasses.replace(Scenario.from_yaml(n), name="x") for n in TEST]
+    for name in VALIDATION_HW:
+        sc = Scenario.from_yaml(name)
+        assert sc.sensors.q > 0 and sc.actuators.lag > 0, name
+        assert dataclasses.replace(sc, name="x") not in test_values, name   # other values than every test case
+    assert Scenario.from_yaml("validation_hardware").sensors != Scenario.from_yaml("hardware").sensors
+
+
+def test_a_scenario_file_builds_on_its_base_and_a_cycle_is_named(tmp_path):
+    (tmp_path / "a.yaml").write_text("name: a\nbase: hardware\nactuators: {rate_limit: 1000.0}\nsensors: {q: 0.002}\n")
+    a = Scenario.from_yaml(tmp_path / "a.yaml")
+    hw = Scenario.from_yaml("hardware")
+    assert a.actuators.lag == hw.actuators.lag and a.actuators.rate_limit == (1000.0, 1000.0)   # merged, not replaced
+    assert a.sensors.q == 0.002 and a.sensors.dx == hw.sensors.dx and a.name == "a"
+    (tmp_path / "b.yaml").write_text("name: b\nbase: a.yaml\ncontrol_period: 0.002\n")      # relative to the file
+    b = Scenario.from_yaml(tmp_path / "b.yaml", horizon=2.0)
+    assert b.control_period == 0.002 and b.sensors.q == 0.002 and b.horizon == 2.0
+    (tmp_path / "c.yaml").write_text("name: c\nbase: d.yaml\n")
+    (tmp_path / "d.yaml").write_text("name: d\nbase: c.yaml\n")
+    with pytest.raises(ScenarioError, match=r"c\.yaml: base: .*cycle .*d\.yaml -> .*c\.yaml"):
+        Scenario.from_yaml(tmp_path / "c.yaml")
+    (tmp_path / "e.yaml").write_text("name: e\nbase: 3\n")
+    with pytest.raises(ScenarioError, match="e.yaml: base: must be a scenario name"):
+        Scenario.from_yaml(tmp_path / "e.yaml")

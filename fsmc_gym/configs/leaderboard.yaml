@@ -9,21 +9,23 @@ splits:
   training:
     scenarios: [training]
     seeds: [0, 999]
-  validation:
-    scenarios: [validation, randomized]   # never a test scenario (fsmc_gym/splits.py): not `paper`
+  validation:   # never a test scenario (fsmc_gym/splits.py): not `paper`; the val_* build on validation_hardware
+    scenarios: [validation, randomized, val_step_disturbance, val_band_disturbance, val_circle_fast,
+                val_near_singularity, val_control_period_2ms, val_stress]
     seeds: [1000, 1999]
-  test:
+  test:         # paper: the paper's clean case; every other one builds on hardware.yaml (noise, 3 ms lag)
     scenarios: [paper, circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point,
                 disturbance_shift, no_disturbance, heavy_disturbance, arm_beyond, control_period_2ms,
-                measurement_noise, actuator_lag]
+                heavy_noise, actuator_lag, step_disturbance, band_disturbance, near_singularity, stress]
     seeds: [2000, 2999]
 episodes: 5            # seeds per stochastic scenario: the first 5 of the split's range
 backend: analytic
 horizon: null          # each scenario's own (10 s)
 cutoff_hz: 10.0        # the chattering measure (HF torque RMS) and the HF power share above this frequency
+chattering_weight: 10.0  # the score: decades of tracking error per torque limit of HF torque (leaderboard/score.py)
+dac_bits: 16           # resolution floor of the HF torque: one step of a 16-bit DAC over +-torque limit (0.046 N m)
 chatter_share: 0.5     # display only: the HF-share flag column; it decides no rank
 quick:                 # `fsmc-gym leaderboard --quick`
   horizon: 2.0          # 1 s metric window after the settle window: a smoke test of the pipeline
   episodes: 2
-  scenarios: [paper, circle_reverse, point_to_point, heavy_disturbance, arm_beyond, measurement_noise,
-              actuator_lag]   # one per kind of shift (reference, disturbance, arm, sensors, actuators): 13 measured 63 s CPU
+  scenarios: [paper, step_disturbance, stress]   # the clean case, a hardware case, the combined stress case

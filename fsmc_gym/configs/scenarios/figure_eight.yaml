@@ -1,5 +1,7 @@
 # The paper arm tracking a figure eight (a Lissajous 1:2 curve) instead of the circle.
+# On the test split's hardware base (hardware.yaml: sensor noise on every channel, a 3 ms torque lag).
 name: figure_eight
+base: hardware
 reference:
   type: figure_eight
   center: [1.0, 0.8]

@@ -121,6 +121,8 @@ def plot_leaderboard(out: Path, cfg: LeaderboardConfig, rows: list[dict], table:
         axes[-1, 0].set_xlabel("t [s]")
         axes[-1, 1].set_xlabel("t [s]")
         fig.suptitle(f"error and torque traces, scenario {scenario}, seed {cfg.seeds[0]}")
-        fig.tight_layout()
+        # fixed margins: tight_layout measured every one of the 2 x agents axes' text (half the board's plotting time)
+        fig.subplots_adjust(left=0.08, right=0.98, bottom=0.5 / (2.2 * len(traces)), top=1 - 0.45 / (2.2 * len(traces)),
+                            hspace=0.15, wspace=0.18)
         fig.savefig(out / f"traces_{scenario}.png", dpi=90)
         plt.close(fig)

@@ -160,8 +160,9 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
     ]
     if cfg.quick:
         lines += ["", f"**Quick run** ({cfg.horizon} s episodes, seeds {list(cfg.seeds)}): a smoke test of the "
-                  "pipeline. Its short metric windows make the HF share and the ranking unreliable; read the "
-                  "full board (`fsmc-gym leaderboard`) for conclusions."]
+                  "pipeline. Its short metric windows make the HF share and the ranking unreliable, and it leaves "
+                  "out the learned agents' training-seed section; read the full board (`fsmc-gym leaderboard`) "
+                  "for conclusions."]
     terms = ["score", "tracking [dec]", "chattering [dec]"]
     for scenario in ["all", *cfg.scenarios]:
         overall = scenario == "all"

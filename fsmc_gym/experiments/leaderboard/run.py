@@ -3,7 +3,8 @@
 ``run_leaderboard(config, out)`` evaluates each (agent, scenario, seed) cell not yet stored in
 ``out/cells/`` (:mod:`.cells`), in ``workers`` processes (:mod:`.jobs`), then aggregates every cell
 (:mod:`.ranking`) into ``leaderboard.md``, ``.csv``, ``.json`` (:mod:`.report`) and the plots
-(:mod:`.plots`, when matplotlib is installed).
+(:mod:`.plots`, when matplotlib is installed). The learned agents' training-seed section
+(:mod:`.seeds`) is the full board's; ``--quick`` leaves it out.
 
 * **Resuming.** Finished cells are stored as they come; a run killed at any point is resumed by the
   same command, which recomputes only the missing and the corrupt cells (a warning names each
@@ -119,7 +120,8 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         bar.close()
         rows = [done[c.key] for c in cells]
         table = aggregate(rows, cfg)
-        seeds = seeds_summary(cfg, out, executor or (LocalExecutor(workers) if workers > 1 else None))
+        # the training-seed section is the full board's: a quick run is a smoke test of the pipeline
+        seeds = [] if cfg.quick else seeds_summary(cfg, out, executor or (LocalExecutor(workers) if workers > 1 else None))
         write_outputs(out, cfg, rows, table, seeds)
         _plots(out, cfg, rows, table)
     finally:
