@@ -16,16 +16,23 @@ pytest.importorskip("stable_baselines3")
 
 
 def test_seeds_table_by_hand():
-    # 4 seeds, 2 scenarios: the pooled IQM drops floor(8/4) = 2 scores at each end
+    """4 seeds, 2 scenarios. A run's overall score is its mean over the scenarios (the board's):
+    0.3, 0.4, 0.5, 0.45. The IQM is over those 4 runs (floor(4/4) = 1 dropped at each end: 0.425),
+    not over the 8 pooled scores (0.4, a trim that mixes one run's scenario a with another's b)."""
     scores = {0: (0.1, 0.5), 1: (0.2, 0.6), 2: (0.3, 0.7), 3: (0.9, 0.0)}
     results = [{"agent": "ppo", "seed": s, "scenario": sc, "scores": [v[j]]}
                for s, v in scores.items() for j, sc in enumerate(("a", "b"))]
     table = {e["scenario"]: e for e in board_seeds.seeds_table(results, ("a", "b"), {"ppo": 2})}
-    assert table["all"]["iqm"] == pytest.approx(np.mean([0.2, 0.3, 0.5, 0.6]))
+    runs = [0.3, 0.4, 0.5, 0.45]
+    assert list(table["all"]["per_seed"].values()) == pytest.approx(runs)
+    assert table["all"]["iqm"] == pytest.approx(0.425)
+    assert table["all"]["mean"] == pytest.approx(np.mean(runs))
+    assert table["all"]["mean_ci"] == pytest.approx(3.182446305284 * np.std(runs, ddof=1) / 2, rel=1e-9)
     assert table["a"]["iqm"] == pytest.approx(np.mean([0.2, 0.3]))  # drops 0.1 and 0.9
     assert table["all"]["default_seed"] == 2 and table["a"]["seeds"] == [0, 1, 2, 3]
     for e in table.values():
         assert e["ci_low"] <= e["iqm"] <= e["ci_high"]
+        assert min(e["per_seed"].values()) <= e["iqm"] <= max(e["per_seed"].values())
 
 
 def test_copies_of_one_model_as_fake_seeds_agree_and_resume(tmp_path):
