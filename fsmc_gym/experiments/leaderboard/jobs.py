@@ -49,6 +49,8 @@ __all__ = ["LATENCY_STEPS", "AgentSlices", "Job", "Timed", "interrupts_as_keyboa
 
 LATENCY_STEPS = 500
 """Steps of a single-env episode on which an agent's compute time per action (one observation) is timed."""
+QUICK_LATENCY_STEPS = 100
+"""The same on ``--quick`` (a smoke test: the median of 100 predicts; the timing was a quarter of its cells' time)."""
 PARENT_POLL_SECONDS = 0.5
 """How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
 _PR_SET_PDEATHSIG = 1
@@ -110,9 +112,9 @@ class Timed:
         return out
 
 
-def predict_latency_us(agent_name: str, sc: Scenario, seed: int) -> float:
-    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode."""
-    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=LATENCY_STEPS * sc.control_period))
+def predict_latency_us(agent_name: str, sc: Scenario, seed: int, steps: int = LATENCY_STEPS) -> float:
+    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode of ``steps``."""
+    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=steps * sc.control_period))
     timed = Timed(agents.make(agent_name, env))
     run_episode(timed, env, seed=seed)
     return 1e6 * float(np.median(timed.seconds))
@@ -154,7 +156,8 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
             policy = policies.setdefault(c.agent, agents.make(c.agent, env))
             records.append(run_episode(policy, env, seed=c.seed, cutoff_hz=cfg.cutoff_hz))
     wall = (time.perf_counter() - start) / len(order)
-    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed) for agent in job.agents}
+    steps = QUICK_LATENCY_STEPS if cfg.quick else LATENCY_STEPS
+    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed, steps) for agent in job.agents}
     store = CellStore(cells_dir, cfg.seeds[0])
     rows = []
     for cell, rec in zip(order, records):
