@@ -41,5 +41,5 @@ def test_leaderboard_notebook_executes(tmp_path, monkeypatch):
     run_leaderboard(config, tmp_path / "lb", progress=False)
     nb = execute("leaderboard.ipynb", monkeypatch, FSMC_LEADERBOARD=tmp_path / "lb")
     text = outputs(nb)
-    assert "fsmc" in text and "Ranking: by score" in text and "Sensitivity" in text
+    assert "fsmc" in text and "Ranking: by score" in text and "Intervals on the overall row" in text
     assert (tmp_path / "lb" / "pareto_paper.png").is_file()

@@ -194,9 +194,9 @@ for e in best:
           f"{len(e['pareto_in'])}/{e['scenarios']} scenarios")"""),
 ("md", """## Ranking rule
 
-The ranking sentence and the sensitivity line, as printed on the board:"""),
+The ranking sentence, what the intervals mean and the rank against the chattering weight, as printed on the board:"""),
 ("code", """md = (OUT / "leaderboard.md").read_text().splitlines()
-display(Markdown("\\n\\n".join(l for l in md if l.startswith(("Ranking:", "Sensitivity", "**Split")))))"""),
+display(Markdown("\\n\\n".join(l for l in md if l.startswith(("Ranking:", "Intervals", "Rank against", "**Split")))))"""),
 ("md", "## Pareto fronts: tracking error against the chattering measure, per scenario"),
 ("code", """for png in sorted(OUT.glob("pareto_*.png")):
     display(Image(str(png)))"""),

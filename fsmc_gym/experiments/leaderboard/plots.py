@@ -31,9 +31,10 @@ def plot_rank_vs_weight(out: Path, cfg: LeaderboardConfig, rows: list[dict]) -> 
     board = ranks_by_weight(rows, [cfg.chattering_weight], cfg.dac_bits)[float(cfg.chattering_weight)]
     agents = sorted(board, key=board.get)
     fig, ax = plt.subplots(figsize=(8, 5))
-    for agent in agents:
+    colors = plt.get_cmap("tab20").colors
+    for i, agent in enumerate(agents):  # 20 colours and two dash styles: no two agents drawn alike
         ys = [ranks[w][agent] for w in weights]
-        ax.step(weights, ys, where="mid", lw=1.2, label=agent)
+        ax.step(weights, ys, where="mid", lw=1.4, color=colors[i % 20], ls="-" if i % 2 == 0 else "--", label=agent)
         ax.annotate(agent, (weights[-1], ys[-1]), textcoords="offset points", xytext=(4, 0), fontsize=7, va="center")
     ax.axvline(cfg.chattering_weight, color="k", ls="--", lw=0.8, label=f"board (w = {cfg.chattering_weight:g})")
     ax.set_xscale("symlog", linthresh=1.0)
