@@ -39,12 +39,13 @@ def test_quick_leaderboard_writes_every_output(tmp_path):
     # paper is deterministic: one seed; randomized: the quick section's two seeds
     assert summary["computed"] == 2 * 1 + 2 * 2 and summary["reused"] == 0
     for name in ("leaderboard.md", "leaderboard.csv", "leaderboard.json", "error_vs_chattering.png",
-                 "traces_paper.png", "traces_randomized.png"):
+                 "traces_paper.png", "traces_randomized.png", "rank_vs_chattering_weight.png"):
         assert (out / name).stat().st_size > 0, name
     data = json.loads((out / "leaderboard.json").read_text())
     assert data["version"] and len(data["config_hash"]) == 16
     md = (out / "leaderboard.md").read_text()
     assert "| 1 | fsmc |" in md  # the fuzzy SMC tracks better than ctc and neither chatters
+    assert "| rank 90 % | to next |" in md and "| w = 10 (board) |" in md   # the intervals and the weight table
     entries = [e for e in data["table"] if e["scenario"] == "randomized"]
     assert {e["episodes"] for e in entries} == {2}
 

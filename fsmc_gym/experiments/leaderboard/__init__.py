@@ -6,7 +6,9 @@ module         holds
 ``config``     the suite (``configs/leaderboard.yaml``) as a typed frozen dataclass, validated
 ``cells``      the (agent, scenario, seed) cells, their keys (fingerprints) and their checked storage
 ``jobs``       the cells of one (agent, scenario) run at once; worker processes; signals
+``score``      the score: decades of tracking error minus the floored HF torque per torque limit
 ``ranking``    aggregation over seeds and scenarios, Student t intervals, the ranking rule
+``intervals``  the overall row's paired bootstrap: score CIs, rank intervals, ties
 ``report``     ``leaderboard.md``, ``.csv``, ``.json``
 ``plots``      the figures (matplotlib)
 ``run``        :func:`run_leaderboard`: lock the folder, compute the missing cells, write the board
