@@ -98,7 +98,8 @@ def test_leaderboard_notebook_reads_the_json_only_and_recomputes_the_ranking(tmp
     assert "split 'custom'" in text and "paper, randomized" in text
     assert "| 1 | fsmc |" in text and "| 2 | ctc |" in text  # the ranked headline
     assert text.count("recomputed") == 2  # the ranking recomputed from the cells, asserted equal in the notebook
-    assert "ranking at the env's weight: ['fsmc', 'ctc']" in text
+    assert "ranking at the board's weight: ['fsmc', 'ctc']" in text
+    assert "| 95 % CI | rank 90 % | to next |" in text  # the overall row's bootstrap intervals
     assert images(nb) == 2
 
 

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 import textwrap
@@ -77,12 +78,14 @@ def test_own_agent_from_its_folder_appears_on_a_quick_board_with_its_gains(user_
     assert done.returncode == 0, done.stderr
     md = (out / "leaderboard.md").read_text()
     assert f"| {SPEC} | 1 |" in md  # in the All table and in the paper table: n = 1 episode
-    assert md.count(f"| {SPEC} |") == 2
+    assert md.count(f"| {SPEC} |") == 3  # and in the table of the rank against the chattering weight
     data = json.loads((out / "leaderboard.json").read_text())
     assert SPEC in data["config"]["agents"] and data["config"]["agent_gains"] == {SPEC: {"kp": 2000.0, "kd": 90.0}}
     mine = [e for e in data["table"] if e["agent"] == SPEC]
     assert {e["scenario"] for e in mine} == {"all", "paper"}
-    assert all(0.0 < e["score"] <= 1.0 and e["rmse"] < 0.02 for e in mine)  # it tracks (a PD, not a broken agent)
+    # it tracks (a PD, not a broken agent): under 20 mm, i.e. above -log10(20 mm / 1 mm) decades, and smoothly
+    assert all(e["rmse"] < 0.02 and e["tracking_decades"] > -math.log10(20.0) and e["chattering_decades"] < 0.01
+               and abs(e["score"] - (e["tracking_decades"] - e["chattering_decades"])) < 1e-12 for e in mine)
     assert f">{SPEC}</td>" in (out / "leaderboard.html").read_text()
 
 

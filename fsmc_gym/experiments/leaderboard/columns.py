@@ -15,12 +15,14 @@ __all__ = ["BoardColumn", "finite"]
 @dataclass(frozen=True)
 class BoardColumn:
     """``text(entry)`` is a cell as shown; ``key(entry)`` what the HTML page sorts it by (a number,
-    ``None`` for no value, sorted last, or a string); ``unit`` the display unit the header names."""
+    ``None`` for no value, sorted last, or a string); ``unit`` the display unit the header names;
+    ``overall_only``: shown on the overall (``"all"``) table only (the bootstrap intervals' columns)."""
 
     header: str
     text: Callable[[dict], str]
     key: Callable[[dict], Any]
     unit: str = ""
+    overall_only: bool = False
 
     def cell(self, entry: dict) -> tuple[str, Any]:
         """``(text, sort key)`` of one entry."""

@@ -49,6 +49,8 @@ __all__ = ["LATENCY_STEPS", "AgentSlices", "Job", "Timed", "interrupts_as_keyboa
 
 LATENCY_STEPS = 500
 """Steps of a single-env episode on which an agent's compute time per action (one observation) is timed."""
+QUICK_LATENCY_STEPS = 100
+"""The same on ``--quick`` (a smoke test: the median of 100 predicts; the timing was a quarter of its cells' time)."""
 PARENT_POLL_SECONDS = 0.5
 """How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
 _PR_SET_PDEATHSIG = 1
@@ -110,10 +112,11 @@ class Timed:
         return out
 
 
-def predict_latency_us(agent_name: str, sc: Scenario, seed: int, gains: dict | None = None) -> float:
-    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode
+def predict_latency_us(agent_name: str, sc: Scenario, seed: int, gains: dict | None = None,
+                       steps: int = LATENCY_STEPS) -> float:
+    """Median time [µs] of one ``predict`` on one observation, over a short single-env episode of ``steps``
     (the agent built with ``gains``, the board's keyword arguments for it)."""
-    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=LATENCY_STEPS * sc.control_period))
+    env = gym.make("TaskSpaceTwoLink-v0", scenario=sc.replace(horizon=steps * sc.control_period))
     timed = Timed(agents.make(agent_name, env, **(gains or {})))
     run_episode(timed, env, seed=seed)
     return 1e6 * float(np.median(timed.seconds))
@@ -156,7 +159,8 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
                 built[c.agent] = cfg.make_agent(c.agent, env)
             records.append(run_episode(built[c.agent], env, seed=c.seed, cutoff_hz=cfg.cutoff_hz))
     wall = (time.perf_counter() - start) / len(order)
-    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed, cfg.agent_gains.get(agent))
+    steps = QUICK_LATENCY_STEPS if cfg.quick else LATENCY_STEPS
+    latency = {agent: predict_latency_us(agent, sc, job.cells[0].seed, cfg.agent_gains.get(agent), steps)
                for agent in job.agents}
     store = CellStore(cells_dir, cfg.seeds[0])
     rows = []
