@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from fsmc_gym.experiments.leaderboard import load_config, run_leaderboard
-from fsmc_gym.experiments.leaderboard.report import BOARD_COLUMNS
+from fsmc_gym.experiments.leaderboard.report import BOARD_COLUMNS, board_columns
 from fsmc_gym.experiments.leaderboard.webpage import PAGE_NAME, page, write_page
 
 BOARD = {"agents": ["ctc", "smc", "fsmc"], "scenarios": ["paper", "measurement_noise"], "seeds": [0, 1],
@@ -51,10 +51,20 @@ def test_the_page_holds_every_table_with_intervals_and_links_to_existing_traces(
     for scenario in BOARD["scenarios"]:
         assert f'id="scenario-{scenario}"' in text
     agent_at = [c.header for c in BOARD_COLUMNS].index("agent")
-    for table in re.findall(r'<table class="board">(.*?)</table>', text, re.S):
+    tables = re.findall(r'<table class="board">(.*?)</table>', text, re.S)
+    for table in tables:
         body = table[table.index("<tbody>"):]
         agents = [re.findall(r"<td[^>]*>(.*?)</td>", row)[agent_at] for row in re.findall(r"<tr>(.*?)</tr>", body)]
         assert sorted(agents) == sorted(BOARD["agents"])
+    # the overall table alone has the bootstrap's columns, the same as the markdown's (one definition)
+    md = (out / "leaderboard.md").read_text()
+    for scenario, table in zip(["all", *BOARD["scenarios"]], tables):
+        headers = [c.header for c in board_columns(scenario)]
+        assert re.findall(r"<th data-type=\"\w+\">([^<]*)", table) == [*headers, "trace"][:len(headers) + (scenario != "all")]
+        assert "| " + " | ".join(headers) + " |" in md
+    assert "95 % CI" in tables[0] and "to next" in tables[0] and "to next" not in tables[1]
+    weights = re.search(r'<table class="board weights">(.*?)</table>', text, re.S).group(1)
+    assert "w = 10 (board)" in weights and weights.count("<tr>") == 1 + len(BOARD["agents"])
     noisy = text[text.index('id="scenario-measurement_noise"'):]
     assert re.search(r'<td data-sort="[^"]+">[0-9.e+-]+ ± [0-9.e+-]+</td>', noisy)  # two seeds: intervals
     links = re.findall(r'<a href="(cells/[0-9a-f]{16}\.npz)">', text)
@@ -118,8 +128,10 @@ def _tiny_config(tmp_path: Path) -> Path:
 
 def _entry(scenario: str, agent: str, rank: int, rmse: float) -> dict:
     metrics = {m: 1.0 for m in ("max_abs_error", "hf_torque_rms", "torque_tv_rate_1", "torque_tv_rate_2",
-                                "hf_power_share_1", "hf_power_share_2", "saturated_share", "predict_us", "score")}
+                                "hf_power_share_1", "hf_power_share_2", "saturated_share", "predict_us", "score",
+                                "tracking_decades", "chattering_decades", "hf_scored")}
     return {"scenario": scenario, "agent": agent, "rank": rank, "episodes": 1, "terminated": 0, "rmse": rmse,
+            "hf_floor": 0.046,
             **metrics, **{m + "_ci": 0.0 for m in (*metrics, "rmse")}, "dominated_by": [], "pareto_in": [],
             "chatters": False, "chatters_in": [], "scenarios": 1}
 

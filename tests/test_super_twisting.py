@@ -15,6 +15,7 @@ from agents.super_twisting import SuperTwistingSMC, moreno_osorio_k2, reaching_t
 from fsmc_gym import Scenario, make_env
 from fsmc_gym.chattering import high_frequency_rms
 from fsmc_gym.evaluation import run_episode, run_episodes
+from fsmc_gym.metrics import settle_window
 from fsmc_gym.observation import OBS_SLICES
 
 # ------------------------------------------------------------------ the scalar plant s' = u + d(t)
@@ -160,7 +161,7 @@ def paper_runs():
         agent = agents.make(name, env)
         rec = run_episode(agent, env, seed=0)
         dt = env.unwrapped.dt
-        hf = max(high_frequency_rms(rec.torque[:, j], dt, 10.0) for j in range(2))
+        hf = max(high_frequency_rms(rec.torque[settle_window(rec.t, 1.0), j], dt, 10.0) for j in range(2))
         out[name] = (rec, hf, agent)
     return out
 

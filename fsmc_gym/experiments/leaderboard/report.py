@@ -15,28 +15,36 @@ import fsmc_gym
 from fsmc_gym.experiments.leaderboard.cells import agent_key, atomic_write_bytes, stable_hash
 from fsmc_gym.experiments.leaderboard.columns import BoardColumn, finite
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
-from fsmc_gym.experiments.leaderboard.ranking import RANKED_METRICS, SCORED, sensitivity
+from fsmc_gym.experiments.leaderboard.intervals import BOOTSTRAP_REPS
+from fsmc_gym.experiments.leaderboard.ranking import INTERVAL_KEYS, RANKED_METRICS, SCORED, WEIGHT_GRID, \
+    ranks_by_weight
+from fsmc_gym.experiments.leaderboard.score import REFERENCE_ERROR, resolution_floor
 from fsmc_gym.experiments.leaderboard.seeds import seeds_markdown
 from fsmc_gym.files import json_default
 from fsmc_gym.metrics import METRICS
 from fsmc_gym.scenario import resolve_scenario_path
 from fsmc_gym.tables import format_value, markdown_table
 
-__all__ = ["BOARD_COLUMNS", "HF_FLOOR", "RANKING_RULE", "TABLE_METRICS", "board_stamp", "config_hash",
-           "introduction", "markdown", "table_title", "write_outputs"]
+__all__ = ["BOARD_COLUMNS", "RANKING_RULE", "TABLE_METRICS", "WEIGHT_TABLE_INTRO", "board_columns", "board_stamp",
+           "config_hash", "introduction", "markdown", "table_title", "weight_columns", "weight_entries",
+           "weight_table", "write_outputs"]
 
 TABLE_METRICS = ("rmse", "max_abs_error", "hf_torque_rms", "torque_tv_rate_1", "torque_tv_rate_2",
                  "hf_power_share_1", "hf_power_share_2", "saturated_share", "predict_us")
 """The registered metrics in the markdown tables after the score, in this order (labels and scales from
 the registry): tracking, the chattering measure in N m (primary), then TV rate and HF share (secondary)."""
 CSV_KEYS = ("scenario", "rank", "agent", "episodes", "terminated", "dominated_by", "pareto_in", "chatters",
-            "chatters_in")
+            "chatters_in", "hf_floor", *INTERVAL_KEYS)
 RANKING_RULE = ("Ranking: by score, highest first -- the mean over the {split} split's scenarios of each scenario's "
-                "mean (over its seeds) per-step score, every scenario weighted equally; the per-step score is the "
-                "env's reward without shaping: tracking term exp(-|e|/{error_scale:g} mm) minus {w_c:g} x the "
-                "chattering term tanh(|du|/{rate_scale:g} N m); a terminated episode scores its missing steps as the "
-                "worst step (-{w_c:g}) and pays the env's termination penalty ({penalty:g}) spread over the window. "
-                "Ties by name. No flag or threshold decides a rank.")
+                "mean (over its seeds) episode score, every scenario weighted equally. An episode's score is "
+                "**tracking - chattering**, both in decades of tracking error: tracking = -log10(RMSE / {ref:g} mm) "
+                "(the RMSE column: 2 = 10 µm, 1 = 100 µm, 0 = 1 mm); chattering = {w:g} x HF torque / torque limit "
+                "(the HF torque column, floored at the resolution, over the {limit:g} N m limit). So an HF torque of "
+                "{tenth:g} N m (10 % of the limit) costs {tenth_cost:g} decade(s) of tracking -- the same as tracking "
+                "{factor:g} times worse --, {hundredth:g} N m costs {hundredth_cost:g} and a value below resolution "
+                "nothing that tells agents apart. A terminated episode's missing steps count at the termination "
+                "bound ({bound:g} m) in its RMSE. Ties by name. No flag or threshold decides a rank; whether a rank "
+                "is resolved is what the intervals say (\"to next\").")
 
 
 def config_hash(cfg: LeaderboardConfig) -> str:
@@ -49,24 +57,48 @@ def config_hash(cfg: LeaderboardConfig) -> str:
     return stable_hash(parts)
 
 
-HF_FLOOR = 1e-12
-"""Chattering measures below this [N m] are drawn at it in the plots (a log axis has no zero)."""
-
-
 def _mean_cell(entry: dict, name: str) -> str:
-    """``mean ± half-width`` in the metric's display unit (``n/a`` when there is no value)."""
+    """``mean ± half-width`` in the metric's display unit (``n/a`` when there is no value; the HF
+    torque below the resolution floor reads ``below resolution``)."""
     v, ci = entry[name], entry[name + "_ci"]
     if not math.isfinite(v):
         return "n/a"
+    if name == "hf_torque_rms" and v < entry["hf_floor"]:
+        return "below resolution"
     k = METRICS[name].scale()
     return f"{format_value(v, k, 4)} ± {format_value(ci, k, 2)}" if ci else format_value(v, k, 4)
 
 
-def _score_cell(entry: dict) -> str:
-    v, ci = entry["score"], entry["score_ci"]
+def _score_cell(entry: dict, name: str = "score") -> str:
+    v, ci = entry[name], entry[name + "_ci"]
     if not math.isfinite(v):
         return "n/a"
-    return f"{v:.4f} ± {ci:.2g}" if ci else f"{v:.4f}"
+    return f"{v:.3f} ± {ci:.2g}" if ci else f"{v:.3f}"
+
+
+def _has_intervals(entry: dict) -> bool:
+    return entry.get("ci_low") is not None
+
+
+def _ci_cell(entry: dict) -> str:
+    """The overall row's ``95 % CI`` of the score (:mod:`.intervals`)."""
+    return f"[{entry['ci_low']:.3f}, {entry['ci_high']:.3f}]" if _has_intervals(entry) else "n/a"
+
+
+def _rank_interval_cell(entry: dict) -> str:
+    """The overall row's ``rank 90 %``: the 5th-95th percentile of its bootstrap rank."""
+    return f"[{entry['rank_low']}, {entry['rank_high']}]" if _has_intervals(entry) else "n/a"
+
+
+def _to_next_cell(entry: dict) -> str:
+    """The overall row's ``to next``: the difference to the agent ranked next below, ``tie`` when its
+    95 % interval includes 0."""
+    if not _has_intervals(entry):
+        return "n/a"
+    if entry.get("next") is None:
+        return "(last)"
+    diff = f"{entry['diff']:+.3f} [{entry['diff_low']:+.3f}, {entry['diff_high']:+.3f}]"
+    return f"tie with {entry['next']} ({diff})" if entry["tie"] else f"above {entry['next']} ({diff})"
 
 
 def _chatter_cell(entry: dict) -> str:
@@ -95,13 +127,26 @@ BOARD_COLUMNS: tuple[BoardColumn, ...] = (
     BoardColumn("agent", _agent_cell, lambda e: e["agent"]),
     BoardColumn("n", lambda e: str(e["episodes"]), lambda e: e["episodes"]),
     BoardColumn("score", _score_cell, lambda e: finite(e["score"])),
+    BoardColumn("95 % CI", _ci_cell, lambda e: finite(e.get("ci_low")), overall_only=True),
+    BoardColumn("rank 90 %", _rank_interval_cell, lambda e: finite(e.get("rank_low")), overall_only=True),
+    BoardColumn("to next", _to_next_cell, lambda e: finite(e.get("diff")), overall_only=True),
+    BoardColumn("tracking [dec]", lambda e: _score_cell(e, "tracking_decades"),
+                lambda e: finite(e["tracking_decades"])),
+    BoardColumn("chattering [dec]", lambda e: _score_cell(e, "chattering_decades"),
+                lambda e: finite(e["chattering_decades"])),
     *(_metric_column(m) for m in TABLE_METRICS),
     BoardColumn("Pareto", _pareto_cell,  # scenario: how many dominate it; all: in how many fronts
                 lambda e: len(e["pareto_in"]) if e["scenario"] == "all" else len(e["dominated_by"])),
     BoardColumn("HF flag", _chatter_cell,
                 lambda e: len(e["chatters_in"]) if e["scenario"] == "all" else int(bool(e["chatters"]))),
 )
-"""The columns of every table of the board (``leaderboard.md`` and ``leaderboard.html``), in order."""
+"""The columns of every table of the board (``leaderboard.md`` and ``leaderboard.html``), in order; the
+``overall_only`` ones on the overall table alone (:func:`board_columns`)."""
+
+
+def board_columns(scenario: str) -> tuple[BoardColumn, ...]:
+    """The columns of the table of ``scenario`` (``"all"``: the overall table, with its intervals)."""
+    return tuple(c for c in BOARD_COLUMNS if scenario == "all" or not c.overall_only)
 
 
 def board_stamp(cfg: LeaderboardConfig) -> dict:
@@ -114,27 +159,49 @@ def table_title(cfg: LeaderboardConfig, scenario: str) -> str:
     return f"All {cfg.split} scenarios (the mean of the scenario means)" if scenario == "all" else scenario
 
 
-def sensitivity_line(rows: list[dict]) -> str:
-    """One sentence: which overall ranks change when the chattering weight is halved or doubled."""
-    parts = []
-    for s in sensitivity(rows):
-        moved = ", ".join(f"{a} {r0} -> {r1}" for a, (r0, r1) in s["changes"].items())
-        parts.append(f"x{s['factor']:g}: {moved or 'no rank changes'}")
-    return "Sensitivity (chattering weight halved / doubled): " + "; ".join(parts) + "."
+WEIGHT_TABLE_INTRO = ("Rank against the chattering weight w (decades of tracking error per torque limit of HF torque; "
+                      "figure `rank_vs_chattering_weight.png`):")
 
 
-def _reward_of(cfg: LeaderboardConfig) -> dict:
-    """The reward scales of the suite's first scenario (the board states them; every shipped scenario
-    uses the defaults)."""
-    rw = cfg.scenario(cfg.scenarios[0]).reward
-    return {"error_scale": 1e3 * rw.error_scale, "rate_scale": rw.torque_rate_scale, "w_c": rw.chattering_weight,
-            "penalty": rw.termination_penalty}
+def weight_entries(rows: list[dict], cfg: LeaderboardConfig, weights=WEIGHT_GRID) -> list[dict]:
+    """Per agent (in the board's order), its overall rank at each chattering weight of ``weights``
+    (``{"agent", "ranks": {w: rank}}``; the board's ``rank_vs_chattering_weight.png`` draws the same numbers)."""
+    table = ranks_by_weight(rows, weights, cfg.dac_bits)
+    base = ranks_by_weight(rows, [cfg.chattering_weight], cfg.dac_bits)[float(cfg.chattering_weight)]
+    return [{"agent": agent, "ranks": {w: table[w][agent] for w in table}} for agent in sorted(base, key=base.get)]
+
+
+def weight_columns(cfg: LeaderboardConfig, weights=WEIGHT_GRID) -> tuple[BoardColumn, ...]:
+    """The columns of the rank-against-weight table (md and html): the agent, then one per weight."""
+    def rank_at(w: float) -> BoardColumn:
+        return BoardColumn(f"w = {w:g}" + (" (board)" if w == cfg.chattering_weight else ""),
+                           lambda e: str(e["ranks"][w]), lambda e: e["ranks"][w])
+    return (BoardColumn("agent", lambda e: e["agent"], lambda e: e["agent"]),
+            *(rank_at(float(w)) for w in weights))
+
+
+def weight_table(rows: list[dict], cfg: LeaderboardConfig, weights=WEIGHT_GRID) -> str:
+    """The overall rank of each agent against the chattering weight (a markdown table)."""
+    columns = weight_columns(cfg, weights)
+    return markdown_table([c.header for c in columns],
+                          [[c.text(e) for c in columns] for e in weight_entries(rows, cfg, weights)])
+
+
+def _score_rule(cfg: LeaderboardConfig) -> dict:
+    """The numbers the ranking rule states, for the suite's first scenario (every shipped scenario has
+    the same torque limit and termination bound)."""
+    sc = cfg.scenario(cfg.scenarios[0])
+    limit, w = float(max(sc.torque_limit)), cfg.chattering_weight
+    return {"ref": 1e3 * REFERENCE_ERROR, "w": w, "limit": limit, "tenth": 0.1 * limit, "tenth_cost": 0.1 * w,
+            "factor": 10 ** (0.1 * w), "hundredth": 0.01 * limit, "hundredth_cost": 0.01 * w,
+            "bound": sc.termination.max_error}
 
 
 def introduction(cfg: LeaderboardConfig, stamp: dict, rows: list[dict]) -> list[str]:
     """The paragraphs (markdown) above the tables: the stamp, the split, what the columns mean, the ranking
-    rule, the sensitivity line; ``leaderboard.md`` and ``leaderboard.html`` both print them."""
+    rule, what the overall row's intervals mean; ``leaderboard.md`` and ``leaderboard.html`` both print them."""
     unit = {name: METRICS[name].display_unit for name in ("rmse", "torque_tv_rate_1", "predict_us")}
+    floor = resolution_floor(float(max(cfg.scenario(cfg.scenarios[0]).torque_limit)), cfg.dac_bits)
     paragraphs = [
         f"fsmc-gym {stamp['version']}, configs hash `{stamp['config_hash']}`, backend `{cfg.backend}`, "
         f"horizon {cfg.horizon or 'per scenario'} s, seeds {list(cfg.seeds)}{' (quick)' if cfg.quick else ''}.",
@@ -147,32 +214,41 @@ def introduction(cfg: LeaderboardConfig, stamp: dict, rows: list[dict]) -> list[
         "Metrics after each scenario's settle window (1 s): mean ± half-width of the 95 % interval "
         f"(Student t) over episodes; the All scenarios table holds the mean of the scenario means. Max error and "
         f"RMSE in {unit['rmse']}; HF torque = chattering in N m, the norm over both joints of each joint torque's "
-        f"RMS above {cfg.cutoff_hz} Hz (Hann^3-windowed, detrended); secondary: torque total-variation rate (TV) in "
+        f"RMS above {cfg.cutoff_hz} Hz (zero-phase 4th-order Butterworth high-pass, forward and backward: every sample of the window weighted alike); secondary: torque total-variation rate (TV) in "
         f"{unit['torque_tv_rate_1']} and HF share = share of a joint torque's power above {cfg.cutoff_hz} Hz; "
+        f"HF torque below {floor:.3g} N m reads \"below resolution\": one step of a {cfg.dac_bits}-bit DAC over the "
+        "torque range, the finest torque a drive is commanded and a torque sensor of that range resolves; the score "
+        "and the Pareto fronts use max(HF torque, that floor), so nothing is ranked below it. "
         f"{unit['predict_us']}/action = median compute "
         "time of one predict on one observation (timed on the machine that ran the board, which may be shared). "
-        "Pareto = the agents that dominate this one on (RMSE, HF torque), or `front`. "
+        "Pareto = the agents that dominate this one on (RMSE, floored HF torque), or `front`. "
         f"HF flag (display only) = a joint's HF share above {cfg.chatter_share} (in how many scenarios).",
-        RANKING_RULE.format(split=cfg.split, **_reward_of(cfg)) + "\n"
+        RANKING_RULE.format(split=cfg.split, **_score_rule(cfg)) + "\n"
         "Deterministic scenarios run one seed (every seed gives the identical episode).",
-        sensitivity_line(rows),
+        f"Intervals on the overall row: a paired bootstrap ({BOOTSTRAP_REPS} resamples) over scenarios and, within "
+        "each, over its seeds -- every agent on the same resampled episodes. 95 % CI = of the overall score; rank "
+        "90 % = the 5th-95th percentile of the rank; to next = the difference to the agent ranked next below and "
+        "its 95 % interval: **tie** where that interval includes 0 (the order between the two is not resolved).",
     ]
     if cfg.quick:
         paragraphs += [f"**Quick run** ({cfg.horizon} s episodes, seeds {list(cfg.seeds)}): a smoke test of the "
-                       "pipeline. Its short metric windows make the HF share and the ranking unreliable; read the "
-                       "full board (`fsmc-gym leaderboard`) for conclusions."]
+                       "pipeline. Its short metric windows make the HF share and the ranking unreliable, and it "
+                       "leaves out the learned agents' training-seed section; read the full board "
+                       "(`fsmc-gym leaderboard`) for conclusions."]
     return paragraphs
 
 
 def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[dict]) -> str:
-    """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, one table per scenario."""
+    """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, the rank against the
+    chattering weight, one table per scenario (the overall one with its intervals)."""
     lines = ["# fsmc-gym leaderboard"]
     for paragraph in introduction(cfg, stamp, rows):
         lines += ["", paragraph]
-    headers = [c.header for c in BOARD_COLUMNS]
+    lines += ["", WEIGHT_TABLE_INTRO, "", weight_table(rows, cfg)]
     for scenario in ["all", *cfg.scenarios]:
-        body = [[c.text(e) for c in BOARD_COLUMNS] for e in table if e["scenario"] == scenario]
-        lines += ["", f"## {table_title(cfg, scenario)}", "", markdown_table(headers, body)]
+        columns = board_columns(scenario)
+        body = [[c.text(e) for c in columns] for e in table if e["scenario"] == scenario]
+        lines += ["", f"## {table_title(cfg, scenario)}", "", markdown_table([c.header for c in columns], body)]
     return "\n".join(lines) + "\n"
 
 

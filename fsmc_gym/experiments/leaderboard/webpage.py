@@ -1,16 +1,17 @@
 """``leaderboard.html``: the board as one self-contained web page that works offline.
 
 The page holds what ``leaderboard.md`` holds (the same paragraphs, the same columns and cells:
-:func:`.report.introduction`, :data:`.report.BOARD_COLUMNS`, :data:`.seeds.SEED_COLUMNS`) and adds:
+:func:`.report.introduction`, :data:`.report.BOARD_COLUMNS`, :func:`.report.weight_columns`,
+:data:`.seeds.SEED_COLUMNS`) and adds:
 
 * **sortable tables**: a click on a column header sorts the rows by that column (numbers as numbers,
   cells without a value last), a second click reverses; a small inline script, no library;
-* **hoverable Pareto plots** per scenario (RMSE against the chattering measure, both with their 95 %
-  intervals as error bars, the front joined) drawn by plotly, whose JavaScript is inlined once, so the
+* **hoverable Pareto plots** per scenario (RMSE against the chattering measure floored at the resolution,
+  ``hf_scored``, as the board ranks it, both with their 95 % intervals as error bars, the front joined) drawn by plotly, whose JavaScript is inlined once, so the
   page needs no network (plotly comes with the ``plots`` extra; without it the page has its tables and
   says which extra draws the plots);
 * **links to the traces** the board writes: each scenario's ``traces_<scenario>.png`` and
-  ``pareto_<scenario>.png`` (with matplotlib) and, per agent, the first seed's ``cells/<key>.npz``
+  ``pareto_<scenario>.png`` (with matplotlib; ``<scenario>``: :func:`fsmc_gym.resources.file_stem`) and, per agent, the first seed's ``cells/<key>.npz``
   (arrays ``t``, ``error``, ``torque``), relative to the page, so the folder can be moved or served.
 
 The module is named ``webpage`` (not ``html``) so that it never hides the standard library's ``html``.
@@ -29,9 +30,11 @@ from fsmc_gym.experiments.extras import missing, skipped
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore, atomic_write_bytes
 from fsmc_gym.experiments.leaderboard.columns import BoardColumn
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
-from fsmc_gym.experiments.leaderboard.report import BOARD_COLUMNS, HF_FLOOR, introduction, table_title
+from fsmc_gym.experiments.leaderboard.report import (WEIGHT_TABLE_INTRO, board_columns, introduction, table_title,
+                                                     weight_columns, weight_entries)
 from fsmc_gym.experiments.leaderboard.seeds import SEED_COLUMNS, SEEDS_TITLE, seeds_note
 from fsmc_gym.metrics import METRICS
+from fsmc_gym.resources import file_stem
 
 __all__ = ["PAGE_NAME", "pareto_figure", "page", "write_page"]
 
@@ -98,9 +101,10 @@ def _column_type(column: BoardColumn, entries: Sequence[dict]) -> str:
 
 
 def sortable_table(columns: Sequence[BoardColumn], entries: Sequence[dict],
-                   links: Sequence[str | None] | None = None) -> str:
+                   links: Sequence[str | None] | None = None, classes: str = "board") -> str:
     """A ``<table class="board">`` of ``entries`` by ``columns``; each cell carries its sort key
-    (``data-sort``), each header its type; ``links``: per entry an href for a last "trace" column."""
+    (``data-sort``), each header its type; ``links``: per entry an href for a last "trace" column;
+    ``classes``: the table's classes (``board`` among them: the sort script sorts those)."""
     head = []
     for c in columns:
         unit = f'<br><span class="unit">[{html.escape(c.unit)}]</span>' if c.unit else ""
@@ -118,16 +122,18 @@ def sortable_table(columns: Sequence[BoardColumn], entries: Sequence[dict],
             cells.append(f'<td data-sort="{html.escape(href or "")}">'
                          + (f'<a href="{html.escape(href)}">npz</a>' if href else "-") + "</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
-    return ('<table class="board">\n<thead><tr>' + "".join(head) + "</tr></thead>\n<tbody>\n"
+    return (f'<table class="{classes}">\n<thead><tr>' + "".join(head) + "</tr></thead>\n<tbody>\n"
             + "\n".join(body) + "\n</tbody>\n</table>")
 
 
 def pareto_figure(cfg: LeaderboardConfig, entries: Sequence[dict], scenario: str) -> dict | None:
     """The plotly figure (a plain dict) of RMSE against the chattering measure of one table's entries,
-    with their 95 % intervals, the front joined (per scenario); ``None`` when no entry has both values."""
+    with their 95 % intervals, the front joined (per scenario); the chattering axis is the floored HF torque
+    (``hf_scored``: below the resolution floor, drawn at it) as the board ranks it; ``None`` when no entry
+    has both values."""
     rmse, hf = METRICS["rmse"], METRICS["hf_torque_rms"]
     k = rmse.scale()
-    points = [e for e in entries if math.isfinite(e["rmse"]) and math.isfinite(e["hf_torque_rms"])]
+    points = [e for e in entries if math.isfinite(e["rmse"]) and math.isfinite(e["hf_scored"])]
     if not points:
         return None
     per_scenario = scenario != "all"
@@ -135,27 +141,29 @@ def pareto_figure(cfg: LeaderboardConfig, entries: Sequence[dict], scenario: str
     def trace(group: list[dict], name: str, symbol: str) -> dict:
         hover = [f"<b>{html.escape(e['agent'])}</b> (rank {e['rank']})<br>score {e['score']:.4f} ± {e['score_ci']:.2g}"
                  f"<br>RMSE {e['rmse'] * k:.4g} ± {e['rmse_ci'] * k:.2g} {rmse.display_unit}"
-                 f"<br>HF torque {e['hf_torque_rms']:.4g} ± {e['hf_torque_rms_ci']:.2g} {hf.display_unit}"
+                 + (f"<br>HF torque {e['hf_torque_rms']:.4g} ± {e['hf_torque_rms_ci']:.2g} {hf.display_unit}"
+                    if e["hf_torque_rms"] >= e["hf_floor"] else
+                    f"<br>HF torque below resolution ({e['hf_floor']:.3g} {hf.display_unit})")
                  for e in group]
         return {"type": "scatter", "mode": "markers+text", "name": name, "text": [e["agent"] for e in group],
                 "textposition": "top right", "customdata": hover, "hovertemplate": "%{customdata}<extra></extra>",
-                "x": [max(e["hf_torque_rms"], HF_FLOOR) for e in group], "y": [e["rmse"] * k for e in group],
+                "x": [e["hf_scored"] for e in group], "y": [e["rmse"] * k for e in group],
                 "error_x": {"type": "data", "array": [e["hf_torque_rms_ci"] for e in group], "thickness": 1},
                 "error_y": {"type": "data", "array": [e["rmse_ci"] * k for e in group], "thickness": 1},
                 "marker": {"size": 10, "symbol": symbol}}
 
     if per_scenario:
-        front = sorted((e for e in points if not e["dominated_by"]), key=lambda e: e["hf_torque_rms"])
+        front = sorted((e for e in points if not e["dominated_by"]), key=lambda e: (e["hf_scored"], e["rmse"]))
         dominated = [e for e in points if e["dominated_by"]]
         data = [trace(front, "Pareto front", "circle"), *([trace(dominated, "dominated", "x")] if dominated else []),
                 {"type": "scatter", "mode": "lines", "name": "front", "line": {"shape": "hv", "color": "#444",
                                                                                "width": 1}, "hoverinfo": "skip",
-                 "x": [max(e["hf_torque_rms"], HF_FLOOR) for e in front], "y": [e["rmse"] * k for e in front]}]
+                 "x": [e["hf_scored"] for e in front], "y": [e["rmse"] * k for e in front]}]
     else:
         data = [trace(points, "mean of the scenario means", "circle")]
     title = f"{scenario}: tracking against chattering" if per_scenario else "all scenarios: tracking against chattering"
     layout = {"title": {"text": title}, "height": 460, "margin": {"l": 70, "r": 20, "t": 50, "b": 60},
-              "xaxis": {"type": "log", "title": {"text": f"chattering: {hf.header()} (> {cfg.cutoff_hz} Hz)"}},
+              "xaxis": {"type": "log", "title": {"text": f"chattering: {hf.header()} (> {cfg.cutoff_hz} Hz, floored)"}},
               "yaxis": {"type": "log", "title": {"text": rmse.header()}}, "hovermode": "closest"}
     return {"data": data, "layout": layout}
 
@@ -196,7 +204,8 @@ def _trace_links(out: Path, cfg: LeaderboardConfig, rows: Sequence[dict], scenar
 
 
 def _figure_links(out: Path, scenario: str) -> str:
-    names = [n for n in (f"pareto_{scenario}.png", f"traces_{scenario}.png") if (out / n).is_file()]
+    stem = file_stem(scenario)
+    names = [n for n in (f"pareto_{stem}.png", f"traces_{stem}.png") if (out / n).is_file()]
     if not names:
         return ""
     return '<p class="note">Figures: ' + ", ".join(f'<a href="{html.escape(n)}">{html.escape(n)}</a>'
@@ -222,12 +231,14 @@ def page(out: Path, cfg: LeaderboardConfig, rows: Sequence[dict], table: Sequenc
     parts.append('<p class="note">Click a column header to sort by it (again to reverse); hover a point of a plot '
                  "for its values and intervals. The trace column links the first seed's episode arrays "
                  "(numpy .npz: t, error, torque).</p>")
+    parts += [f"<p>{_inline_markdown(WEIGHT_TABLE_INTRO)}</p>",
+              sortable_table(weight_columns(cfg), weight_entries(list(rows), cfg), classes="board weights")]
     for scenario in sections:
         entries = [e for e in table if e["scenario"] == scenario]
         links = None if scenario == "all" else _trace_links(out, cfg, rows, scenario, entries)
         parts += [f'<section id="{_anchor(scenario)}">', f"<h2>{html.escape(table_title(cfg, scenario))}</h2>",
                   _figure_links(out, scenario) if scenario != "all" else "",
-                  sortable_table(BOARD_COLUMNS, entries, links),
+                  sortable_table(board_columns(scenario), entries, links),
                   plots.html(pareto_figure(cfg, entries, scenario)), "</section>"]
     if seeds:
         parts += ['<section id="learned-seeds">', f"<h2>{SEEDS_TITLE}</h2>",
