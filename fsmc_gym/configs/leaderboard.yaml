@@ -11,12 +11,13 @@ splits:
     seeds: [0, 999]
   validation:   # never a test scenario (fsmc_gym/splits.py): not `paper`; the val_* build on validation_hardware
     scenarios: [validation, randomized, val_step_disturbance, val_band_disturbance, val_circle_fast,
-                val_near_singularity, val_control_period_2ms, val_stress]
+                val_near_singularity, val_control_period_2ms, val_stress, val_friction, val_payload]
     seeds: [1000, 1999]
   test:         # paper: the paper's clean case; every other one builds on hardware.yaml (noise, 3 ms lag)
     scenarios: [paper, circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point,
                 disturbance_shift, no_disturbance, heavy_disturbance, arm_beyond, control_period_2ms,
-                heavy_noise, actuator_lag, step_disturbance, band_disturbance, near_singularity, stress]
+                heavy_noise, actuator_lag, step_disturbance, band_disturbance, near_singularity, stress,
+                friction, payload]
     seeds: [2000, 2999]
 episodes: 5            # seeds per stochastic scenario: the first 5 of the split's range
 backend: analytic

@@ -8,5 +8,7 @@ sensors:
   task_space: camera
   x: 0.00015
   dx: 0.015
+  encoder_counts: 32768
 actuators:
   lag: 0.004
+  torque_resolution: 0.0916
