@@ -23,9 +23,12 @@ import agents
 from fsmc_gym.evaluation import run_episode
 from fsmc_gym.experiments.animation import render_episode
 from fsmc_gym.experiments.executors import EXECUTORS, make_executor
+from fsmc_gym.experiments.extras import MissingExtra, require
 from fsmc_gym.experiments.leaderboard import DEFAULT_CONFIG, LeaderboardInterrupted, run_leaderboard
 from fsmc_gym.experiments.reproduction import reproduce
+from fsmc_gym.experiments.tuning import TUNING_DIR
 from fsmc_gym.metrics import METRICS, require_metric_window
+from fsmc_gym.resources import AGENT_CONFIG_DIR
 from fsmc_gym.tables import Column, rows_table
 
 EVAL_METRICS = ("max_abs_error_x", "max_abs_error_y", "rmse", "hf_torque_rms_1", "hf_torque_rms_2",
@@ -87,6 +90,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
+    require("stable_baselines3", "rl", "fsmc-gym train")
     # Deferred on purpose: training imports stable-baselines3 and torch (seconds).
     from fsmc_gym.experiments.training import TrainingInterrupted, check_out_folder, local_executor, \
         resolve_config, train_from_config, train_seeds
@@ -94,6 +98,8 @@ def cmd_train(args: argparse.Namespace) -> int:
     if args.out:  # before _output_folder creates it: nothing is made inside the shipped models
         check_out_folder(Path(args.out), args.force)
     if args.seeds is not None:  # independent runs into <out>/seed-<k>/, a local process pool
+        if args.tensorboard:
+            raise CommandError("--tensorboard: give it to a single run (--seed), not to --seeds")
         if args.executor == "ray":  # the same run_job, each seed a Ray task
             # Deferred on purpose: the training module imports stable-baselines3 and torch.
             from fsmc_gym.experiments.training.seeds import run_job
@@ -106,14 +112,23 @@ def cmd_train(args: argparse.Namespace) -> int:
                               force=args.force, executor=executor)
         print(json.dumps({k: summary[k] for k in ("seeds", "best_seed", "wall_seconds")}))
         stopped = next((r["interrupted"] for r in summary["runs"] if r["interrupted"]), None)
-        return 128 + signal.Signals[stopped] if stopped else int(any(r["error"] for r in summary["runs"]))
+        failed = [r["seed"] for r in summary["runs"] if r["error"]]
+        print(f"fsmc-gym train: {len(summary['seeds'])} seeds in {summary['wall_seconds']} s into "
+              f"{Path(summary['out']) / 'seed-<k>'}; summary in {Path(summary['out']) / 'summary.md'}; best seed "
+              f"{summary['best_seed']}" + (f"; not finished: seeds {failed}" if failed else ""), file=sys.stderr)
+        return 128 + signal.Signals[stopped] if stopped else int(bool(failed))
     try:
-        train_from_config(args.algo, resolve_config(args.config), out=_output_folder(args.out) if args.out else None,
-                          timesteps=args.timesteps, seed=args.seed, progress_bar=not args.no_progress,
-                          force=args.force)
+        info = train_from_config(args.algo, resolve_config(args.config),
+                                 out=_output_folder(args.out) if args.out else None, timesteps=args.timesteps,
+                                 seed=args.seed, progress_bar=not args.no_progress, force=args.force,
+                                 tensorboard=_output_folder(args.tensorboard, "--tensorboard") if args.tensorboard
+                                 else None)
     except TrainingInterrupted as stop:  # SIGINT / SIGTERM: a loadable model was saved; one line, no traceback
         print(f"fsmc-gym train: {stop}", file=sys.stderr)
         return stop.exit_code
+    print(f"fsmc-gym train: {info['algo']}, {info['timesteps']} timesteps in {info['wall_seconds']} s; the kept "
+          f"model ({info['kept']}) is in {info['out']} (agents.make({info['algo']!r}, env, path={info['out']!r}))"
+          + (f"; TensorBoard log in {info['tensorboard']}" if info["tensorboard"] else ""), file=sys.stderr)
     return 0
 
 
@@ -137,13 +152,21 @@ def cmd_tune(args: argparse.Namespace) -> int:
     from fsmc_gym.experiments import tuning
 
     suite = tuning.validation_suite(args.episodes, args.horizon)
-    with make_executor(args.executor, workers=args.workers, address=args.ray_address) as executor:
-        summary = tuning.tune(args.agent, args.trials, storage=args.storage, study_name=args.study, suite=suite,
-                              executor=executor, parallel=args.workers if args.executor == "local" else args.parallel,
-                              seed=args.seed)
-    path = tuning.write_tuned_config(summary, command=tuning.command_line()) if args.write else None
+    target = AGENT_CONFIG_DIR if args.ship else _output_folder(args.out) if args.write else None
+    try:
+        with make_executor(args.executor, workers=args.workers, address=args.ray_address) as executor:
+            summary = tuning.tune(args.agent, args.trials, storage=args.storage, study_name=args.study, suite=suite,
+                                  executor=executor, parallel=args.workers if args.executor == "local" else args.parallel,
+                                  seed=args.seed, progress=not args.no_progress)
+    except tuning.TuningInterrupted as stop:
+        print(f"fsmc-gym tune: {stop}", file=sys.stderr)
+        return stop.exit_code
+    path = tuning.write_tuned_config(summary, target, command=tuning.command_line()) if target else None
     print(json.dumps({k: summary[k] for k in ("agent", "trials", "best_score", "best_gains", "suite_hash")}
                      | {"written": str(path) if path else None}))
+    print(f"fsmc-gym tune: {summary['added']} trials added to study {summary['study']!r} in {summary['storage']} "
+          f"({summary['trials']} complete); best validation score {summary['best_score']:.6g}; tuned gains "
+          + (f"in {path}" if path else "not written (--no-write)"), file=sys.stderr)
     return 0
 
 
@@ -184,7 +207,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("algo", choices=["ppo", "ppo-residual"])
     p.add_argument("--config", required=True, help="hyper-parameter YAML, or a shipped name: ppo, ppo-residual")
     p.add_argument("--out", default=None, help="output folder (default: a new runs/<algo>-<YYYYmmdd-HHMMSS>/)")
-    p.add_argument("--force", action="store_true", help="allow --out inside the shipped models (overwrites them)")
+    p.add_argument("--force", action="store_true",
+                   help="allow an --out that is not empty (an earlier run's outputs there are replaced; other files "
+                        "are kept) or inside the shipped models (overwrites them)")
+    p.add_argument("--tensorboard", default=None, metavar="DIR", help="write a TensorBoard log into DIR")
     p.add_argument("--timesteps", type=_positive_int, default=None, help="override n_timesteps")
     p.add_argument("--seed", type=_seed, default=None, help="override the config's seed (an integer >= 0)")
     p.add_argument("--seeds", type=_seed, nargs="+", default=None,
@@ -215,8 +241,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_seed, default=0, help="the TPE sampler's seed")
     p.add_argument("--workers", type=_positive_int, default=1, help="local: trials evaluated at once (processes)")
     p.add_argument("--parallel", type=_positive_int, default=2, help="ray: trials evaluated at once (tasks)")
-    p.add_argument("--no-write", dest="write", action="store_false",
-                   help="do not write configs/agents/<agent>-tuned.yaml")
+    p.add_argument("--out", default=str(TUNING_DIR),
+                   help=f"folder of the tuned gains, <agent>-tuned.yaml (default {TUNING_DIR})")
+    p.add_argument("--ship", action="store_true",
+                   help="write the tuned gains over the package's configs/agents/<agent>-tuned.yaml (the gains the "
+                        "board uses) instead of --out")
+    p.add_argument("--no-write", dest="write", action="store_false", help="do not write the tuned gains")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     _executor_options(p)
     p.set_defaults(func=cmd_tune)
 
@@ -265,7 +296,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ValueError, KeyError, OSError) as exc:  # OSError: a missing, unreadable or unwritable file or folder
+    except (ValueError, KeyError, OSError, MissingExtra) as exc:  # OSError: a missing, unreadable or unwritable file
         print(f"fsmc-gym {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

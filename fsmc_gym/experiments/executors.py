@@ -13,8 +13,9 @@ training seed. A job's result depends only on its arguments (seeded episodes, on
 where it runs changes nothing but the timing columns.
 
 :class:`LocalExecutor` is a pool of at most ``workers`` spawned processes (in this process when
-``workers <= 1``); with the leaderboard's ``initializer`` (:func:`~.leaderboard.jobs.worker_init`)
-its workers ignore SIGINT and die with their parent. :class:`RayExecutor` submits each job as a Ray
+``workers <= 1``). Every pool of every command is one, with one stop rule (:mod:`.stopping`): its
+workers ignore SIGINT and die with their parent, even a SIGKILLed one, and a stop ends them (or, for
+the training seeds, lets them save first). :class:`RayExecutor` submits each job as a Ray
 task (``ray.remote``, one CPU each) to the cluster at ``address`` (``--ray-address``, else the
 ``RAY_ADDRESS`` environment variable); with neither, a local Ray of ``num_cpus`` CPUs starts and is
 shut down by :meth:`close`. A Ray it did not start (a cluster, or one the caller initialized) is
@@ -25,17 +26,26 @@ executor is used.
 from __future__ import annotations
 
 import os
+import signal
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiprocessing import get_context
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
-__all__ = ["EXECUTORS", "Executor", "LocalExecutor", "RayExecutor", "make_executor", "ray_address"]
+from fsmc_gym.experiments.extras import require
+from fsmc_gym.experiments.stopping import pool_stop_signal, signal_of, worker_init
+
+__all__ = ["EXECUTORS", "Executor", "LocalExecutor", "PoolInterrupted", "RayExecutor", "make_executor",
+           "ray_address", "stop_pool"]
 
 EXECUTORS = ("local", "ray")
 """The ``--executor`` choices."""
 LOCAL_RAY_CPUS = 2
 """CPUs of the local Ray started when no address is given (this project's reference machine has two)."""
+KILL_GRACE = 3.0
+"""Seconds between the SIGTERM and the SIGKILL of a worker that is ended."""
+SAVE_GRACE = 30.0
+"""Seconds a pool that lets its workers save waits for them after a signal, before it ends them."""
 
 
 class Executor:
@@ -49,7 +59,13 @@ class Executor:
     def map(self, fn: Callable, jobs: Iterable[Sequence]) -> list:
         """The results in the order of ``jobs``."""
         indexed = [(i, fn, tuple(args)) for i, args in enumerate(jobs)]
-        out: dict[int, Any] = dict(self.imap_unordered(_indexed_call, indexed))
+        out: dict[int, Any] = {}
+        try:
+            for i, result in self.imap_unordered(_indexed_call, indexed):
+                out[i] = result
+        except PoolInterrupted as stop:
+            stop.results = out
+            raise
         return [out[i] for i in range(len(indexed))]
 
     def close(self) -> None: ...
@@ -65,17 +81,45 @@ def _indexed_call(i: int, fn: Callable, args: tuple) -> tuple[int, Any]:
     return i, fn(*args)
 
 
+class NotStarted:
+    """What a queued job of a stopping pool returns instead of running (:func:`_guarded_call`)."""
+
+
+def _guarded_call(fn: Callable, args: tuple) -> Any:
+    """``fn(*args)`` in a worker, unless its pool is stopping already (then :class:`NotStarted`)."""
+    return NotStarted() if pool_stop_signal() else fn(*args)
+
+
+class PoolInterrupted(KeyboardInterrupt):
+    """A pool that lets its workers save was stopped by ``signum``; :meth:`Executor.map` fills
+    ``results`` ({job index: result}) with the jobs that finished (saved, or done before the signal)."""
+
+    def __init__(self, signum: int, killed: int = 0) -> None:
+        self.signum, self.killed, self.results = signum, killed, {}
+        super().__init__(signal.Signals(signum).name)
+
+
 class LocalExecutor(Executor):
-    """At most ``workers`` spawned processes (``initializer(*initargs)`` at each start); in this
-    process when ``workers <= 1`` or there is one job. Stopping early (an error, a
-    :class:`KeyboardInterrupt`, the generator closed) cancels the queued jobs and ends the workers."""
+    """At most ``workers`` spawned processes (in this process when ``workers <= 1`` or there is one
+    job), each started by :func:`~.stopping.worker_init` (it dies with this process) and then by
+    ``initializer(*initargs)``.
+
+    The stop rule (:mod:`.stopping`): stopping early (a :class:`KeyboardInterrupt`, which
+    :func:`~.stopping.interrupts_as_keyboard` makes of SIGTERM too, an error, the generator closed)
+    cancels the queued jobs and ends the running workers now (SIGTERM, SIGKILL after
+    :data:`KILL_GRACE` s). With ``lets_save``, the first interrupt instead cancels the queued jobs,
+    tells the running ones through :func:`~.stopping.pool_stop_signal`, yields their results as
+    they come for at most ``grace`` s, ends whatever still runs, and raises :class:`PoolInterrupted`;
+    a second interrupt ends the workers at once."""
 
     name = "local"
 
-    def __init__(self, workers: int = 1, initializer: Callable | None = None, initargs: tuple = ()) -> None:
+    def __init__(self, workers: int = 1, initializer: Callable | None = None, initargs: tuple = (),
+                 lets_save: bool = False, grace: float = SAVE_GRACE) -> None:
         if workers < 1:
             raise ValueError(f"workers must be >= 1, got {workers}")
         self.workers, self.initializer, self.initargs = workers, initializer, initargs
+        self.lets_save, self.grace = lets_save, grace
 
     def imap_unordered(self, fn: Callable, jobs: Iterable[Sequence]) -> Iterator[Any]:
         jobs = [tuple(a) for a in jobs]
@@ -83,13 +127,35 @@ class LocalExecutor(Executor):
             for args in jobs:
                 yield fn(*args)
             return
-        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)), mp_context=get_context("spawn"),
-                                   initializer=self.initializer, initargs=self.initargs)
+        context = get_context("spawn")
+        stop_flag = context.Value("i", 0, lock=False)  # the stop signal the workers read (0: running)
+        pool = ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)), mp_context=context,
+                                   initializer=_start_worker,
+                                   initargs=(os.getpid(), stop_flag, self.initializer, self.initargs))
         finished = False
         try:
-            futures = [pool.submit(fn, *args) for args in jobs]
-            for fut in as_completed(futures):
-                yield fut.result()
+            pending = {pool.submit(_guarded_call, fn, args) for args in jobs}
+            stopping: tuple[int, float] | None = None  # (signal, deadline) once a saving stop began
+            while pending:
+                try:
+                    timeout = None if stopping is None else max(0.0, stopping[1] - time.monotonic())
+                    done, pending = wait(pending, timeout=timeout, return_when=FIRST_COMPLETED)
+                    if not done:  # the grace is over: what still runs is ended in the finally
+                        raise PoolInterrupted(stopping[0], killed=sum(not f.cancelled() for f in pending))
+                    results = [r for f in done if not f.cancelled() and not isinstance(r := f.result(), NotStarted)]
+                except PoolInterrupted:
+                    raise
+                except KeyboardInterrupt as interrupt:
+                    if not self.lets_save or stopping is not None:
+                        raise
+                    stopping = (signal_of(interrupt), time.monotonic() + self.grace)
+                    stop_flag.value = stopping[0]
+                    for f in pending:
+                        f.cancel()
+                    continue
+                yield from results
+            if stopping is not None:
+                raise PoolInterrupted(stopping[0])
             finished = True
         finally:
             if finished:
@@ -98,7 +164,13 @@ class LocalExecutor(Executor):
                 stop_pool(pool)
 
 
-def stop_pool(pool: ProcessPoolExecutor, grace: float = 3.0) -> None:
+def _start_worker(parent_pid: int, stop_flag, initializer: Callable | None, initargs: tuple) -> None:
+    worker_init(parent_pid, stop_flag)
+    if initializer is not None:
+        initializer(*initargs)
+
+
+def stop_pool(pool: ProcessPoolExecutor, grace: float = KILL_GRACE) -> None:
     """Cancel the queued jobs and end the running workers now (SIGTERM, then SIGKILL after ``grace`` s)."""
     processes = list((getattr(pool, "_processes", None) or {}).values())  # no public handle in Python < 3.14
     pool.shutdown(wait=False, cancel_futures=True)
@@ -129,11 +201,8 @@ class RayExecutor(Executor):
     name = "ray"
 
     def __init__(self, address: str | None = None, num_cpus: int = LOCAL_RAY_CPUS) -> None:
-        try:
-            # Deferred on purpose: ray is the optional `cluster` extra and takes seconds to import.
-            import ray
-        except ImportError:
-            raise RuntimeError("--executor ray needs the ray package: pip install 'fsmc-gym[cluster]'") from None
+        # Deferred on purpose: ray is the optional `cluster` extra and takes seconds to import.
+        ray = require("ray", "cluster", "--executor ray")
         self.ray, self.started = ray, False
         self.address = ray_address(address)
         if not ray.is_initialized():

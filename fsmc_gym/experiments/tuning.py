@@ -30,17 +30,25 @@ trials to it (resumes). Trials are asked in batches of ``parallel`` and evaluate
 (:mod:`fsmc_gym.experiments.executors`: local processes or Ray tasks), then told to the study by
 this process, so only the driver touches the storage.
 
-**Output.** The best trial's gains as ``configs/agents/<agent>-tuned.yaml`` (``agent:`` the kind,
+**Stopping.** SIGINT or SIGTERM stops the run (its workers die with it, :mod:`.stopping`); the
+trials it was running are marked FAIL, never left RUNNING, and the summary counts only COMPLETE
+trials. Creating a study on a fresh SQLite database is serialized by a lock file beside it, so two
+tunes may start on one database; a database Optuna cannot read is refused in one line naming it.
+
+**Output.** The best trial's gains as ``runs/tuning/<agent>-tuned.yaml`` (the shipped
+``configs/agents/<agent>-tuned.yaml``, the gains the board uses, only with ``--ship``) (``agent:`` the kind,
 ``extends:`` the base gain file, the tuned gains), with a comment header: trials, best validation
 score, the validation suite's hash, the date and the command.
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import hashlib
 import json
 import math
+import signal
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,19 +56,24 @@ from typing import Callable, Sequence
 
 import gymnasium as gym
 import numpy as np
+from filelock import FileLock
 
 import agents
 from fsmc_gym.evaluation import run_episodes
 from fsmc_gym.experiments.executors import Executor, LocalExecutor
 from fsmc_gym.experiments.leaderboard.cells import is_stochastic
 from fsmc_gym.experiments.leaderboard.score import score_terms
-from fsmc_gym.resources import AGENT_CONFIG_DIR
+from fsmc_gym.experiments.extras import require
+from fsmc_gym.experiments.stopping import interrupts_as_keyboard, signal_of
 from fsmc_gym.scenario import load_scenario, resolve_scenario_path
 from fsmc_gym.splits import load_splits, validation_only
 
-__all__ = ["FACTOR_BOUNDS", "SEARCH_SPACE", "ValidationSuite", "evaluate_gains", "suite_hash", "tune",
-           "validation_suite", "write_tuned_config"]
+__all__ = ["FACTOR_BOUNDS", "SEARCH_SPACE", "TUNING_DIR", "TuningInterrupted", "ValidationSuite", "evaluate_gains",
+           "open_study", "suite_hash", "tune", "validation_suite", "write_tuned_config"]
 
+TUNING_DIR = Path("runs/tuning")
+"""Where tuning writes by default (relative to the current folder): the study's SQLite database and
+the tuned gains, ``<agent>.db`` and ``<agent>-tuned.yaml``."""
 FACTOR_BOUNDS = (0.1, 10.0)
 """The log-uniform range of each gain's factor on its base value (module docstring)."""
 SEARCH_SPACE: dict[str, tuple[str, tuple[str, ...]]] = {
@@ -146,50 +159,126 @@ def _trial(agent: str, factors: dict[str, float], suite: ValidationSuite) -> flo
         return -math.inf
 
 
-def tune(agent: str, trials: int, storage: str | None = None, study_name: str | None = None,
-         suite: ValidationSuite | None = None, executor: Executor | None = None, parallel: int = 1,
-         seed: int = 0, objective: Callable[[str, dict, ValidationSuite], float] | None = None) -> dict:
-    """Add ``trials`` trials to the study (module docstring) and return its summary: ``trials`` (in
-    the study, all runs), ``best_score``, ``best_factors``, ``best_gains``, ``suite``, ``suite_hash``."""
+class TuningInterrupted(KeyboardInterrupt):
+    """A tune stopped by a signal: the trials it was running are marked FAIL (never left RUNNING);
+    the study keeps its ``complete`` trials. ``exit_code`` is ``128 + signum``."""
+
+    def __init__(self, signum: int, complete: int, storage: str) -> None:
+        self.signum, self.complete, self.storage = signum, complete, storage
+        self.exit_code = 128 + signum
+        super().__init__(f"interrupted by {signal.Signals(signum).name}: the study in {storage} keeps its {complete} "
+                         "complete trials (the running ones are marked FAIL); run the same command again to add more")
+
+
+def _import_optuna():
     # Deferred on purpose: optuna (and its SQLAlchemy) takes a second to import; only `tune` needs it.
+    return require("optuna", "tune", "fsmc-gym tune")
+
+
+def open_study(storage: str, study_name: str):
+    """The study ``study_name`` in ``storage``, created when missing; creating it is serialized by a
+    lock file beside a SQLite database (two tunes on a fresh database would both create its tables).
+    ``ValueError`` naming the storage when it is not a database Optuna can read."""
+    optuna = _import_optuna()
+    lock = contextlib.nullcontext()
+    if storage.startswith("sqlite:///"):
+        database = Path(storage[len("sqlite:///"):])
+        database.parent.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(f"{database}.lock")
+    try:
+        with lock:
+            return optuna.create_study(study_name=study_name, storage=storage, direction="maximize",
+                                       load_if_exists=True)
+    except Exception as exc:  # noqa: BLE001 -- sqlalchemy's and optuna's errors for a bad file, as one line
+        text = str(getattr(exc, "orig", None) or exc).strip().splitlines()
+        raise ValueError(f"--storage {storage!r}: cannot open the Optuna study {study_name!r}: "
+                         f"{type(exc).__name__}: {text[0] if text else ''}") from None
+
+
+def complete_trials(study) -> list:
+    """The study's COMPLETE trials (failed, pruned and running ones do not count)."""
     import optuna
 
+    return study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+
+
+def tune(agent: str, trials: int, storage: str | None = None, study_name: str | None = None,
+         suite: ValidationSuite | None = None, executor: Executor | None = None, parallel: int = 1,
+         seed: int = 0, objective: Callable[[str, dict, ValidationSuite], float] | None = None,
+         progress: bool = False) -> dict:
+    """Add ``trials`` trials to the study (module docstring) and return its summary: ``trials`` (the
+    study's complete trials), ``added``, ``best_score``, ``best_factors``, ``best_gains``, ``suite``,
+    ``suite_hash``. SIGINT or SIGTERM marks the running trials FAIL and raises :class:`TuningInterrupted`."""
+    optuna = _import_optuna()
     _space(agent)
     if trials < 1:
         raise ValueError(f"--trials must be >= 1, got {trials}")
     suite = suite or validation_suite()
     validation_only(suite.scenarios, {s: suite.seeds for s in suite.scenarios}, f"tune {agent}")
-    storage = storage or f"sqlite:///{Path('runs/tuning') / (agent + '.db')}"
-    if storage.startswith("sqlite:///"):
-        Path(storage[len("sqlite:///"):]).parent.mkdir(parents=True, exist_ok=True)
+    storage = storage or f"sqlite:///{TUNING_DIR / (agent + '.db')}"
     study_name = study_name or agent
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.create_study(study_name=study_name, storage=storage, direction="maximize", load_if_exists=True)
+    study = open_study(storage, study_name)
     # a resumed study gets a sampler seeded past its trials: the same seed would redraw the startup points
     study.sampler = optuna.samplers.TPESampler(seed=seed + len(study.trials), n_startup_trials=10)
     executor = executor or LocalExecutor(1)
     run = objective or _trial
     lo, hi = FACTOR_BOUNDS
     names = _space(agent)[1]
+    bar = _progress_bar(trials, f"tune {agent}", progress)
     done = 0
-    while done < trials:
-        batch = [study.ask() for _ in range(min(parallel, trials - done))]
-        factors = [{n: t.suggest_float(n, lo, hi, log=True) for n in names} for t in batch]
-        values = executor.map(run, [(agent, f, suite) for f in factors])
-        for t, v in zip(batch, values):
-            if math.isfinite(v):
-                study.tell(t, v)
-            else:
-                study.tell(t, state=optuna.trial.TrialState.FAIL)
-        done += len(batch)
-    best = study.best_trial
-    return {"agent": agent, "study": study_name, "storage": storage, "trials": len(study.trials),
+    with interrupts_as_keyboard() as caught:
+        batch: list = []
+        try:
+            while done < trials:
+                batch = [study.ask() for _ in range(min(parallel, trials - done))]
+                factors = [{n: t.suggest_float(n, lo, hi, log=True) for n in names} for t in batch]
+                values = executor.map(run, [(agent, f, suite) for f in factors])
+                for t, v in zip(batch, values):
+                    study.tell(t, v if math.isfinite(v) else None,
+                               state=None if math.isfinite(v) else optuna.trial.TrialState.FAIL)
+                batch = []
+                done += len(values)
+                bar.update(len(values))
+        except KeyboardInterrupt as interrupt:
+            bar.close()
+            for t in batch:  # never left RUNNING: a stopped trial is a failed one
+                with contextlib.suppress(Exception):
+                    study.tell(t, state=optuna.trial.TrialState.FAIL)
+            raise TuningInterrupted(caught["signal"] or signal_of(interrupt), len(complete_trials(study)),
+                                    storage) from None
+    bar.close()
+    complete = complete_trials(study)
+    if not complete:
+        raise ValueError(f"tune {agent}: none of the study's trials completed (every gain set was refused); "
+                         f"the study is in {storage}")
+    best = max(complete, key=lambda t: t.value)
+    return {"agent": agent, "study": study_name, "storage": storage, "trials": len(complete),
             "added": trials, "best_score": best.value, "best_trial": best.number, "best_factors": best.params,
             "best_gains": gains_of(agent, best.params), "suite": suite.as_dict(), "suite_hash": suite_hash(suite)}
 
 
-def write_tuned_config(summary: dict, directory: Path = AGENT_CONFIG_DIR, command: str | None = None) -> Path:
-    """``<directory>/<agent>-tuned.yaml`` from a :func:`tune` summary (module docstring)."""
+def _progress_bar(total: int, desc: str, enabled: bool):
+    try:
+        # Deferred on purpose: tqdm comes with the rl extra.
+        from tqdm.auto import tqdm
+    except ImportError:  # pragma: no cover
+        enabled = False
+    if not enabled:
+        return _NoBar()
+    return tqdm(total=total, desc=desc, unit="trial")
+
+
+class _NoBar:
+    def update(self, n: int) -> None: ...
+
+    def close(self) -> None: ...
+
+
+def write_tuned_config(summary: dict, directory: Path = TUNING_DIR, command: str | None = None) -> Path:
+    """``<directory>/<agent>-tuned.yaml`` from a :func:`tune` summary (module docstring); by default
+    into ``runs/tuning/``; the shipped file (:data:`~fsmc_gym.resources.AGENT_CONFIG_DIR`, the gains
+    the board uses) only when the caller names that folder (``fsmc-gym tune --ship``)."""
     agent = summary["agent"]
     base, names = _space(agent)
     kind = agents.load_config(base)["agent"]
@@ -209,6 +298,7 @@ def write_tuned_config(summary: dict, directory: Path = AGENT_CONFIG_DIR, comman
         *(f"{n}: [{', '.join(f'{v:.6g}' for v in summary['best_gains'][n])}]" for n in names),
     ]
     path = Path(directory) / f"{agent}-tuned.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n")
     return path
 

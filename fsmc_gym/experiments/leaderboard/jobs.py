@@ -7,29 +7,17 @@ agent predicts on its own slice of the batch (:class:`AgentSlices`). Each sub-en
 a single env would with its seed (the vector env's contract), so the cells are those of one agent
 and one seed at a time.
 
-Workers are spawned processes of a :class:`~concurrent.futures.ProcessPoolExecutor`. Each one, at
-start (:func:`worker_init`):
-
-* ignores SIGINT: a Ctrl-C in a terminal reaches the whole process group, and the parent decides;
-* asks Linux to send it SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``), and also polls
-  its parent's pid every :data:`PARENT_POLL_SECONDS` (for other systems, and for the race in which
-  the parent died before the ``prctl``), so that a SIGKILL of the parent leaves no worker behind.
-
-When the parent stops early (:class:`KeyboardInterrupt`, which :func:`interrupts_as_keyboard`
-also makes of SIGTERM, or any error), :func:`run_jobs` cancels the queued jobs and terminates the
-running workers before it re-raises: finished cells are on disk already, running ones are lost.
+Workers are the spawned processes of a :class:`~fsmc_gym.experiments.executors.LocalExecutor`, under
+the stop rule of every pool (:mod:`fsmc_gym.experiments.stopping`): they ignore SIGINT and die with
+their parent. When the parent stops early (:class:`KeyboardInterrupt`, which
+:func:`~fsmc_gym.experiments.stopping.interrupts_as_keyboard` also makes of SIGTERM, or any error),
+the pool cancels the queued jobs and terminates the running workers before it re-raises: finished
+cells are on disk already, running ones are lost.
 """
 
 from __future__ import annotations
 
-import _thread
-import ctypes
-import os
-import signal
-import sys
-import threading
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Iterator, Sequence
 
@@ -39,6 +27,7 @@ import numpy as np
 import agents
 from fsmc_gym.evaluation import run_episode, run_episodes
 from fsmc_gym.experiments.executors import LocalExecutor
+from fsmc_gym.experiments.stopping import interrupts_as_keyboard, worker_init
 from fsmc_gym.experiments.leaderboard.cells import Cell, CellStore
 from fsmc_gym.experiments.leaderboard.config import LeaderboardConfig
 from fsmc_gym.experiments.leaderboard.score import score_terms
@@ -49,11 +38,6 @@ __all__ = ["LATENCY_STEPS", "AgentSlices", "Job", "Timed", "interrupts_as_keyboa
 
 LATENCY_STEPS = 500
 """Steps of a single-env episode on which an agent's compute time per action (one observation) is timed."""
-PARENT_POLL_SECONDS = 0.5
-"""How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
-_PR_SET_PDEATHSIG = 1
-REINTERRUPT_DELAY = 0.05
-"""Seconds after a swallowed interrupt at which :func:`interrupts_as_keyboard` raises it again."""
 
 
 @dataclass(frozen=True)
@@ -166,74 +150,10 @@ def run_job(job: Job, cfg: LeaderboardConfig, cells_dir: str) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- workers
-def worker_init(parent_pid: int) -> None:
-    """The start of every worker process (module docstring): ignore SIGINT, die with the parent."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    if sys.platform.startswith("linux"):
-        try:
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-        except (OSError, AttributeError):  # pragma: no cover - no prctl: the poll below still holds
-            pass
-    if os.getppid() != parent_pid:  # the parent died before the prctl took effect
-        os._exit(1)
-    threading.Thread(target=_exit_when_orphaned, args=(parent_pid,), name="parent-watch", daemon=True).start()
-
-
-def _exit_when_orphaned(parent_pid: int) -> None:
-    while os.getppid() == parent_pid:
-        time.sleep(PARENT_POLL_SECONDS)
-    os._exit(1)
-
-
 def run_jobs(jobs: Sequence[Job], cfg: LeaderboardConfig, cells_dir: str, workers: int,
              executor=None) -> Iterator[list[dict]]:
     """The rows of each job as it finishes, in ``workers`` spawned processes or in this one; or on
     ``executor`` (:mod:`fsmc_gym.experiments.executors`, e.g. Ray tasks) when one is given."""
     if executor is None:
-        executor = LocalExecutor(max(1, workers), initializer=worker_init, initargs=(os.getpid(),))
+        executor = LocalExecutor(max(1, workers))
     yield from executor.imap_unordered(run_job, [(job, cfg, cells_dir) for job in jobs])
-
-
-# ----------------------------------------------------------------------------- signals
-@contextmanager
-def interrupts_as_keyboard() -> Iterator[dict]:
-    """Within the block, SIGINT and SIGTERM raise :class:`KeyboardInterrupt` (once; a second signal
-    gets the default behaviour). The yielded dict's ``"signal"`` says which one arrived. Outside the
-    main thread, signals cannot be caught: the block runs unchanged.
-
-    A signal that lands while Python runs a weakref callback or a ``__del__`` (an import's module
-    lock is released by one) raises there, and Python reports the exception as "ignored" instead of
-    propagating it: the run would go on as if nothing had arrived. Within the block, such a
-    swallowed interrupt is raised again in the main thread (``_thread.interrupt_main``), so a single
-    Ctrl-C always stops the run."""
-    state: dict = {"signal": None}
-    if threading.current_thread() is not threading.main_thread():
-        yield state
-        return
-    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    previous_hook = sys.unraisablehook
-
-    def handler(signum, frame):
-        state["signal"] = signum
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        raise KeyboardInterrupt(signal.Signals(signum).name)
-
-    def reraise_swallowed(unraisable) -> None:
-        previous_hook(unraisable)
-        if isinstance(unraisable.exc_value, KeyboardInterrupt) and state["signal"] is not None:
-            # from another thread, once this hook has returned (in the hook it would be swallowed again);
-            # SIGINT's handler is default_int_handler by now
-            threading.Timer(REINTERRUPT_DELAY, _thread.interrupt_main, args=(signal.SIGINT,)).start()
-
-    for s in previous:
-        signal.signal(s, handler)
-    sys.unraisablehook = reraise_swallowed
-    try:
-        yield state
-    finally:
-        sys.unraisablehook = previous_hook
-        for s, h in previous.items():
-            if h is not None:  # None: a handler installed outside Python, which cannot be restored from here
-                signal.signal(s, h)

@@ -8,11 +8,14 @@
 * **Resuming.** Finished cells are stored as they come; a run killed at any point is resumed by the
   same command, which recomputes only the missing and the corrupt cells (a warning names each
   corrupt file).
-* **Stopping.** SIGINT (Ctrl-C) and SIGTERM stop the run at once: queued jobs are cancelled, running
-  workers terminated, finished cells kept, and :class:`LeaderboardInterrupted` says how many.
-* **One run per folder.** A run holds ``out/.lock`` (:mod:`filelock`) from start to end. A second run
-  into the same folder does not wait: it fails at once with :class:`LeaderboardBusy`, naming the lock
-  file and the pid of the run holding it (written beside it, in ``out/.lock.pid``).
+* **Stopping.** SIGINT (Ctrl-C) and SIGTERM stop the run at once, in the cells phase and in the
+  learned-seed phase alike: queued jobs are cancelled, running workers terminated (the stop rule
+  of every pool, :mod:`fsmc_gym.experiments.stopping`), finished cells and seed results kept, the
+  lock let go, and :class:`LeaderboardInterrupted` says how many cells are kept, in one line.
+* **One run per folder.** A run holds ``out/.lock`` from start to end
+  (:func:`~fsmc_gym.experiments.folder_lock.hold_folder`). A second run into the same folder does
+  not wait: it fails at once with :class:`LeaderboardBusy`, naming the lock file and the pid of the
+  run holding it (written beside it, in ``out/.lock.pid``).
 """
 
 from __future__ import annotations
@@ -22,15 +25,15 @@ import signal
 from contextlib import closing
 from pathlib import Path
 
-from filelock import FileLock, Timeout
-
 from fsmc_gym.experiments.leaderboard.cells import CellStore, cells_of
 from fsmc_gym.experiments.leaderboard.config import LeaderboardError, load_config
-from fsmc_gym.experiments.leaderboard.jobs import interrupts_as_keyboard, jobs_of, run_jobs
+from fsmc_gym.experiments.folder_lock import hold_folder
+from fsmc_gym.experiments.leaderboard.jobs import jobs_of, run_jobs
 from fsmc_gym.experiments.leaderboard.ranking import aggregate
 from fsmc_gym.experiments.leaderboard.report import write_outputs
 from fsmc_gym.experiments.leaderboard.seeds import seeds_summary
 from fsmc_gym.experiments.executors import LocalExecutor
+from fsmc_gym.experiments.stopping import interrupts_as_keyboard, signal_of
 
 __all__ = ["LeaderboardBusy", "LeaderboardInterrupted", "run_leaderboard"]
 
@@ -44,10 +47,11 @@ class LeaderboardInterrupted(KeyboardInterrupt):
     (``SIGINT`` for a plain :class:`KeyboardInterrupt`); the exit status it calls for is
     ``128 + signum`` (130, 143)."""
 
-    def __init__(self, signum: int, finished: int, total: int, cells_dir: Path) -> None:
+    def __init__(self, signum: int, finished: int, total: int, cells_dir: Path, phase: str = "cells") -> None:
         self.signum, self.finished, self.total, self.cells_dir = signum, finished, total, cells_dir
-        super().__init__(f"interrupted by {signal.Signals(signum).name}: {finished} of {total} cells are finished "
-                         f"and kept in {cells_dir}; run the same command again to resume")
+        where = "" if phase == "cells" else f" in the {phase} phase"
+        super().__init__(f"interrupted by {signal.Signals(signum).name}{where}: {finished} of {total} cells are "
+                         f"finished and kept in {cells_dir}; run the same command again to resume")
 
     @property
     def exit_code(self) -> int:
@@ -65,25 +69,6 @@ def _output_folder(out: Path) -> Path:
     return out
 
 
-def _lock(out: Path) -> FileLock:
-    """The held lock of ``out`` (module docstring); :class:`LeaderboardBusy` when another run has it."""
-    path = out / ".lock"
-    lock = FileLock(path)
-    try:
-        lock.acquire(timeout=0)
-    except Timeout:
-        try:
-            holder = f"pid {int((out / '.lock.pid').read_text())}"
-        except (OSError, ValueError):
-            holder = "pid unknown"
-        raise LeaderboardBusy(f"another leaderboard run holds {path} ({holder}); wait for it to end, "
-                              "or write to another --out") from None
-    except OSError as exc:
-        raise LeaderboardError(f"--out {str(out)!r}: cannot lock {path}: {exc.strerror or exc}") from None
-    (out / ".lock.pid").write_text(str(os.getpid()))
-    return lock
-
-
 def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, workers: int = 1,
                     progress: bool = True, split: str = "test", executor=None) -> dict:
     """Evaluate every cell not yet in ``out/cells`` and write the leaderboard (on ``executor``, an
@@ -91,8 +76,7 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
     ``{"computed": n, "reused": m, "rows": [...], "table": [...]}``."""
     cfg = load_config(config, quick=quick, split=split)
     out = _output_folder(Path(out))
-    lock = _lock(out)
-    try:
+    with hold_folder(out, "leaderboard run", busy=LeaderboardBusy, error=LeaderboardError):
         store = CellStore(out / "cells", cfg.seeds[0])
         store.remove_temporary()
         cells = cells_of(cfg)
@@ -100,31 +84,33 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         todo = [c for c in cells if c.key not in done]
         bar = _progress(len(cells), len(done), progress)
         computed = 0
+        phase = "cells"
+        # one handler for the whole run, the learned-seed phase included: a signal anywhere stops the
+        # pool running (its workers die with this process) and lets go of the folder's lock
         with interrupts_as_keyboard() as caught:
-            # closing(): the workers are stopped here, wherever the interrupt lands, not when the
-            # generator is collected
             try:
+                # closing(): the workers are stopped here, wherever the interrupt lands, not when the
+                # generator is collected
                 with closing(run_jobs(jobs_of(todo), cfg, str(store.directory), workers, executor)) as finished_jobs:
                     for job_rows in finished_jobs:
                         for row in job_rows:
                             done[row["key"]] = row
                             computed += 1
                             bar.update(1)
-            except KeyboardInterrupt:
+                bar.close()
+                rows = [done[c.key] for c in cells]
+                table = aggregate(rows, cfg)
+                phase = "learned seeds"
+                seeds = seeds_summary(cfg, out, executor or (LocalExecutor(workers) if workers > 1 else None))
+                phase = "report"
+                write_outputs(out, cfg, rows, table, seeds)
+                _plots(out, cfg, rows, table)
+            except KeyboardInterrupt as interrupt:
                 bar.close()
                 # counted on disk: a worker may have stored cells it had not yet reported
                 kept = sum(store.json_path(c).is_file() for c in cells)
-                raise LeaderboardInterrupted(caught["signal"] or signal.SIGINT, kept, len(cells),
-                                             store.directory) from None
-        bar.close()
-        rows = [done[c.key] for c in cells]
-        table = aggregate(rows, cfg)
-        seeds = seeds_summary(cfg, out, executor or (LocalExecutor(workers) if workers > 1 else None))
-        write_outputs(out, cfg, rows, table, seeds)
-        _plots(out, cfg, rows, table)
-    finally:
-        (out / ".lock.pid").unlink(missing_ok=True)
-        lock.release()
+                raise LeaderboardInterrupted(caught["signal"] or signal_of(interrupt), kept, len(cells),
+                                             store.directory, phase) from None
     return {"computed": computed, "reused": len(cells) - computed, "rows": rows, "table": table, "seeds": seeds}
 
 

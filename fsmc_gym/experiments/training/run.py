@@ -6,13 +6,16 @@
 
 * a new run folder ``runs/<algo>-<YYYYmmdd-HHMMSS>/`` (under the current folder) unless ``out`` is
   given; a folder inside the shipped models (:data:`fsmc_gym.resources.MODELS_DIR`, compared as
-  resolved paths) is refused unless ``force``;
+  resolved paths) is refused unless ``force``, and so is a folder that is not empty
+  (:func:`claim_out_folder`: with ``force``, only what an earlier run wrote there is removed);
+* one run per folder: a run holds ``out/.lock`` from start to end
+  (:func:`~fsmc_gym.experiments.folder_lock.hold_folder`); a second run into it is refused at once;
 * ``model.zip``, ``vecnormalize.npz``, ``agent.json``: the kept agent (the best evaluation, or the
   final model with ``eval.keep: final``), what ``agents.make("ppo", env, path=out)`` loads;
   ``final/`` (the last model), ``best/``, ``checkpoints/<timesteps>/`` (every ``checkpoint_freq``
   timesteps, by default a tenth of the run), ``config.yaml`` (the resolved config), ``eval.csv``
-  and ``learning_curve.png``, ``train_info.json`` (wall time, timesteps, versions), ``tb/``
-  (TensorBoard).
+  and ``learning_curve.png``, ``train_info.json`` (wall time, timesteps, versions); a TensorBoard log in
+  the folder ``tensorboard`` when one is given (``--tensorboard DIR``).
 
 The training seed ``seed`` seeds PPO and its networks, and the ``n_envs`` training envs with the block
 ``seed * n_envs ... (seed + 1) * n_envs - 1`` (:func:`env_seeds`), which must lie in the training
@@ -55,14 +58,29 @@ from fsmc_gym.evaluation import run_episode
 from fsmc_gym.files import json_default
 from fsmc_gym.resources import MODELS_DIR
 from fsmc_gym.splits import load_splits
+from fsmc_gym.experiments.folder_lock import LOCK_FILES, hold_folder
+from fsmc_gym.experiments.stopping import pool_stop_signal
 from fsmc_gym.experiments.training.plots import plot_learning_curve
 
-__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "default_run_folder", "env_seeds", "reference_metrics", "train_from_config"]
+__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "claim_out_folder", "default_run_folder", "env_seeds", "reference_metrics", "train_from_config"]
 
 RUNS_DIR = Path("runs")
 """Where runs go by default (relative to the current folder): ``runs/<algo>-<YYYYmmdd-HHMMSS>/``."""
-_STALE_FILES = ("eval.csv", "learning_curve.png", "train_info.json")
-_STALE_FOLDERS = ("best", "final", "checkpoints")
+_RUN_FILES = (MODEL_FILE, NORMALIZATION_FILE, META_FILE, "config.yaml", "eval.csv", "learning_curve.png",
+              "train_info.json")
+"""What a run writes at the top of its folder (and, the first three, in each agent folder below)."""
+_AGENT_FOLDERS = ("best", "final")
+
+
+class _StopOrPoolStop(StopRequest):
+    """A :class:`StopRequest` set by this process's signal handler, or by the stop of the pool this
+    run is a job of (:func:`~fsmc_gym.experiments.stopping.pool_stop_signal`: the training seeds'
+    pool lets its runs save)."""
+
+    def __bool__(self) -> bool:
+        if self.signum is None:
+            self.signum = pool_stop_signal()
+        return self.signum is not None
 
 
 class TrainingInterrupted(Exception):
@@ -94,12 +112,33 @@ def check_out_folder(out: Path, force: bool = False) -> None:
                          f"pass --force to overwrite a shipped model, or --out another folder")
 
 
-def _prepare(out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    for name in _STALE_FILES:
-        (out / name).unlink(missing_ok=True)
-    for name in _STALE_FOLDERS:
-        shutil.rmtree(out / name, ignore_errors=True)
+def _written_by_training(out: Path) -> list[Path]:
+    """The files of ``out`` a training run writes (:data:`_RUN_FILES` at the top, the agent files in
+    ``best/``, ``final/`` and ``checkpoints/<timesteps>/``), that exist now."""
+    agent_files = _RUN_FILES[:3]
+    folders = [out / name for name in _AGENT_FOLDERS]
+    if (out / "checkpoints").is_dir() and not (out / "checkpoints").is_symlink():
+        folders += [p for p in sorted((out / "checkpoints").iterdir()) if p.name.isdigit()]
+    found = [out / name for name in _RUN_FILES]
+    found += [f / name for f in folders if f.is_dir() and not f.is_symlink() for name in agent_files]
+    return [p for p in found if p.is_file() or p.is_symlink()]
+
+
+def claim_out_folder(out: Path, force: bool = False) -> None:
+    """``out`` may receive a run: it is empty (apart from its lock, :mod:`~fsmc_gym.experiments.folder_lock`),
+    or ``force`` is given, and then what an earlier run wrote in it is removed -- only that
+    (:func:`_written_by_training`): a user's files, in any subfolder, are kept. ``ValueError`` otherwise."""
+    entries = sorted(p.name for p in out.iterdir() if p.name not in LOCK_FILES)
+    if entries and not force:
+        shown = ", ".join(entries[:4]) + (", ..." if len(entries) > 4 else "")
+        raise ValueError(f"--out {str(out)!r} is not empty ({len(entries)} entries: {shown}); refusing to train "
+                         "into it: choose a new --out, or pass --force to replace an earlier run's outputs in "
+                         "it (only the files training writes are removed)")
+    for path in _written_by_training(out):
+        path.unlink()
+    for folder in [*(out / n for n in _AGENT_FOLDERS), *sorted((out / "checkpoints").glob("[0-9]*")), out / "checkpoints"]:
+        with contextlib.suppress(OSError):  # kept when something else is in it
+            folder.rmdir()
 
 
 @contextlib.contextmanager
@@ -131,9 +170,9 @@ def _meta(cfg: TrainConfig, torque_limit, timesteps: int) -> dict:
             "stable_baselines3": stable_baselines3.__version__}
 
 
-def _build_model(cfg: TrainConfig, venv, out: Path) -> PPO:
+def _build_model(cfg: TrainConfig, venv, tensorboard: str | Path | None) -> PPO:
     model = PPO(cfg.policy, venv, policy_kwargs=dict(cfg.policy_kwargs) or None, seed=cfg.seed, verbose=0,
-                tensorboard_log=str(out / "tb"), **cfg.ppo_kwargs)
+                tensorboard_log=None if tensorboard is None else str(tensorboard), **cfg.ppo_kwargs)
     if cfg.residual is not None and cfg.residual.zero_init:
         with torch.no_grad():  # the initial policy's mean is exactly the base controller
             model.policy.action_net.weight.zero_()
@@ -152,10 +191,13 @@ def _keep(out: Path, kept: str) -> None:
 
 def train_from_config(algo: str, config_path: str | Path, out: str | Path | None = None,
                       timesteps: int | None = None, seed: int | None = None, progress_bar: bool = True,
-                      force: bool = False) -> dict:
+                      force: bool = False, tensorboard: str | Path | None = None) -> dict:
     """Train ``algo`` (``"ppo"`` or ``"ppo-residual"``) from the YAML at ``config_path`` into ``out``
-    (default :func:`default_run_folder`). Returns the ``train_info.json`` dict; raises
-    :class:`TrainingInterrupted` after saving when SIGINT or SIGTERM stopped the run."""
+    (default :func:`default_run_folder`; an existing ``out`` must be empty unless ``force``,
+    :func:`claim_out_folder`, and no other run may hold it), with SB3's progress bar when
+    ``progress_bar`` and a TensorBoard log in ``tensorboard`` when given. Returns the
+    ``train_info.json`` dict; raises :class:`TrainingInterrupted` after saving when SIGINT or SIGTERM
+    stopped the run (or the pool it is a job of, :func:`~fsmc_gym.experiments.stopping.pool_stop_signal`)."""
     cfg = load_config(algo, config_path)
     if timesteps is not None:
         cfg.n_timesteps = count(1)(timesteps, At("--timesteps"))
@@ -164,10 +206,12 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
     env_seeds(cfg)  # before anything is written
     out = Path(out) if out is not None else default_run_folder(algo)
     check_out_folder(out, force)
-    _prepare(out)
-    stop = StopRequest()
-    with _stop_on_signals(stop):
-        info = _train(cfg, out, stop, progress_bar)
+    out.mkdir(parents=True, exist_ok=True)
+    with hold_folder(out, "training run"):
+        claim_out_folder(out, force)
+        stop = _StopOrPoolStop()
+        with _stop_on_signals(stop):
+            info = _train(cfg, out, stop, progress_bar, tensorboard)
     if stop:
         raise TrainingInterrupted(out, stop.signum, info["timesteps"])
     return info
@@ -188,13 +232,13 @@ def env_seeds(cfg: TrainConfig) -> range:
     return block
 
 
-def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool) -> dict:
+def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool, tensorboard: str | Path | None) -> dict:
     torch.set_num_threads(1)
     set_random_seed(cfg.seed)
     t0 = time.perf_counter()
     venv = make_training_env(cfg, seed=env_seeds(cfg)[0])
     torque_limit = gym.make(ENV_ID, scenario=cfg.scenario, backend=cfg.backend, **cfg.env_kwargs).unwrapped.torque_limit
-    model = _build_model(cfg, venv, out)
+    model = _build_model(cfg, venv, tensorboard)
     meta_fn = lambda n: _meta(cfg, torque_limit, n)  # noqa: E731
     reference = reference_metrics(cfg)
     eval_cb = EvalMetricsCallback(cfg, out, meta_fn, t0, reference, stop)
@@ -211,13 +255,13 @@ def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool) -
     save_agent(out / "final", model, model.get_vec_normalize_env(), meta_fn(model.num_timesteps))
     kept = cfg.eval.keep if eval_cb.best_step is not None else "final"
     _keep(out, kept)
-    info = {"algo": cfg.algo, "config": cfg.source, "seed": cfg.seed, "n_envs": cfg.n_envs,
+    info = {"algo": cfg.algo, "config": cfg.source, "out": str(out), "seed": cfg.seed, "n_envs": cfg.n_envs,
             "env_seeds": [env_seeds(cfg)[0], env_seeds(cfg)[-1]],
             "vec_env": getattr(venv, "kind", "?"), "timesteps": int(model.num_timesteps),
             "interrupted": signal.Signals(stop.signum).name if stop else None,
             "wall_seconds": round(time.perf_counter() - t0, 1), "learn_seconds": round(learn_seconds, 1),
             "steps_per_second": round(model.num_timesteps / max(learn_seconds, 1e-9), 1),
-            "kept": kept, "kept_timesteps": eval_cb.best_step if kept == "best" else int(model.num_timesteps),
+            "kept": kept, "tensorboard": None if tensorboard is None else str(tensorboard), "kept_timesteps": eval_cb.best_step if kept == "best" else int(model.num_timesteps),
             f"best_mean_{cfg.eval.best_metric}": eval_cb.best,
             "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
             "reference": {k: v for k, v in reference.items() if k != "episodes"}}

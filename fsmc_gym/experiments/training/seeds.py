@@ -14,17 +14,17 @@ runs draw disjoint episode streams), so no training episode is a validation or t
 
 The runs go through an :data:`Executor`: a function mapping a list of :class:`TrainJob` to the list
 of their :class:`TrainResult`, in order. :func:`local_executor` (the default) is a local process
-pool of at most two workers (each run uses one torch thread); another engine (e.g. Ray tasks) only
-has to map :func:`run_job` over the jobs.
+pool of at most two workers (each run uses one torch thread), under the stop rule of every pool
+(:mod:`fsmc_gym.experiments.stopping`), with time to save; another engine (e.g. Ray tasks) only
+has to map :func:`run_job` over the jobs. ``<out>`` is locked and must be empty unless ``force``,
+as for one run (:func:`~fsmc_gym.experiments.training.run.claim_out_folder`).
 """
 
 from __future__ import annotations
 
 import json
-import multiprocessing
 import signal
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable, Sequence
@@ -35,8 +35,11 @@ from fsmc_gym.resources import AGENT_CONFIG_DIR, seed_folder
 from fsmc_gym.splits import load_splits
 from fsmc_gym.tables import markdown_table
 
-from fsmc_gym.experiments.training.run import TrainingInterrupted, check_out_folder, default_run_folder, \
-    env_seeds, train_from_config
+from fsmc_gym.experiments.executors import SAVE_GRACE, LocalExecutor, PoolInterrupted
+from fsmc_gym.experiments.folder_lock import hold_folder
+from fsmc_gym.experiments.stopping import interrupts_as_keyboard
+from fsmc_gym.experiments.training.run import TrainingInterrupted, check_out_folder, claim_out_folder, \
+    default_run_folder, env_seeds, train_from_config
 
 __all__ = ["MAX_LOCAL_WORKERS", "Executor", "TrainJob", "TrainResult", "check_training_seeds", "local_executor",
            "resolve_config", "run_job", "seed_folder", "shipped_config", "train_seeds"]
@@ -136,8 +139,12 @@ def run_job(job: TrainJob) -> TrainResult:
                        wall_seconds=info["wall_seconds"], steps_per_second=info["steps_per_second"])
 
 
-def local_executor(workers: int = MAX_LOCAL_WORKERS) -> Executor:
-    """A process pool of ``min(workers, MAX_LOCAL_WORKERS, len(jobs))`` fresh (spawned) processes."""
+def local_executor(workers: int = MAX_LOCAL_WORKERS, grace: float = SAVE_GRACE) -> Executor:
+    """A pool of ``min(workers, MAX_LOCAL_WORKERS, len(jobs))`` fresh (spawned) processes that lets
+    its runs save (:class:`~fsmc_gym.experiments.executors.LocalExecutor` with ``lets_save``): on
+    SIGINT or SIGTERM the queued seeds never start, the running ones stop at their next step and save
+    (at most ``grace`` s, then they are ended), and the results say which seed did what; a second
+    Ctrl-C ends the workers at once. With one worker, the runs go one after the other in this process."""
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
 
@@ -147,18 +154,25 @@ def local_executor(workers: int = MAX_LOCAL_WORKERS) -> Executor:
             results: list[TrainResult] = []
             for job in jobs:
                 stopped = next((r.interrupted for r in results if r.interrupted), None)
-                results.append(TrainResult(job.seed, job.out, error=f"not started: {stopped}", interrupted=stopped)
-                               if stopped else run_job(job))
+                results.append(_not_finished(job, stopped) if stopped else run_job(job))
             return results
-        with ProcessPoolExecutor(n, mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = [pool.submit(run_job, job) for job in jobs]
+        with interrupts_as_keyboard():
             try:
-                return [f.result() for f in futures]
-            except KeyboardInterrupt:  # Ctrl-C reaches the workers too: they save; queued jobs never start
-                pool.shutdown(wait=True, cancel_futures=True)
-                raise
+                return LocalExecutor(n, lets_save=True, grace=grace).map(run_job, [(job,) for job in jobs])
+            except PoolInterrupted as stop:
+                name = signal.Signals(stop.signum).name
+                return [stop.results.get(i) or _not_finished(job, name, grace) for i, job in enumerate(jobs)]
 
     return execute
+
+
+def _not_finished(job: TrainJob, signal_name: str, grace: float | None = None) -> TrainResult:
+    """The result of a job that a signal stopped before it could report: never started (no folder),
+    or ended after the pool's grace (its checkpoints are what is left)."""
+    if grace is not None and Path(job.out).exists():
+        return TrainResult(job.seed, job.out, interrupted=signal_name,
+                           error=f"{signal_name}: ended, not saved within {grace:g} s; its checkpoints are kept")
+    return TrainResult(job.seed, job.out, error=f"not started: {signal_name}", interrupted=signal_name)
 
 
 def train_seeds(algo: str, config: str | Path, seeds: Sequence[int], out: str | Path | None = None,
@@ -175,12 +189,21 @@ def train_seeds(algo: str, config: str | Path, seeds: Sequence[int], out: str | 
     out = Path(out) if out is not None else default_run_folder(algo)
     check_out_folder(out, force)
     out.mkdir(parents=True, exist_ok=True)
+    with hold_folder(out, "training run"):
+        claim_out_folder(out, force)
+        (out / "summary.json").unlink(missing_ok=True)
+        (out / "summary.md").unlink(missing_ok=True)
+        return _train_seeds(algo, path, seeds, out, timesteps, force, executor or local_executor())
+
+
+def _train_seeds(algo: str, path: Path, seeds: list[int], out: Path, timesteps: int | None, force: bool,
+                 executor: Executor) -> dict:
     jobs = [TrainJob(algo, str(path), s, str(seed_folder(out, s)), timesteps, force) for s in seeds]
     t0 = time.perf_counter()
-    results = (executor or local_executor())(jobs)
+    results = executor(jobs)
     scored = [r for r in results if r.error is None and r.validation_score is not None]
     best = min(scored, key=lambda r: r.validation_score).seed if scored else None
-    summary = {"algo": algo, "config": str(path), "seeds": seeds, "timesteps": timesteps,
+    summary = {"algo": algo, "config": str(path), "out": str(out), "seeds": seeds, "timesteps": timesteps,
                "wall_seconds": round(time.perf_counter() - t0, 1), "best_seed": best,
                "selection": "lowest validation score (eval.best_metric over the validation episodes)",
                "runs": [asdict(r) for r in results]}

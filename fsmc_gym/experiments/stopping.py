@@ -1,0 +1,116 @@
+"""How a command stops: the one stop rule of every process pool of every command (issue 17 item 2).
+
+* **In the parent**, :func:`interrupts_as_keyboard` turns SIGINT and SIGTERM into a
+  :class:`KeyboardInterrupt` in the main thread (its argument names the signal: :func:`signal_of`),
+  so that the pool's ``finally`` stops the pool wherever the signal lands (:mod:`.executors`).
+* **In each worker**, :func:`worker_init` runs first: the worker ignores SIGINT (a Ctrl-C in a
+  terminal reaches the whole process group, and the parent decides), asks Linux to SIGKILL it when
+  its parent dies (``prctl(PR_SET_PDEATHSIG)`` through ctypes), and also polls its parent's pid
+  every :data:`PARENT_POLL_SECONDS` (for other systems, and for the race in which the parent died
+  before the ``prctl``). So not even a SIGKILL of the parent leaves a worker behind.
+* **A pool that lets its workers save** (training seeds) does not kill them at once: the parent
+  publishes the signal in a shared flag that the job reads (:func:`pool_stop_signal`; the training
+  callback stops at its next step and saves), and jobs still queued see the flag and do not start.
+"""
+
+from __future__ import annotations
+
+import _thread
+import ctypes
+import os
+import signal
+import sys
+import threading
+import time
+from contextlib import contextmanager
+from typing import Iterator
+
+__all__ = ["PARENT_POLL_SECONDS", "interrupts_as_keyboard", "pool_stop_signal", "signal_of", "worker_init"]
+
+PARENT_POLL_SECONDS = 0.5
+"""How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
+REINTERRUPT_DELAY = 0.05
+"""Seconds after a swallowed interrupt at which :func:`interrupts_as_keyboard` raises it again."""
+_PR_SET_PDEATHSIG = 1
+_POOL_STOP = None
+"""In a worker: the pool's shared stop flag (a ``multiprocessing`` value; 0 while the pool runs)."""
+
+
+def worker_init(parent_pid: int, stop_flag=None) -> None:
+    """The start of every worker process (module docstring): ignore SIGINT, die with the parent;
+    ``stop_flag`` is the pool's shared stop signal (:func:`pool_stop_signal`)."""
+    global _POOL_STOP
+    _POOL_STOP = stop_flag
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the poll below still holds
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the prctl took effect
+        os._exit(1)
+    threading.Thread(target=_exit_when_orphaned, args=(parent_pid,), name="parent-watch", daemon=True).start()
+
+
+def _exit_when_orphaned(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(PARENT_POLL_SECONDS)
+    os._exit(1)
+
+
+def pool_stop_signal() -> int | None:
+    """In a worker of a stopping pool, the signal that stopped its parent; else ``None``."""
+    value = _POOL_STOP.value if _POOL_STOP is not None else 0
+    return value or None
+
+
+def signal_of(interrupt: BaseException) -> int:
+    """The signal a :class:`KeyboardInterrupt` stands for: the one :func:`interrupts_as_keyboard`
+    named, else SIGINT (Python's own Ctrl-C)."""
+    name = interrupt.args[0] if interrupt.args else None
+    return int(signal.Signals[name]) if name in signal.Signals.__members__ else int(signal.SIGINT)
+
+
+@contextmanager
+def interrupts_as_keyboard() -> Iterator[dict]:
+    """Within the block, SIGINT and SIGTERM raise :class:`KeyboardInterrupt` (once; a second signal
+    gets the default behaviour). The yielded dict's ``"signal"`` says which one arrived. Outside the
+    main thread, signals cannot be caught: the block runs unchanged.
+
+    A signal that lands while Python runs a weakref callback or a ``__del__`` (an import's module
+    lock is released by one) raises there, and Python reports the exception as "ignored" instead of
+    propagating it: the run would go on as if nothing had arrived. Within the block, such a
+    swallowed interrupt is raised again in the main thread (``_thread.interrupt_main``), so a single
+    Ctrl-C always stops the run."""
+    state: dict = {"signal": None}
+    if threading.current_thread() is not threading.main_thread():
+        yield state
+        return
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous_hook = sys.unraisablehook
+
+    def handler(signum, frame):
+        state["signal"] = signum
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    def reraise_swallowed(unraisable) -> None:
+        if isinstance(unraisable.exc_value, KeyboardInterrupt) and state["signal"] is not None:
+            # from another thread, once this hook has returned (in the hook it would be swallowed again);
+            # SIGINT's handler is default_int_handler by now. Not printed: it is raised again.
+            threading.Timer(REINTERRUPT_DELAY, _thread.interrupt_main, args=(signal.SIGINT,)).start()
+            return
+        previous_hook(unraisable)
+
+    for s in previous:
+        signal.signal(s, handler)
+    sys.unraisablehook = reraise_swallowed
+    try:
+        yield state
+    finally:
+        sys.unraisablehook = previous_hook
+        for s, h in previous.items():
+            if h is not None:  # None: a handler installed outside Python, which cannot be restored from here
+                signal.signal(s, h)
