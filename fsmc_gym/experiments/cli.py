@@ -107,9 +107,13 @@ def cmd_train(args: argparse.Namespace) -> int:
             ray_ex = make_executor("ray", address=args.ray_address)
             executor = lambda jobs: ray_ex.map(run_job, [(job,) for job in jobs])  # noqa: E731
         else:
-            executor = local_executor(args.workers)
-        summary = train_seeds(args.algo, args.config, args.seeds, out=args.out, timesteps=args.timesteps,
-                              force=args.force, executor=executor)
+            ray_ex, executor = None, local_executor(args.workers)
+        try:
+            summary = train_seeds(args.algo, args.config, args.seeds, out=args.out, timesteps=args.timesteps,
+                                  force=args.force, executor=executor)
+        finally:
+            if ray_ex is not None:
+                ray_ex.close()
         print(json.dumps({k: summary[k] for k in ("seeds", "best_seed", "wall_seconds")}))
         stopped = next((r["interrupted"] for r in summary["runs"] if r["interrupted"]), None)
         failed = [r["seed"] for r in summary["runs"] if r["error"]]

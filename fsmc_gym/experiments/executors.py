@@ -18,7 +18,8 @@ workers ignore SIGINT and die with their parent, even a SIGKILLed one, and a sto
 the training seeds, lets them save first). :class:`RayExecutor` submits each job as a Ray
 task (``ray.remote``, one CPU each) to the cluster at ``address`` (``--ray-address``, else the
 ``RAY_ADDRESS`` environment variable); with neither, a local Ray of ``num_cpus`` CPUs starts and is
-shut down by :meth:`close`. A Ray it did not start (a cluster, or one the caller initialized) is
+shut down by :meth:`close` (or, should this process be killed, by a guardian,
+:func:`~.stopping.start_guardian`). A Ray it did not start (a cluster, or one the caller initialized) is
 left running. Ray is an optional dependency (the ``cluster`` extra): it is imported only when a Ray
 executor is used.
 """
@@ -33,7 +34,7 @@ from multiprocessing import get_context
 from typing import Any, Callable, Iterable, Iterator, Sequence
 
 from fsmc_gym.experiments.extras import require
-from fsmc_gym.experiments.stopping import pool_stop_signal, signal_of, worker_init
+from fsmc_gym.experiments.stopping import pool_stop_signal, signal_of, start_guardian, worker_init
 
 __all__ = ["EXECUTORS", "Executor", "LocalExecutor", "PoolInterrupted", "RayExecutor", "make_executor",
            "ray_address", "stop_pool"]
@@ -203,12 +204,13 @@ class RayExecutor(Executor):
     def __init__(self, address: str | None = None, num_cpus: int = LOCAL_RAY_CPUS) -> None:
         # Deferred on purpose: ray is the optional `cluster` extra and takes seconds to import.
         ray = require("ray", "cluster", "--executor ray")
-        self.ray, self.started = ray, False
+        self.ray, self.started, self.guardian = ray, False, None
         self.address = ray_address(address)
         if not ray.is_initialized():
             if self.address:
                 ray.init(address=self.address, log_to_driver=False)
-            else:
+            else:  # a local Ray: its processes are not ours to stop, so a guardian ends them with us
+                self.guardian = start_guardian()
                 ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
             self.started = True
         self._remote: dict = {}
@@ -233,6 +235,10 @@ class RayExecutor(Executor):
         if self.started and self.ray.is_initialized():
             self.ray.shutdown()
         self.started = False
+        if self.guardian is not None:
+            self.guardian.terminate()
+            self.guardian.wait(KILL_GRACE)
+            self.guardian = None
 
 
 def make_executor(kind: str = "local", workers: int = 1, address: str | None = None,

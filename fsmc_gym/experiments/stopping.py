@@ -8,6 +8,9 @@
   its parent dies (``prctl(PR_SET_PDEATHSIG)`` through ctypes), and also polls its parent's pid
   every :data:`PARENT_POLL_SECONDS` (for other systems, and for the race in which the parent died
   before the ``prctl``). So not even a SIGKILL of the parent leaves a worker behind.
+* **Processes a pool does not start itself** (a local Ray: its raylet, GCS server and agents) are
+  watched by a guardian (:func:`start_guardian`): a process of its own session that, once its
+  parent is gone, even SIGKILLed, kills every process that descended from the parent.
 * **A pool that lets its workers save** (training seeds) does not kill them at once: the parent
   publishes the signal in a shared flag that the job reads (:func:`pool_stop_signal`; the training
   callback stops at its next step and saves), and jobs still queued see the flag and do not start.
@@ -19,13 +22,16 @@ import _thread
 import ctypes
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Iterator
 
-__all__ = ["PARENT_POLL_SECONDS", "interrupts_as_keyboard", "pool_stop_signal", "signal_of", "worker_init"]
+__all__ = ["PARENT_POLL_SECONDS", "descendants", "interrupts_as_keyboard", "pool_stop_signal", "signal_of",
+           "start_guardian", "worker_init"]
 
 PARENT_POLL_SECONDS = 0.5
 """How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
@@ -114,3 +120,61 @@ def interrupts_as_keyboard() -> Iterator[dict]:
         for s, h in previous.items():
             if h is not None:  # None: a handler installed outside Python, which cannot be restored from here
                 signal.signal(s, h)
+
+
+# ----------------------------------------------------------------------------- the guardian
+def _process_table() -> dict[int, tuple[int, str]]:
+    """``{pid: (parent pid, start time)}`` of every live process (Linux ``/proc``; empty elsewhere)."""
+    table = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            text = stat.read_text()
+        except OSError:
+            continue
+        fields = text[text.rindex(")") + 2:].split()
+        if fields[0] != "Z":
+            table[int(stat.parent.name)] = (int(fields[1]), fields[19])
+    return table
+
+
+def descendants(roots: set[int], table: dict[int, tuple[int, str]] | None = None) -> dict[int, str]:
+    """``{pid: start time}`` of every live descendant of the processes ``roots``."""
+    table = _process_table() if table is None else table
+    found: dict[int, str] = {}
+    frontier = set(roots)
+    while frontier:
+        frontier = {p for p, (pp, _) in table.items() if pp in frontier and p not in found}
+        found.update({p: table[p][1] for p in frontier})
+    return found
+
+
+def _guard(parent_pid: int) -> None:
+    """The guardian's loop: remember ``parent_pid``'s descendants; once the parent is gone, SIGKILL
+    them and whatever descended from them since (a pid reused by another process is left alone)."""
+    known: dict[int, str] = {}
+    while os.getppid() == parent_pid:
+        known.update(descendants({parent_pid}))
+        known.pop(os.getpid(), None)
+        time.sleep(PARENT_POLL_SECONDS)
+    table = _process_table()
+    alive = {p: t for p, t in known.items() if p in table and table[p][1] == t}
+    alive.update(descendants(set(alive), table))
+    alive.pop(os.getpid(), None)
+    for pid in alive:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
+def start_guardian() -> subprocess.Popen | None:
+    """Start the guardian of this process (module docstring) on Linux (``None`` elsewhere); end it
+    with ``terminate()`` once what it guards is shut down."""
+    if not Path("/proc/self/stat").exists():
+        return None
+    return subprocess.Popen([sys.executable, __file__, str(os.getpid())], start_new_session=True,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+if __name__ == "__main__":  # the guardian process (start_guardian): only the standard library is imported
+    _guard(int(sys.argv[1]))
