@@ -62,7 +62,7 @@ from fsmc_gym.experiments.folder_lock import LOCK_FILES, hold_folder
 from fsmc_gym.experiments.stopping import pool_stop_signal
 from fsmc_gym.experiments.training.plots import plot_learning_curve
 
-__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "claim_out_folder", "default_run_folder", "env_seeds", "reference_metrics", "train_from_config"]
+__all__ = ["RUNS_DIR", "TrainingInterrupted", "check_out_folder", "claim_out_folder", "refuse_non_empty", "default_run_folder", "env_seeds", "reference_metrics", "train_from_config"]
 
 RUNS_DIR = Path("runs")
 """Where runs go by default (relative to the current folder): ``runs/<algo>-<YYYYmmdd-HHMMSS>/``."""
@@ -124,16 +124,23 @@ def _written_by_training(out: Path) -> list[Path]:
     return [p for p in found if p.is_file() or p.is_symlink()]
 
 
-def claim_out_folder(out: Path, force: bool = False) -> None:
-    """``out`` may receive a run: it is empty (apart from its lock, :mod:`~fsmc_gym.experiments.folder_lock`),
-    or ``force`` is given, and then what an earlier run wrote in it is removed -- only that
-    (:func:`_written_by_training`): a user's files, in any subfolder, are kept. ``ValueError`` otherwise."""
-    entries = sorted(p.name for p in out.iterdir() if p.name not in LOCK_FILES)
+def refuse_non_empty(out: Path, force: bool = False) -> None:
+    """``ValueError`` when ``out`` holds anything (apart from its lock,
+    :mod:`~fsmc_gym.experiments.folder_lock`) and ``force`` is not given; checked before the lock is
+    taken (a refused folder is left as it was) and again once it is held."""
+    entries = sorted(p.name for p in out.iterdir() if p.name not in LOCK_FILES) if out.is_dir() else []
     if entries and not force:
         shown = ", ".join(entries[:4]) + (", ..." if len(entries) > 4 else "")
         raise ValueError(f"--out {str(out)!r} is not empty ({len(entries)} entries: {shown}); refusing to train "
                          "into it: choose a new --out, or pass --force to replace an earlier run's outputs in "
                          "it (only the files training writes are removed)")
+
+
+def claim_out_folder(out: Path, force: bool = False) -> None:
+    """Called with ``out``'s lock held: ``out`` is empty, or ``force`` is given and what an earlier run
+    wrote in it is removed -- only that (:func:`_written_by_training`): a user's files, in any
+    subfolder, are kept. ``ValueError`` otherwise (:func:`refuse_non_empty`)."""
+    refuse_non_empty(out, force)
     for path in _written_by_training(out):
         path.unlink()
     for folder in [*(out / n for n in _AGENT_FOLDERS), *sorted((out / "checkpoints").glob("[0-9]*")), out / "checkpoints"]:
@@ -206,6 +213,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
     env_seeds(cfg)  # before anything is written
     out = Path(out) if out is not None else default_run_folder(algo)
     check_out_folder(out, force)
+    refuse_non_empty(out, force)
     out.mkdir(parents=True, exist_ok=True)
     with hold_folder(out, "training run"):
         claim_out_folder(out, force)

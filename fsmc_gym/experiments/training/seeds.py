@@ -39,7 +39,7 @@ from fsmc_gym.experiments.executors import SAVE_GRACE, LocalExecutor, PoolInterr
 from fsmc_gym.experiments.folder_lock import hold_folder
 from fsmc_gym.experiments.stopping import interrupts_as_keyboard
 from fsmc_gym.experiments.training.run import TrainingInterrupted, check_out_folder, claim_out_folder, \
-    default_run_folder, env_seeds, train_from_config
+    default_run_folder, env_seeds, refuse_non_empty, train_from_config
 
 __all__ = ["MAX_LOCAL_WORKERS", "Executor", "TrainJob", "TrainResult", "check_training_seeds", "local_executor",
            "resolve_config", "run_job", "seed_folder", "shipped_config", "train_seeds"]
@@ -188,6 +188,7 @@ def train_seeds(algo: str, config: str | Path, seeds: Sequence[int], out: str | 
         env_seeds(replace(cfg, seed=s))
     out = Path(out) if out is not None else default_run_folder(algo)
     check_out_folder(out, force)
+    refuse_non_empty(out, force)
     out.mkdir(parents=True, exist_ok=True)
     with hold_folder(out, "training run"):
         claim_out_folder(out, force)
