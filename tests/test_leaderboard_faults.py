@@ -23,6 +23,8 @@ import yaml
 from fsmc_gym.experiments.leaderboard import CorruptCellWarning, load_config, cells_of, run_leaderboard
 from fsmc_gym.experiments.leaderboard.cells import CellStore, _canonical
 from fsmc_gym.experiments.leaderboard.jobs import interrupts_as_keyboard
+import processes
+from processes import alive, children, default_signals, workers_of
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads processes from /proc (Linux)")
 
@@ -41,65 +43,13 @@ def write_config(path: Path, data: dict) -> Path:
     return path
 
 
-def default_sigint() -> None:
-    """In the child before exec: the default SIGINT disposition (a test runner may ignore SIGINT, and an
-    ignored SIGINT stays ignored in the child's Python), so that the child's Python raises KeyboardInterrupt."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def start(config: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen([*CLI, "--config", str(config), "--out", str(out), *extra], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=default_signals)
 
 
 def wait_for(predicate, what: str, bound: float = BOUND, proc: subprocess.Popen | None = None):
-    deadline = time.monotonic() + bound
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        if proc is not None and proc.poll() is not None:
-            pytest.fail(f"the run ended (status {proc.returncode}) before {what}: {proc.stderr.read()}")
-        time.sleep(0.05)
-    pytest.fail(f"no {what} within {bound} s")
-
-
-def children(pid: int) -> set[int]:
-    """Every live descendant of ``pid`` (from /proc)."""
-    parents: dict[int, int] = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            text = stat.read_text()
-        except OSError:
-            continue
-        fields = text[text.rindex(")") + 2:].split()
-        if fields[0] != "Z":
-            parents[int(stat.parent.name)] = int(fields[1])
-    found, frontier = set(), {pid}
-    while frontier:
-        frontier = {p for p, pp in parents.items() if pp in frontier} - found
-        found |= frontier
-    return found
-
-
-def alive(pid: int) -> bool:
-    try:
-        text = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return text[text.rindex(")") + 2] != "Z"
-
-
-def workers_of(pid: int) -> set[int]:
-    """The descendants of ``pid`` that are multiprocessing workers (spawned: ``spawn_main`` in argv)."""
-    out = set()
-    for child in children(pid):
-        try:
-            if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
-                out.add(child)
-        except OSError:
-            pass
-    return out
+    return processes.wait_for(predicate, what, bound, proc)
 
 
 def cell_files(out: Path) -> set[Path]:
@@ -177,6 +127,71 @@ def test_workers_die_with_a_killed_parent(tmp_path):
             proc.kill()
     assert workers <= descendants
     wait_for(lambda: not any(alive(p) for p in descendants), "exit of the orphaned workers", bound=STOP_BOUND)
+
+
+# ----------------------------------------------------------------------------- the learned-seed phase
+# One scenario: the cells phase is one job, run in the parent, so the first workers are the seed phase's
+# (ppo's three shipped training seeds, two workers).
+SEEDS_PHASE = {"agents": ["ppo"], "scenarios": ["randomized"], "seeds": [0, 1, 2], "horizon": 8.0}
+# The parent has torch loaded (the cells phase ran ppo in it): its exit alone takes seconds on a loaded machine.
+
+
+def in_seed_phase(proc: subprocess.Popen, out: Path, total: int):
+    workers = workers_of(proc.pid)
+    return workers if len(cell_files(out)) == total and len(workers) == 2 else None
+
+
+@pytest.mark.slow
+def test_sigterm_in_the_learned_seed_phase_stops_it_in_one_line(tmp_path):
+    config = write_config(tmp_path / "seeds.yaml", SEEDS_PHASE)
+    total = len(cells_of(load_config(config)))
+    out = tmp_path / "out"
+    proc = start(config, out, "--workers", "2")
+    try:
+        wait_for(lambda: in_seed_phase(proc, out, total), "the learned-seed phase", proc=proc)
+        descendants = children(proc.pid)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=processes.STOP_BOUND)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert "interrupted by SIGTERM in the learned seeds phase" in lines[0] and f"{total} of {total} cells" in lines[0]
+    assert not (out / ".lock.pid").exists()
+    wait_for(lambda: not any(alive(p) for p in descendants), "exit of every worker", bound=processes.STOP_BOUND)
+
+
+@pytest.mark.slow
+def test_workers_of_the_learned_seed_phase_die_with_a_killed_parent(tmp_path):
+    config = write_config(tmp_path / "seeds.yaml", SEEDS_PHASE)
+    total = len(cells_of(load_config(config)))
+    out = tmp_path / "out"
+    proc = start(config, out, "--workers", "2")
+    try:
+        wait_for(lambda: in_seed_phase(proc, out, total), "the learned-seed phase", proc=proc)
+        descendants = children(proc.pid)
+        proc.kill()
+        proc.wait(timeout=processes.STOP_BOUND)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    wait_for(lambda: not any(alive(p) for p in descendants), "exit of the orphaned workers", bound=processes.STOP_BOUND)
+
+
+def test_a_symlinked_lock_pid_is_refused_and_its_target_kept(tmp_path):
+    config = write_config(tmp_path / "small.yaml", SMALL)
+    target = tmp_path / "thesis.tex"
+    target.write_text("precious")
+    out = tmp_path / "out"
+    (out / "cells").mkdir(parents=True)
+    (out / ".lock.pid").symlink_to(target)
+    with pytest.raises(ValueError, match=r"\.lock\.pid is a symbolic link"):
+        run_leaderboard(config, out, progress=False)
+    assert target.read_text() == "precious"
+    assert not cell_files(out)
 
 
 # ----------------------------------------------------------------------------- corrupt cells

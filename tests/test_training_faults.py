@@ -220,13 +220,7 @@ def test_tensorboard_log_and_the_closing_line(tmp_path, capsys):
                  "--tensorboard", str(tb)])
     err = capsys.readouterr().err
     assert code == 0, err
-    assert list(tb.rglob("events.out.tfevents.*"))
+    assert list(tb.rglob("events.out.tfevents.*")) and not (out / "tb").exists()
     line = one_line(err)
     assert str(out) in line and str(tb) in line and "timesteps" in line
     assert json.loads((out / "train_info.json").read_text())["tensorboard"] == str(tb)
-
-
-def test_without_tensorboard_no_log_is_written(tmp_path, capsys):
-    out = tmp_path / "run"
-    assert main(["train", "ppo", "--config", str(config(tmp_path, 128)), "--out", str(out), "--no-progress"]) == 0
-    assert not list(tmp_path.rglob("events.out.tfevents.*"))

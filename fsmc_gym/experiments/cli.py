@@ -132,7 +132,7 @@ def cmd_train(args: argparse.Namespace) -> int:
         return stop.exit_code
     print(f"fsmc-gym train: {info['algo']}, {info['timesteps']} timesteps in {info['wall_seconds']} s; the kept "
           f"model ({info['kept']}) is in {info['out']} (agents.make({info['algo']!r}, env, path={info['out']!r}))"
-          + (f"; TensorBoard log in {info['tensorboard']}" if info["tensorboard"] else ""), file=sys.stderr)
+          + f"; TensorBoard log in {info['tensorboard']}", file=sys.stderr)
     return 0
 
 
@@ -214,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true",
                    help="allow an --out that is not empty (an earlier run's outputs there are replaced; other files "
                         "are kept) or inside the shipped models (overwrites them)")
-    p.add_argument("--tensorboard", default=None, metavar="DIR", help="write a TensorBoard log into DIR")
+    p.add_argument("--tensorboard", default=None, metavar="DIR", help="the TensorBoard log's folder (default <out>/tb)")
     p.add_argument("--timesteps", type=_positive_int, default=None, help="override n_timesteps")
     p.add_argument("--seed", type=_seed, default=None, help="override the config's seed (an integer >= 0)")
     p.add_argument("--seeds", type=_seed, nargs="+", default=None,

@@ -14,8 +14,8 @@
   final model with ``eval.keep: final``), what ``agents.make("ppo", env, path=out)`` loads;
   ``final/`` (the last model), ``best/``, ``checkpoints/<timesteps>/`` (every ``checkpoint_freq``
   timesteps, by default a tenth of the run), ``config.yaml`` (the resolved config), ``eval.csv``
-  and ``learning_curve.png``, ``train_info.json`` (wall time, timesteps, versions); a TensorBoard log in
-  the folder ``tensorboard`` when one is given (``--tensorboard DIR``).
+  and ``learning_curve.png``, ``train_info.json`` (wall time, timesteps, versions); the TensorBoard log in
+  ``tb/``, or in the folder ``tensorboard`` when one is given (``--tensorboard DIR``).
 
 The training seed ``seed`` seeds PPO and its networks, and the ``n_envs`` training envs with the block
 ``seed * n_envs ... (seed + 1) * n_envs - 1`` (:func:`env_seeds`), which must lie in the training
@@ -177,9 +177,9 @@ def _meta(cfg: TrainConfig, torque_limit, timesteps: int) -> dict:
             "stable_baselines3": stable_baselines3.__version__}
 
 
-def _build_model(cfg: TrainConfig, venv, tensorboard: str | Path | None) -> PPO:
+def _build_model(cfg: TrainConfig, venv, tensorboard: Path) -> PPO:
     model = PPO(cfg.policy, venv, policy_kwargs=dict(cfg.policy_kwargs) or None, seed=cfg.seed, verbose=0,
-                tensorboard_log=None if tensorboard is None else str(tensorboard), **cfg.ppo_kwargs)
+                tensorboard_log=str(tensorboard), **cfg.ppo_kwargs)
     if cfg.residual is not None and cfg.residual.zero_init:
         with torch.no_grad():  # the initial policy's mean is exactly the base controller
             model.policy.action_net.weight.zero_()
@@ -202,7 +202,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
     """Train ``algo`` (``"ppo"`` or ``"ppo-residual"``) from the YAML at ``config_path`` into ``out``
     (default :func:`default_run_folder`; an existing ``out`` must be empty unless ``force``,
     :func:`claim_out_folder`, and no other run may hold it), with SB3's progress bar when
-    ``progress_bar`` and a TensorBoard log in ``tensorboard`` when given. Returns the
+    ``progress_bar`` and its TensorBoard log in ``tensorboard`` (default ``out/tb``). Returns the
     ``train_info.json`` dict; raises :class:`TrainingInterrupted` after saving when SIGINT or SIGTERM
     stopped the run (or the pool it is a job of, :func:`~fsmc_gym.experiments.stopping.pool_stop_signal`)."""
     cfg = load_config(algo, config_path)
@@ -219,7 +219,7 @@ def train_from_config(algo: str, config_path: str | Path, out: str | Path | None
         claim_out_folder(out, force)
         stop = _StopOrPoolStop()
         with _stop_on_signals(stop):
-            info = _train(cfg, out, stop, progress_bar, tensorboard)
+            info = _train(cfg, out, stop, progress_bar, Path(tensorboard) if tensorboard else out / "tb")
     if stop:
         raise TrainingInterrupted(out, stop.signum, info["timesteps"])
     return info
@@ -240,7 +240,7 @@ def env_seeds(cfg: TrainConfig) -> range:
     return block
 
 
-def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool, tensorboard: str | Path | None) -> dict:
+def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool, tensorboard: Path) -> dict:
     torch.set_num_threads(1)
     set_random_seed(cfg.seed)
     t0 = time.perf_counter()
@@ -269,7 +269,7 @@ def _train(cfg: TrainConfig, out: Path, stop: StopRequest, progress_bar: bool, t
             "interrupted": signal.Signals(stop.signum).name if stop else None,
             "wall_seconds": round(time.perf_counter() - t0, 1), "learn_seconds": round(learn_seconds, 1),
             "steps_per_second": round(model.num_timesteps / max(learn_seconds, 1e-9), 1),
-            "kept": kept, "tensorboard": None if tensorboard is None else str(tensorboard), "kept_timesteps": eval_cb.best_step if kept == "best" else int(model.num_timesteps),
+            "kept": kept, "tensorboard": str(tensorboard), "kept_timesteps": eval_cb.best_step if kept == "best" else int(model.num_timesteps),
             f"best_mean_{cfg.eval.best_metric}": eval_cb.best,
             "torch": torch.__version__, "torch_threads": torch.get_num_threads(),
             "reference": {k: v for k, v in reference.items() if k != "episodes"}}
