@@ -85,7 +85,10 @@ def stop(proc: subprocess.Popen, signum: int, bound: float = STOP_BOUND) -> tupl
         _, err = proc.communicate(timeout=bound)
     except subprocess.TimeoutExpired:
         proc.kill()
-        _, err = proc.communicate()
+        try:
+            _, err = proc.communicate(timeout=10)
+        except subprocess.TimeoutExpired:  # its pipes are held open by a process that outlived it
+            err = "(output held open by a process that outlived it)"
         pytest.fail(f"still running {bound} s after {signal.Signals(signum).name}: {err}")
     return proc.returncode, err
 
