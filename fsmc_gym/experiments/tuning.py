@@ -64,6 +64,7 @@ from fsmc_gym.experiments.executors import Executor, LocalExecutor
 from fsmc_gym.experiments.leaderboard.cells import is_stochastic
 from fsmc_gym.experiments.leaderboard.score import score_terms
 from fsmc_gym.experiments.extras import require
+from fsmc_gym.experiments.progress import progress_bar
 from fsmc_gym.experiments.stopping import interrupts_as_keyboard, signal_of
 from fsmc_gym.scenario import load_scenario, resolve_scenario_path
 from fsmc_gym.splits import load_splits, validation_only
@@ -225,7 +226,7 @@ def tune(agent: str, trials: int, storage: str | None = None, study_name: str | 
     run = objective or _trial
     lo, hi = FACTOR_BOUNDS
     names = _space(agent)[1]
-    bar = _progress_bar(trials, f"tune {agent}", progress)
+    bar = progress_bar(trials, f"tune {agent}", "trial", progress)
     done = 0
     with interrupts_as_keyboard() as caught:
         batch: list = []
@@ -256,23 +257,6 @@ def tune(agent: str, trials: int, storage: str | None = None, study_name: str | 
     return {"agent": agent, "study": study_name, "storage": storage, "trials": len(complete),
             "added": trials, "best_score": best.value, "best_trial": best.number, "best_factors": best.params,
             "best_gains": gains_of(agent, best.params), "suite": suite.as_dict(), "suite_hash": suite_hash(suite)}
-
-
-def _progress_bar(total: int, desc: str, enabled: bool):
-    try:
-        # Deferred on purpose: tqdm comes with the rl extra.
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover
-        enabled = False
-    if not enabled:
-        return _NoBar()
-    return tqdm(total=total, desc=desc, unit="trial")
-
-
-class _NoBar:
-    def update(self, n: int) -> None: ...
-
-    def close(self) -> None: ...
 
 
 def write_tuned_config(summary: dict, directory: Path = TUNING_DIR, command: str | None = None) -> Path:

@@ -28,6 +28,7 @@ from pathlib import Path
 from fsmc_gym.experiments.leaderboard.cells import CellStore, cells_of
 from fsmc_gym.experiments.leaderboard.config import LeaderboardError, load_config
 from fsmc_gym.experiments.folder_lock import hold_folder
+from fsmc_gym.experiments.progress import progress_bar
 from fsmc_gym.experiments.leaderboard.jobs import jobs_of, run_jobs
 from fsmc_gym.experiments.leaderboard.ranking import aggregate
 from fsmc_gym.experiments.leaderboard.report import write_outputs
@@ -82,7 +83,7 @@ def run_leaderboard(config: str | Path, out: str | Path, quick: bool = False, wo
         cells = cells_of(cfg)
         done = {c.key: row for c in cells if (row := store.read(c)) is not None}
         todo = [c for c in cells if c.key not in done]
-        bar = _progress(len(cells), len(done), progress)
+        bar = progress_bar(len(cells), "leaderboard cells", "cell", progress, initial=len(done))
         computed = 0
         phase = "cells"
         # one handler for the whole run, the learned-seed phase included: a signal anywhere stops the
@@ -121,19 +122,3 @@ def _plots(out: Path, cfg, rows: list[dict], table: list[dict]) -> None:
     except ImportError:  # matplotlib missing: tables only
         return
     plot_leaderboard(out, cfg, rows, table)
-
-
-def _progress(total: int, initial: int, enabled: bool):
-    try:
-        # Deferred on purpose: tqdm comes with the rl extra.
-        from tqdm.auto import tqdm
-
-        return tqdm(total=total, initial=initial, desc="leaderboard cells", unit="cell", disable=not enabled)
-    except ImportError:  # pragma: no cover
-        return _NoProgress()
-
-
-class _NoProgress:
-    def update(self, n: int) -> None: ...
-
-    def close(self) -> None: ...
