@@ -24,6 +24,7 @@ EXTRA_OF: dict[str, str] = {
     "stable_baselines3": "rl",  # the learned agents (ppo, ppo-residual), train
     "torch": "rl",
     "ray": "cluster",  # --executor ray
+    "optuna": "tune",  # tune
 }
 """The top-level import name of each optional module -> the extra that installs it."""
 
