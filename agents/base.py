@@ -1,5 +1,5 @@
 """The agent interface (stable-baselines3's ``predict``) and the common part of the paper's
-task-space controllers, written once (paper eq. 9, 14-20; DESIGN errata E2, E6).
+task-space controllers, written once (paper eq. 9, 14-20; docs/design.md, errata E2, E6).
 
 The law itself, ``s = e' + lam e``, ``F_hat = Mx_hat x_r'' + Hx_hat``, ``F = F_hat - A s + w``,
 ``u = J_hat^T F``, ``action = clip(u / torque_limit, -1, 1)``, is compiled: :mod:`agents.law`. An

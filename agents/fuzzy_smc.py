@@ -1,5 +1,5 @@
 """Fuzzy sliding-mode control in task space: a first-order TSK system per task axis
-(paper section 5, eq. 35-43; DESIGN errata E3, E4, E5).
+(paper section 5, eq. 35-43; docs/design.md, errata E3, E4, E5).
 
 Per task axis ``i`` the two candidate forces of eq. 36 are ``F_p = F_hat - A s + K`` (to use when
 ``s < 0``) and ``F_n = F_hat - A s - K`` (``s > 0``), and the TSK system with inputs

@@ -1,5 +1,5 @@
 """The task-space controllers' law, compiled: one scalar kernel per observation, a batch as a loop
-over it (paper eq. 9, 14-20, 19, 34, 36-43; DESIGN errata E2, E4, E5, E7).
+over it (paper eq. 9, 14-20, 19, 34, 36-43; docs/design.md, errata E2, E4, E5, E7).
 
 For one observation, with the nominal arm's constants only::
 
@@ -128,7 +128,7 @@ def sign(x):
 
 @kernel
 def smooth_sign(s, gamma):
-    """``phi(s) = smf(s) - zmf(s)`` on ``[-gamma, gamma]`` in closed form (DESIGN erratum E4).
+    """``phi(s) = smf(s) - zmf(s)`` on ``[-gamma, gamma]`` in closed form (docs/design.md, erratum E4).
 
     ``phi = 2 s / gamma - s |s| / gamma^2`` for ``|s| <= gamma`` and ``sign(s)`` beyond, written as
     ``z (2 - |z|)`` with ``z = clip(s / gamma, -1, 1)``: odd, C1, slope ``2 / gamma`` at 0.

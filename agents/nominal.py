@@ -1,4 +1,4 @@
-"""What a classical controller may know of the task: the nominal spec (paper Table 1; DESIGN section 3).
+"""What a classical controller may know of the task: the nominal spec (paper Table 1; docs/design.md section 4).
 
 A controller reads the **nominal** arm (the paper's estimates, never the true one), the joint torque
 limits (to normalize its action) and the task-space force bounds (the fuzzy SMC's eq. 40-41), and

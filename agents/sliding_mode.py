@@ -1,5 +1,5 @@
 """Feedback linearization, classic sliding-mode and boundary-layer sliding-mode control in task
-space (paper section 4, eq. 19, 34; DESIGN errata E2, E7).
+space (paper section 4, eq. 19, 34; docs/design.md, errata E2, E7).
 
 All three share :class:`~agents.base.TaskSpaceAgent`'s law ``F = F_hat - A s + w`` and differ in
 the switching term ``w`` per task axis ``i`` (compiled in :func:`agents.law.axis_force`):

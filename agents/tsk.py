@@ -8,7 +8,7 @@ A rule reads ``if x_1 is A_1 and ... and x_n is A_n then y = a_0 + a_1 x_1 + ...
 
 When no rule fires (``sum_i f^i = 0``) the output is undefined: :meth:`TSKSystem.evaluate` returns
 NaN there together with the total strength, and the caller decides (the fuzzy SMC falls back to
-its closed form, DESIGN erratum E5).
+its closed form, docs/design.md, erratum E5).
 
 **Rules as data, one compiled engine.** A system's rules are encoded as one row each of a
 :func:`rule_table` (per antecedent a membership code of :data:`MEMBERSHIP_CODES` and its two
@@ -19,7 +19,7 @@ kernels (:func:`tsk_outputs`, :func:`rule_strengths`). The fuzzy SMC's law calls
 on its table inside its own kernel; the Python classes below build the table and evaluate it on
 numbers or arrays.
 
-Membership functions (DESIGN erratum E3: the paper's eq. 38-39 are the standard Z/S shapes only
+Membership functions (docs/design.md, erratum E3: the paper's eq. 38-39 are the standard Z/S shapes only
 for ``gamma = 1/2``; these are the normalized standard forms on ``[a, b]``):
 
 * :class:`ZShaped` ``zmf(x; a, b)``: 1 for ``x <= a``, ``1 - 2((x - a)/(b - a))^2`` on

@@ -1,4 +1,4 @@
-"""Task-space disturbance processes ``T_dx(t)`` [N] (paper eq. 12, Table 1; DESIGN erratum E6).
+"""Task-space disturbance processes ``T_dx(t)`` [N] (paper eq. 12, Table 1; docs/design.md, erratum E6).
 
 Each process is a deterministic function of time once :meth:`reset` has drawn its random parts
 from the env's generator, so it is coherent in time (one phase per episode) and can be evaluated

@@ -1,7 +1,7 @@
 """Episode metrics: their registry, the per-step reward terms and the metrics of one episode.
 
 The metrics answer the paper's two questions, tracking and chattering (paper section 6), on the
-part of the episode after the settle window (DESIGN section 2; :func:`settle_window`, the one place
+part of the episode after the settle window (docs/design.md section 3; :func:`settle_window`, the one place
 it is computed):
 
 =========================  ==========================================================================
@@ -129,7 +129,7 @@ WINDOW_TOLERANCE = 1e-12
 
 def settle_window(t: np.ndarray, settle_time: float) -> np.ndarray:
     """The steps whose metrics count: ``t_k >= settle_time``, without row 0 (the reset, before any
-    torque was applied). The one definition of the window (DESIGN section 2)."""
+    torque was applied). The one definition of the window (docs/design.md section 3)."""
     window = np.asarray(t) >= settle_time - WINDOW_TOLERANCE
     if window.size:
         window[0] = False

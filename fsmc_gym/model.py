@@ -5,7 +5,7 @@ gravity along -y::
 
     M(q) q'' + V(q, q') q' + G(q) + T_d = u
 
-Task space (paper eq. 5-13, base frame; DESIGN.md section 1, erratum E1)::
+Task space (paper eq. 5-13, base frame; docs/design.md section 1, erratum E1)::
 
     X = FK(q),  X' = J q',  X'' = J q'' + J' q'
     Mx = J^-T M J^-1,  Hx = J^-T (V q' + G + T_d) - Mx J' q',  Mx X'' + Hx = F,  u = J^T F

@@ -1,6 +1,6 @@
 """The :class:`Scenario`: everything that defines one experiment, loaded and validated from YAML.
 
-The defaults are DESIGN.md section 2's paper scenario, also written out in
+The defaults are docs/design.md section 3's paper scenario, also written out in
 ``configs/scenarios/paper.yaml``. A scenario keeps the true arm (what the backends simulate) apart
 from the nominal arm (the paper's Table 1 estimates, what controllers may know).
 
@@ -56,7 +56,7 @@ CONFIG_DIR = SCENARIO_DIR
 ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
 MAX_ENCODER_COUNTS = 2**32  # counts per revolution (a 32-bit encoder)
 MAX_SUBSTEPS = 1000  # integrator steps per control period (1 us steps at the paper's 1 ms)
-DEFAULT_SETTLE_TIME = 1.0  # s (DESIGN section 2's metrics window)
+DEFAULT_SETTLE_TIME = 1.0  # s (docs/design.md section 3's metrics window)
 PERIOD_TOLERANCE = 1e-3  # how far horizon / control_period may be from a whole number (float32 periods pass)
 
 _ARM_CHECKS = {"L1": positive(), "L2": positive(), "m1": positive(), "m2": positive(), "g": nonnegative(),

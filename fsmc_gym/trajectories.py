@@ -1,6 +1,6 @@
 """Reference trajectories with analytic ``X_d``, ``X_d'`` and ``X_d''`` (the paper's ``x_d``, eq. 14).
 
-The paper gives no reference (DESIGN erratum E8); the paper scenario uses a circle. Each reference
+The paper gives no reference (docs/design.md, erratum E8); the paper scenario uses a circle. Each reference
 is a kind and a parameter vector (:meth:`~Circle.params`) read by one compiled formula,
 :func:`reference_at`, which the envs' step calls, :meth:`~Circle.at` (one time) and
 :meth:`~Circle.evaluate` (an array of times) too. :func:`check_reachable` verifies, before an episode, that the whole
@@ -130,7 +130,7 @@ class _Path:
 
 @dataclass(frozen=True)
 class Circle(_Path):
-    """``X_d = c + r [cos(w t + p), sin(w t + p)]``: the paper scenario's reference (DESIGN section 2)."""
+    """``X_d = c + r [cos(w t + p), sin(w t + p)]``: the paper scenario's reference (docs/design.md section 3)."""
 
     kind: ClassVar[int] = CIRCLE
     center: tuple = field(default=(1.0, 0.8), metadata=_POINT)

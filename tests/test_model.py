@@ -1,4 +1,4 @@
-"""Physics invariants of fsmc_gym.model, against independent oracles (DESIGN section 1)."""
+"""Physics invariants of fsmc_gym.model, against independent oracles (docs/design.md section 1)."""
 
 import math
 
@@ -71,7 +71,7 @@ def test_task_space_identity(p, q, dq1, dq2, u1, u2):
 @settings(max_examples=200, deadline=None)
 @given(arms(general=False), nonsingular_q(), rate, rate)
 def test_closed_forms_of_design_section_1(p, q, dq1, dq2):
-    """Base-frame Mx0, Vx0, Gx0 of DESIGN section 1 for point masses, as independent oracles."""
+    """Base-frame Mx0, Vx0, Gx0 of docs/design.md section 1 for point masses, as independent oracles."""
     m1, m2, L1, L2, g = p.m1, p.m2, p.L1, p.L2, p.g
     q1, q2 = q
     s2, c2, c1 = math.sin(q2), math.cos(q2), math.cos(q1)

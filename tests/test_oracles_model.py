@@ -1,4 +1,4 @@
-"""The arm's mathematics against DESIGN section 1's closed forms, where the other tests leave a gap (issue 12).
+"""The arm's mathematics against docs/design.md section 1's closed forms, where the other tests leave a gap (issue 12).
 
 Oracles: ``T_dx`` through ``J^T`` (E6); the Coriolis matrix's closed form; the energy as ``1/2 q'^T M q'``
 plus the links' potential from their centres of mass; a batch's joint accelerations against numpy's

@@ -1,5 +1,5 @@
 """Tests of the first-order TSK engine (agents/tsk.py) and the fuzzy SMC's rule base on it
-(paper eq. 35-43; DESIGN errata E3-E5)."""
+(paper eq. 35-43; docs/design.md, errata E3-E5)."""
 
 from __future__ import annotations
 

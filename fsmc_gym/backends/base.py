@@ -2,7 +2,7 @@
 
 A backend owns the true arm's joint state and advances it over one control period with the
 joint torque ``u`` held constant (zero-order hold). The task-space disturbance ``T_dx(t)``
-(DESIGN erratum E6) is given as a callable of time returning ``(fx, fy)`` in newtons; a backend
+(docs/design.md, erratum E6) is given as a callable of time returning ``(fx, fy)`` in newtons; a backend
 maps it to joint torques with the true Jacobian, ``T_d = J(q)^T T_dx``, at each evaluation.
 
 A backend built with a torque ``lag`` [s] > 0 (a scenario's ``actuators.lag``) does not hold the

@@ -60,7 +60,7 @@ class PymunkBackend:
     - **Torques.** At each pymunk step (pymunk clears force and torque after a step) joint 1's
       torque ``u1`` acts on link 1 from the base, joint 2's torque ``u2`` acts on link 2 and
       reacts on link 1: torques ``u1 - u2`` on link 1 and ``u2`` on link 2.
-    - **Disturbance (DESIGN erratum E6).** ``T_dx = disturbance(t)`` is a task-space force that
+    - **Disturbance (docs/design.md, erratum E6).** ``T_dx = disturbance(t)`` is a task-space force that
       stands on the left of eq. 1 as ``J(q)^T T_dx``, i.e. it opposes ``u``: the force ``-T_dx``
       is applied at the end effector (link 2's distal end), which is exactly ``-J^T T_dx`` in
       joint torques. It is evaluated at each kick's time and configuration (mid-substep).

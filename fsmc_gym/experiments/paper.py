@@ -7,11 +7,11 @@
 or ``python -m fsmc_gym.experiments.paper [--horizon 10]``. Each row holds the episode metrics of
 :func:`fsmc_gym.metrics.episode_metrics` (after the scenario's settle window), the oracle
 stability margins of :func:`fsmc_gym.experiments.analysis.stability_margins` (eq. 32-33, 56-57) and the
-saturation after the first 50 ms (DESIGN section 2: none of the paper's controllers may saturate
+saturation after the first 50 ms (docs/design.md section 3: none of the paper's controllers may saturate
 then). With ``keep_runs=True`` each row also carries its :class:`~fsmc_gym.experiments.analysis.AgentRun`
 (``row["run"]``: time series of ``e``, ``u``, ``s``, ``F``, ... for figures).
 
-The paper gives no reference, initial state, integrator or step (DESIGN E8): compare orderings and
+The paper gives no reference, initial state, integrator or step (docs/design.md E8): compare orderings and
 magnitudes with its figures, not its absolute numbers.
 """
 
@@ -34,7 +34,7 @@ from fsmc_gym.tables import Column, rows_table
 __all__ = ["METRIC_COLUMNS", "PAPER_ERROR_UNIT", "STABILITY_COLUMNS", "format_table", "main", "paper_table",
            "run_paper_controllers"]
 
-SATURATION_GRACE = 0.05  # s: the initial transient in which saturation is allowed (DESIGN section 2)
+SATURATION_GRACE = 0.05  # s: the initial transient in which saturation is allowed (docs/design.md section 3)
 
 PAPER_ERROR_UNIT = "µm"
 """The paper reports its tracking errors in micrometres (section 6)."""

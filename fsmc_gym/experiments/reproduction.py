@@ -12,7 +12,7 @@ on the paper scenario and writes
 * ``table.md`` / ``table.json``: our metrics beside the numbers the paper reports, and the oracle
   stability margins of eq. 32-33.
 
-The paper gives no reference trajectory, initial state, integrator or step (DESIGN E8): compare
+The paper gives no reference trajectory, initial state, integrator or step (docs/design.md E8): compare
 orderings and magnitudes, not absolute values.
 """
 

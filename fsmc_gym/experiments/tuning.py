@@ -11,7 +11,7 @@ agent      gains tuned             base values (x axis, y axis)
 ctc        lam, A                  lam (50, 100) 1/s, A (90, 100) N s/m
 smc        lam, K, A               K (100, 200) N
 bl-smc     lam, K, A, phi          phi (0.75, 0.25) m/s (bl-smc.yaml = bl-smc-wide, Table 3 setting 1)
-fsmc       lam, K, A, gamma        gamma (0.5, 0.5) m/s (its boundary layer is gamma/2 wide, DESIGN E4)
+fsmc       lam, K, A, gamma        gamma (0.5, 0.5) m/s (its boundary layer is gamma/2 wide, docs/design.md E4)
 sta-smc    lam, A, k1, k2          k1 (18, 27) N/(m/s)^(1/2), k2 (40, 40) N/s (sta-smc.yaml)
 =========  ======================  ==============================================================
 

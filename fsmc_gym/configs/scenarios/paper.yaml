@@ -1,4 +1,4 @@
-# The paper scenario (DESIGN.md section 2): the default of TaskSpaceTwoLink-v0.
+# The paper scenario (docs/design.md section 3): the default of TaskSpaceTwoLink-v0.
 # Units: m, kg, s, rad, N, N m.
 name: paper
 true_arm:            # Table 1, actual values; point masses at the distal ends
