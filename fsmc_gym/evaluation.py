@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING, Any, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
+from fsmc_gym import metrics as _metrics
+
 if TYPE_CHECKING:
     from fsmc_gym.metrics import EpisodeRecord
 
@@ -109,8 +111,3 @@ def run_episodes(agent: Predictor, vec_env: Any, seeds: Sequence[int], determini
                                     reasons[i], predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz,
                                     base.torque_limit)
             for i in range(n)]
-
-
-# Last, and as a module: fsmc_gym.metrics re-exports this module's loop (its own last line), so
-# whichever of the two is imported first, each finds the other's names defined when it needs them.
-from fsmc_gym import metrics as _metrics  # noqa: E402

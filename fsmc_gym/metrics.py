@@ -26,8 +26,7 @@ metric                     definition (``k`` over steps with ``t_k >= settle_tim
 description) that every table reads: the CLI's ``evaluate``, the leaderboard, the reproduction and
 training. A new metric is one entry there plus its line in :func:`episode_metrics`.
 
-The loop that runs an agent through episodes is :mod:`fsmc_gym.evaluation`; ``run_episode`` and
-``run_episodes`` are re-exported here for compatibility.
+The loop that runs an agent through episodes, and fills these metrics in, is :mod:`fsmc_gym.evaluation`.
 """
 
 from __future__ import annotations
@@ -144,17 +143,6 @@ def require_metric_window(horizon: float, settle_time: float, where: str = "the 
 
 
 # ----------------------------------------------------------------------------- per-step terms
-def reward_terms(error_norm, torque_change_norm, reward, exp=math.exp, tanh=math.tanh):
-    """The per-step reward terms of the env's docstring, for floats (``math``) or arrays (``np``).
-
-    ``tracking = exp(-|e| / error_scale)``, ``chattering = tanh(|du| / torque_rate_scale)``;
-    returns ``(tracking, chattering, weighted sum)`` without the termination penalty.
-    """
-    tracking = exp(-error_norm / reward.error_scale)
-    chattering = tanh(torque_change_norm / reward.torque_rate_scale)
-    return tracking, chattering, reward.tracking_weight * tracking - reward.chattering_weight * chattering
-
-
 @dataclass
 class EpisodeRecord:
     """Arrays of one episode, index ``k`` for the state after step ``k`` (``k = 0`` is the reset)."""
@@ -247,11 +235,6 @@ def record_episode(steps: dict, terminated: bool, reason: str | None, predict_se
     return rec
 
 
-# Re-exported for compatibility (``from fsmc_gym.metrics import run_episode``): the loop lives in
-# fsmc_gym.evaluation, which imports this module; this import comes last, once every name it
-# needs from here is defined.
-from fsmc_gym.evaluation import Predictor, run_episode, run_episodes  # noqa: E402
-
-__all__ = ["EpisodeRecord", "METRICS", "Metric", "Predictor", "UNIT_SCALES", "WINDOW_TOLERANCE", "episode_metrics",
-           "high_frequency_power_share", "metric", "record_episode", "require_metric_window", "reward_terms",
-           "run_episode", "run_episodes", "settle_window", "settling_time"]
+__all__ = ["EpisodeRecord", "METRICS", "Metric", "UNIT_SCALES", "WINDOW_TOLERANCE", "episode_metrics",
+           "high_frequency_power_share", "metric", "record_episode", "require_metric_window",
+           "settle_window", "settling_time"]

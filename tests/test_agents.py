@@ -16,7 +16,7 @@ import yaml
 import agents
 import fsmc_gym
 from fsmc_gym import ArmParams, OBS_SIZE, OBS_SLICES, Scenario
-from fsmc_gym.metrics import run_episode
+from fsmc_gym.evaluation import run_episode
 from fsmc_gym.model import jacobian, task_bias, task_mass_matrix
 
 NAMES = agents.PAPER_CONTROLLERS

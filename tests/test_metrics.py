@@ -159,13 +159,14 @@ def test_agents_and_the_test_agent_are_predictors():
     assert not isinstance(object(), Predictor)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("first", ["fsmc_gym.evaluation", "fsmc_gym.metrics"])
-def test_metrics_reexports_the_loop_whichever_module_is_imported_first(first):
-    code = (f"import {first}; from fsmc_gym.metrics import run_episode, run_episodes, Predictor; "
-            "import fsmc_gym.evaluation as e; assert run_episode is e.run_episode and run_episodes is e.run_episodes")
+def test_metrics_and_the_loop_do_not_import_each_other():
+    """The loop (fsmc_gym.evaluation) builds on the metrics; the metrics know nothing of the loop."""
+    code = ("import sys, fsmc_gym.metrics; assert 'fsmc_gym.evaluation' not in sys.modules or "
+            "not hasattr(fsmc_gym.metrics, 'run_episode'), 'metrics re-exports the loop'")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
+    import fsmc_gym.metrics as metrics
+    assert not hasattr(metrics, "run_episode") and not hasattr(metrics, "Predictor")
 
 
 def test_episode_metrics_carry_the_chattering_measure_in_newton_metres():

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 import fsmc_gym  # noqa: F401  (registers the env)
-from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share, run_episode
+from fsmc_gym.evaluation import run_episode
+from fsmc_gym.metrics import EpisodeRecord, episode_metrics, high_frequency_power_share
 from fsmc_gym.scenario import RewardConfig
 
 DT = 1e-3

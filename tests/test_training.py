@@ -136,7 +136,7 @@ class _DummyVec:
 
 
 def test_agent_runs_an_episode(trained):
-    from fsmc_gym.metrics import run_episode
+    from fsmc_gym.evaluation import run_episode
 
     out, _ = trained
     env = gym.make("TaskSpaceTwoLink-v0", horizon=0.2)
@@ -272,7 +272,7 @@ def test_residual_run_starts_from_the_fuzzy_smc(tmp_path):
     if not _fsmc_available():
         pytest.skip("needs agents.make('fsmc')")
     import agents
-    from fsmc_gym.metrics import run_episode
+    from fsmc_gym.evaluation import run_episode
 
     cfg = tmp_path / "res.yaml"
     cfg.write_text(TINY.replace("checkpoint_freq: 1024", "residual: {fraction: 0.05}")

@@ -18,7 +18,7 @@ Two things the paper's derivation leaves out are reported beside its own conditi
 * ``s^T (A - D/2) s > 0`` for all ``s`` needs ``lambda_min(sym(A) - D/2) > 0``, which the
   elementwise eq. 33 neither implies nor (for ``A_12 = 0 != D_12``) can satisfy.
 
-:func:`record_run` reruns an agent through :func:`fsmc_gym.metrics.run_episode` recording its
+:func:`record_run` reruns an agent through :func:`fsmc_gym.evaluation.run_episode` recording its
 diagnostics at every step (``q``, ``q'``, ``x_r''``, ``s``, ``F``, ...), which is what
 :func:`stability_margins` needs.
 """
