@@ -19,20 +19,14 @@ from pathlib import Path
 
 import yaml
 
+from fsmc_gym.experiments.stopping import process_table
+
 SUITE = {"agents": ["ctc", "fsmc", "smc"], "scenarios": ["randomized", "measurement_noise", "heavy_disturbance"],
          "seeds": [0, 1, 2, 3, 4], "horizon": 10.0}
 
 
 def descendants(pid: int) -> set[int]:
-    parents = {}
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            text = stat.read_text()
-        except OSError:
-            continue
-        fields = text[text.rindex(")") + 2:].split()
-        if fields[0] != "Z":
-            parents[int(stat.parent.name)] = int(fields[1])
+    parents = {p: parent for p, (parent, _) in process_table().items()}
     found, frontier = set(), {pid}
     while frontier:
         frontier = {p for p, pp in parents.items() if pp in frontier} - found

@@ -30,8 +30,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["PARENT_POLL_SECONDS", "descendants", "interrupts_as_keyboard", "pool_stop_signal", "signal_of",
-           "start_guardian", "worker_init"]
+__all__ = ["PARENT_POLL_SECONDS", "descendants", "interrupts_as_keyboard", "pool_stop_signal", "process_table",
+           "signal_of", "start_guardian", "worker_init"]
 
 PARENT_POLL_SECONDS = 0.5
 """How often a worker checks that its parent is alive (the fallback to ``PR_SET_PDEATHSIG``)."""
@@ -123,7 +123,7 @@ def interrupts_as_keyboard() -> Iterator[dict]:
 
 
 # ----------------------------------------------------------------------------- the guardian
-def _process_table() -> dict[int, tuple[int, str]]:
+def process_table() -> dict[int, tuple[int, str]]:
     """``{pid: (parent pid, start time)}`` of every live process (Linux ``/proc``; empty elsewhere)."""
     table = {}
     for stat in Path("/proc").glob("[0-9]*/stat"):
@@ -139,7 +139,7 @@ def _process_table() -> dict[int, tuple[int, str]]:
 
 def descendants(roots: set[int], table: dict[int, tuple[int, str]] | None = None) -> dict[int, str]:
     """``{pid: start time}`` of every live descendant of the processes ``roots``."""
-    table = _process_table() if table is None else table
+    table = process_table() if table is None else table
     found: dict[int, str] = {}
     frontier = set(roots)
     while frontier:
@@ -156,7 +156,7 @@ def _guard(parent_pid: int) -> None:
         known.update(descendants({parent_pid}))
         known.pop(os.getpid(), None)
         time.sleep(PARENT_POLL_SECONDS)
-    table = _process_table()
+    table = process_table()
     alive = {p: t for p, t in known.items() if p in table and table[p][1] == t}
     alive.update(descendants(set(alive), table))
     alive.pop(os.getpid(), None)
