@@ -45,6 +45,9 @@ def action_array(action: Any, shape: tuple, what: str = "action") -> np.ndarray:
     """``action`` as a float64 array of ``shape``, or ``ValueError`` before any state changes.
 
     Finiteness is the caller's check, the range ``[-1, 1]`` the actuators' (:func:`fsmc_gym.functional.actuate`)."""
+    if isinstance(action, np.ma.MaskedArray):
+        raise ValueError(f"{what} is a masked array; give a plain array of {shape} numbers (a masked entry has no "
+                         "torque to apply)")
     if not (isinstance(action, np.ndarray) and action.dtype.kind == "f"):
         try:
             arr = np.asarray(action)

@@ -57,6 +57,8 @@ ARM_KEYS = ("L1", "L2", "m1", "m2", "g", "I1", "I2", "lc1", "lc2")
 MAX_ENCODER_COUNTS = 2**32  # counts per revolution (a 32-bit encoder)
 MAX_SUBSTEPS = 1000  # integrator steps per control period (1 us steps at the paper's 1 ms)
 DEFAULT_SETTLE_TIME = 1.0  # s (docs/design.md section 3's metrics window)
+MAX_REFERENCE_VALUE = 1e6  # m, m/s, m/s^2: the largest |X_d|, |X_d'|, |X_d''| of a path (a 1 km/s arm is no arm)
+MAX_EPISODE_STEPS = 10**9  # steps of one episode (about 2 h of a single env's compute; 11.6 days at 1 ms)
 PERIOD_TOLERANCE = 1e-3  # how far horizon / control_period may be from a whole number (float32 periods pass)
 
 _ARM_CHECKS = {"L1": positive(), "L2": positive(), "m1": positive(), "m2": positive(), "g": nonnegative(),
@@ -400,6 +402,10 @@ class Scenario:
         steps = self.horizon / self.control_period
         if steps < 1.0 - PERIOD_TOLERANCE:
             (at / "horizon").fail(f"is shorter than control_period ({self.control_period:g} s)", self.horizon)
+        if steps > MAX_EPISODE_STEPS:
+            (at / "horizon").fail(f"is {steps:.3g} control periods of {self.control_period:g} s; at most "
+                                  f"{MAX_EPISODE_STEPS:.0e} steps make an episode (a longer horizon or a shorter "
+                                  "period would take days)", self.horizon)
         if abs(steps - round(steps)) > PERIOD_TOLERANCE:
             (at / "horizon").fail(f"must be a whole number of control periods ({self.control_period:g} s); "
                                   f"it is {steps:.6g} periods", self.horizon)
@@ -407,6 +413,11 @@ class Scenario:
             (at / "settle_time").fail(f"must be shorter than the horizon ({self.horizon:g} s), or no step "
                                       f"is scored", self.settle_time)
         ref = self.make_reference()
+        bounds = ref.bounds()
+        if not np.all(np.isfinite(bounds)) or np.max(bounds) > MAX_REFERENCE_VALUE:
+            (at / "reference").fail(f"gives a path whose position, speed or acceleration is not finite or beyond "
+                                    f"{MAX_REFERENCE_VALUE:g} (m, m/s, m/s^2): bounds {bounds.tolist()}",
+                                    self.reference)
         self.make_disturbance()
         arms = [self.true_arm]
         widths = {k: w for k, w in self.randomize.items() if k in ("L1", "L2")}

@@ -204,7 +204,7 @@ class QuinticPointToPoint(_Path):
     kind: ClassVar[int] = QUINTIC
     start: tuple = field(default=(1.2, 0.8), metadata=_POINT)
     goal: tuple = field(default=(0.9, 1.0), metadata=_POINT)
-    duration: float = field(default=2.0, metadata=_LENGTH)
+    duration: float = field(default=2.0, metadata=checked(real(1e-3)))  # s: at least a millisecond (a control period)
     back: bool = field(default=False, metadata=checked(flag()))
     hold: float = field(default=1.0, metadata=checked(nonnegative()))
 
