@@ -272,15 +272,16 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     def _step_backend(self, a0: float, a1: float, row: np.ndarray) -> tuple:
         """A step on a backend of its own (pymunk): the compiled rules before and after its ``advance``."""
         core, backend = self.core, self.backend
-        p, s = core.params[0], core.state[0]
-        u1, u2, clipped = begin(core.config_array, s, a0, a1)
+        s = core.state[0]
+        u1, u2, clipped = begin(core.config_array, core.state, 0, a0, a1)
         t, t_end = float(s["t"]), (int(s["steps"]) + 1) * self.dt
         disturbance = self.core.disturbance
         try:
             x = JointState(*backend.advance((u1, u2), t, self.dt, disturbance, tuple(s["force"]), t_end))
         except (ArithmeticError, ValueError):  # math.cos(inf) and the like: the state blew up
             x = JointState(math.nan, math.nan, math.nan, math.nan)
-        outcome = conclude(core.config_array, p, s, x, disturbance(t_end), u1, u2, self._draws(), core.lines[0], row)
+        outcome = conclude(core.config_array, core.params, core.state, 0, x, disturbance(t_end), u1, u2, self._draws(),
+                           core.lines[0], row)
         payload = self.scenario.payload
         picked_up = payload.mass > 0.0 and t < payload.time <= t_end + 1e-12 * self.dt
         if outcome[5] or picked_up:  # the state is not the backend's (kept, stopped) or the arm changed

@@ -374,14 +374,15 @@ def outcome(cfg, bounded, finite, sin_q2, error_norm, torque_change_norm, steps)
 
 
 @kernel
-def conclude(config, p, s, x_new, force, u1, u2, draws, line, row):
+def conclude(config, params, state, i, x_new, force, u1, u2, draws, line, row):
     """The second half of a step, after the backend moved the arm to ``x_new`` with the disturbance
     ``force`` at the period's end [N]: the joint limits (:func:`stop_at_limits`), the state bound (an env that would leave it ends with its last
     state inside), the observation and info into ``row`` (:func:`observe`), the outcome. Returns
     ``(reward, tracking, chattering, code, truncated, restored)``; ``restored``: the state is not the
     backend's (kept, or stopped at a limit: a backend with a state of its own must be put to it). ``config``: the :data:`CONFIG` record as
-    an array of one (numba reads an array's type much faster than a record's)."""
-    cfg = config[0]
+    an array of one, and env ``i``'s rows of ``params`` and ``state`` (numba reads an array's type much
+    faster than a record's)."""
+    cfg, p, s = config[0], params[i], state[i]
     du1, du2 = u1 - s["torque"][0], u2 - s["torque"][1]
     s["steps"] += 1
     s["t"] = s["steps"] * cfg["dt"]
@@ -402,9 +403,10 @@ def conclude(config, p, s, x_new, force, u1, u2, draws, line, row):
 
 
 @kernel
-def begin(config, s, a1, a2):
-    """The first half of a step: the actuators (:func:`actuate`) update the command and the clip count;
-    returns ``(u1, u2, clipped)``, the torque applied at the period's end."""
+def begin(config, state, i, a1, a2):
+    """The first half of env ``i``'s step: the actuators (:func:`actuate`) update the command and the
+    clip count; returns ``(u1, u2, clipped)``, the torque applied at the period's end."""
+    s = state[i]
     u1, u2, c1, c2, clipped = actuate(config[0], s, a1, a2)
     s["command"][0], s["command"][1] = c1, c2
     if clipped:
@@ -418,11 +420,12 @@ def transition(config, params, omega, phase, state, i, a1, a2, draws, line, row)
     :func:`advance`, :func:`conclude`. Returns ``(reward, tracking, chattering, code, truncated, clipped)``
     and writes the observation and info into ``row``."""
     cfg, p, s = config[0], params[i], state[i]
-    u1, u2, clipped = begin(config, s, a1, a2)
+    u1, u2, clipped = begin(config, state, i, a1, a2)
     x = JointState(s["q"][0], s["q"][1], s["dq"][0], s["dq"][1])
     x_new, force = advance(cfg, p, omega[i], phase[i], x, (s["torque"][0], s["torque"][1]), (u1, u2), s["t"],
                            (s["steps"] + 1) * cfg["dt"], (s["force"][0], s["force"][1]))
-    reward, tracking, chattering, code, truncated, _ = conclude(config, p, s, x_new, force, u1, u2, draws, line, row)
+    reward, tracking, chattering, code, truncated, _ = conclude(config, params, state, i, x_new, force, u1, u2, draws,
+                                                               line, row)
     return reward, tracking, chattering, code, truncated, clipped
 
 
