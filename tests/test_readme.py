@@ -94,7 +94,5 @@ def test_the_checks_find_a_drifted_table():
         ["the link '../shared/DESIGN.md' names no file"]
 
 
-@pytest.mark.xfail(strict=True, reason="README.md is the lead's to rewrite (issue 18): the current one's key table "
-                                       "lacks sensors and actuators; remove this mark with the new README")
 def test_the_readme_tables_and_links_equal_the_code():
     assert check_readme((ROOT / "README.md").read_text()) == []
