@@ -14,7 +14,7 @@ hold a constant action (gravity compensation at the start, so episodes end by ``
 after about 1.3 s and are reset inside the loop, as the vector env does by itself); the fuzzy SMC
 rows run the paper's closed loop (10 s episodes). Vector rows count env steps: ``N`` times vector
 steps. PPO rows are stable-baselines3 ``PPO.learn`` frames per second (torch on one thread) on the
-same ``n_envs`` (8 and 64) through the adapter (``fsmc_gym.sb3``) and through ``DummyVecEnv``.
+same ``n_envs`` (8 and 64) through the adapter (``agents.ppo.vec_env``) and through ``DummyVecEnv``.
 """
 
 from __future__ import annotations
@@ -155,7 +155,7 @@ def ppo(kind: str, n_envs: int, total_steps: int) -> Callable[[float], float]:
     from stable_baselines3 import PPO
     from stable_baselines3.common.env_util import make_vec_env
 
-    from fsmc_gym.sb3 import make_sb3_vec_env
+    from agents.ppo.vec_env import make_sb3_vec_env
 
     torch.set_num_threads(1)
     if kind == "adapter":

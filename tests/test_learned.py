@@ -162,6 +162,8 @@ def test_shipped_models_load_without_any_unpickling(monkeypatch, name):
     def refuse(*args, **kwargs):
         raise AssertionError("an agent unpickled something")
 
+    # numba loads its own compiled kernels from its cache with pickle: load the residual's fsmc law first
+    agents.make("fsmc", gym.make(ENV)).predict(episode_observations(5), deterministic=True)
     for module, attr in ((pickle, "load"), (pickle, "loads"), (cloudpickle, "load"), (cloudpickle, "loads")):
         monkeypatch.setattr(module, attr, refuse)
     agent = agents.make(name, gym.make(ENV))

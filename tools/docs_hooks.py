@@ -28,7 +28,7 @@ API = {
                     ("fsmc_gym", "fsmc_gym.env", "fsmc_gym.vector_env", "fsmc_gym.functional", "fsmc_gym.scenario",
                      "fsmc_gym.observation", "fsmc_gym.evaluation", "fsmc_gym.metrics", "fsmc_gym.chattering",
                      "fsmc_gym.model", "fsmc_gym.trajectories", "fsmc_gym.disturbances", "fsmc_gym.wrappers",
-                     "fsmc_gym.sb3", "fsmc_gym.splits", "fsmc_gym.config")),
+                     "fsmc_gym.splits", "fsmc_gym.config")),
     "api/agents.md": ("API reference: the agents",
                       "The agents (`agents.make(name, env)`): observation to action, classical and learned, and the "
                       "outside agents of the board.",

@@ -9,6 +9,7 @@ module                concept
 ``residual``          the residual action rule ``clip(a_fsmc + fraction * a_ppo, -1, 1)``
 ``config``            the training config (typed, validated: errors name the file and the key)
 ``zoo``               rl-zoo3's value syntax: ``"dict(...)"`` strings, ``lin_<x>`` schedules
+``vec_env``           the native vector env as a stable-baselines3 ``VecEnv`` (``make_sb3_vec_env``)
 ``wrappers``          the training VecEnv wrappers (observation scaling, residual)
 ``callbacks``         evaluation, checkpoints, stop on a signal
 ====================  ===================================================================
