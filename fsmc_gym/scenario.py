@@ -16,7 +16,7 @@ beyond each key's type:
   is not checked, so that short smoke episodes stay possible; code that scores the window refuses
   an empty one);
 - ``disturbance: null`` means no disturbance (``{type: none}``); ``randomize: null`` means no
-  randomization and ``observation_noise: null`` no noise; ``reference: null`` is refused;
+  randomization; ``reference: null`` is refused;
 - ``name`` is 1 to 64 letters, digits or ``_ . + -``;
 - ``base`` (YAML files only): the name of a shipped scenario or a file path (relative to the file's
   folder) that this file builds on: its keys are laid over the base as :meth:`Scenario.replace` lays
@@ -27,8 +27,7 @@ beyond each key's type:
   a ``random`` reference by every draw of its ranges (:class:`fsmc_gym.trajectories.RandomReference`);
 - ``sensors`` (:class:`SensorConfig`): noise stds >= 0, ``task_space`` ``camera`` or
   ``from_joints`` (then ``x``, ``dx`` must be 0), ``delay`` an integer in ``[0, MAX_DELAY]``;
-  ``observation_noise: {x, dx}`` is a legacy alias merged into ``sensors`` (a different value for
-  the same channel in both is an error naming both); ``sensors: null`` means exact sensors;
+  ``sensors: null`` means exact sensors;
 - ``actuators`` (:class:`ActuatorConfig`): ``lag`` >= 0 s (0: none), ``rate_limit`` null or one or
   two positive N m/s; ``actuators: null`` means ideal drives;
 - ranges ``[low, high]`` (``low <= high``) are drawn uniformly per episode from ``env.np_random``:
@@ -227,11 +226,6 @@ def _randomize(value: Any, at: At) -> dict:
     return {key: real(0.0, 1.0, high_open=True)(w, at / f"{key} (a relative width)") for key, w in value.items()}
 
 
-def _observation_noise(value: Any, at: At) -> dict:
-    value = mapping(("x", "dx"))(value, at)
-    return {key: nonnegative()(std, at / key) for key, std in value.items()}
-
-
 def _reference(value: Any, at: At) -> dict:
     return check_reference(mapping()(value, at), at)
 
@@ -248,7 +242,6 @@ class Scenario:
     value uniformly in ``nominal_true * (1 +- width)`` from ``env.np_random``.
     ``sensors`` (:class:`SensorConfig`) says what the observation measures: Gaussian noise per
     channel (``q``, ``dq``, and the task space from a ``camera`` or ``from_joints``) and a delay;
-    ``observation_noise`` (``x`` [m], ``dx`` [m/s]) is its older name for a camera's noise.
     ``actuators`` (:class:`ActuatorConfig`): a torque-rate limit and a first-order torque lag.
     ``reference: {type: random, choices: [...]}`` draws the reference per episode.
     The rules every key obeys are in the module docstring.
@@ -274,8 +267,6 @@ class Scenario:
     substeps: int | None = field(default=None, metadata=checked(optional(integer(1, MAX_SUBSTEPS))))
     torque_limit: tuple = field(default=(1500.0, 1500.0), metadata=checked(pair(positive())))
     force_bound: tuple = field(default=(3000.0, 3000.0), metadata=checked(pair(positive())))
-    observation_noise: dict = field(default_factory=lambda: {"x": 0.0, "dx": 0.0},
-                                    metadata=checked(_observation_noise))
     sensors: SensorConfig = field(default_factory=SensorConfig, metadata=checked(_sub(SensorConfig)))
     payload: PayloadConfig = field(default_factory=PayloadConfig, metadata=checked(_sub(PayloadConfig)))
     joint_limits: tuple | None = field(default=None, metadata=checked(_joint_limits))  # [[q1_min, q1_max], [q2_min, q2_max]] rad: hard stops (null: none)
@@ -289,27 +280,15 @@ class Scenario:
     def __post_init__(self) -> None:
         at = At(str(self.source), (), ScenarioError)
         check_instance(self, at)
-        self._apply_legacy_noise(at)
+        self._check_sensors(at)
         self._validate()
 
-    def _apply_legacy_noise(self, at: At) -> None:
-        """``observation_noise: {x, dx}`` is an alias of ``sensors: {x, dx}`` (camera): merged into
-        ``sensors`` unless both give different values for the same channel (an error naming both)."""
-        sensors = self.sensors
-        changes = {}
-        for key in ("x", "dx"):
-            legacy = float(self.observation_noise.get(key, 0.0))
-            if legacy and getattr(sensors, key) and legacy != getattr(sensors, key):
-                (at / "observation_noise" / key).fail(f"({legacy:g}) conflicts with sensors.{key} "
-                                                       f"({getattr(sensors, key):g}); give one of them (sensors)")
-            if legacy:
-                changes[key] = legacy
-        if changes:
-            object.__setattr__(self, "sensors", dataclasses.replace(sensors, **changes))
+    def _check_sensors(self, at: At) -> None:
+        """``task_space: from_joints`` computes the task space from the joints: no camera noise with it."""
         if self.sensors.task_space == "from_joints" and (self.sensors.x or self.sensors.dx):
             (at / "sensors" / "task_space").fail("is from_joints: the task-space measurement comes from the "
-                                                 "measured joints, so sensors.x and sensors.dx (and "
-                                                 "observation_noise) must be 0", self.sensors.task_space)
+                                                 "measured joints, so sensors.x and sensors.dx must be 0",
+                                                 self.sensors.task_space)
 
     @property
     def max_episode_steps(self) -> int:
@@ -369,24 +348,21 @@ class Scenario:
             raise ScenarioError(f"{source}: unknown scenario key(s) {unknown}; known keys: {sorted(known)}")
         defaults = cls() if base is None else base
         kwargs: dict[str, Any] = {f: getattr(defaults, f) for f in known} if base is not None else {}
-        if base is not None:  # the legacy alias is re-applied from the new scenario's observation_noise
-            kwargs["sensors"] = dataclasses.replace(base.sensors, x=self_noise(base, "x"), dx=self_noise(base, "dx"))
         kwargs["source"] = source
         at = At(str(source), (), ScenarioError)
         for key, value in data.items():
             if key in ("true_arm", "nominal_arm"):
                 value = _arm_from(value, getattr(defaults, key), at / key)
             elif key in ("reward", "termination", "sensors", "actuators", "payload"):
-                base_value = kwargs[key] if key == "sensors" and base is not None else getattr(defaults, key)
+                base_value = getattr(defaults, key)
                 if value is None and key in ("sensors", "actuators", "payload"):  # null: exact sensors, ideal drives, no payload
                     value, base_value = {}, type(base_value)()
                 value = check_fields(type(base_value), value, at / key, base=base_value)
             elif key == "reference" and value is None:
                 (at / key).fail("must be a mapping with a type (circle, figure_eight, quintic); null has no meaning")
-            elif key in ("disturbance", "randomize", "observation_noise") and value is None:
-                value = {"disturbance": {"type": "none"}, "randomize": {},
-                         "observation_noise": {"x": 0.0, "dx": 0.0}}[key]
-            elif key in ("reference", "disturbance", "randomize", "observation_noise"):
+            elif key in ("disturbance", "randomize") and value is None:
+                value = {"disturbance": {"type": "none"}, "randomize": {}}[key]
+            elif key in ("reference", "disturbance", "randomize"):
                 value = _merged(key, getattr(defaults, key), mapping()(value, at / key))
             kwargs[key] = value
         return cls(**kwargs)
@@ -433,11 +409,6 @@ class Scenario:
                                 min_abs_sin_q2=max(2 * self.termination.min_abs_sin_q2, 0.1))
             except ValueError as exc:
                 (at / "reference").fail(f"is not reachable: {exc}")
-
-
-def self_noise(scenario: "Scenario", key: str) -> float:
-    """``sensors.<key>`` of ``scenario`` without what its ``observation_noise`` alias put there."""
-    return 0.0 if scenario.observation_noise.get(key, 0.0) else getattr(scenario.sensors, key)
 
 
 def resolve_scenario_path(path: str | Path) -> Path:

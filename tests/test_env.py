@@ -249,7 +249,7 @@ def _generator_state(env):
 @pytest.mark.parametrize("seed", [None, 7])
 def test_a_failed_reset_leaves_the_episode_and_the_generator_as_they_were(seed):
     def run(with_failed_reset):
-        env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized", observation_noise={"x": 1e-4, "dx": 1e-3})
+        env = gym.make("TaskSpaceTwoLink-v0", scenario="randomized", sensors={"x": 1e-4, "dx": 1e-3})
         env.reset(seed=3)
         for _ in range(3):
             env.step(np.array([0.1, 0.2], np.float32))
@@ -286,7 +286,7 @@ def _light_arm_scenario(backend):
     """Light arms under full random torque with the singularity check off: the state runs away."""
     return dict(backend=backend, true_arm={"m1": 0.5, "m2": 0.3, "I1": 1e-4, "I2": 1e-4},
                 termination={"min_abs_sin_q2": 0.0, "max_error": 100.0}, horizon=2.0,
-                observation_noise={"x": 1e-3, "dx": 1e-2})
+                sensors={"x": 1e-3, "dx": 1e-2})
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

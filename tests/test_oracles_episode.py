@@ -33,7 +33,7 @@ def rules(**keys) -> EpisodeRules:
 
 def test_observation_noise_per_channel():
     nx, ndx = 1e-3, 2e-2
-    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.5, observation_noise={"x": nx, "dx": ndx})
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.5, sensors={"x": nx, "dx": ndx})
     obs, info = env.reset(seed=3)
     noise = []
     for _ in range(400):

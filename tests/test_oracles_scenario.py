@@ -3,7 +3,7 @@
 Oracles: each refusal raises :class:`ScenarioError` naming the key and the source (the file, ``<dict>``,
 ``<defaults>`` or ``<source> with overrides [...]``), and the edge each rule allows is accepted
 (a horizon of one period, a float32 period, the default settle window over a short horizon); the
-legacy ``observation_noise`` alias against ``sensors`` (merged, in conflict, removed again by
+``sensors`` (the former ``observation_noise`` alias is refused as an unknown key; replaced by
 ``replace``); ``null`` meanings; the merge rules of ``from_dict``/``from_yaml``; the randomized true
 arm against a second draw from the same generator (``nominal * (1 + U(-w, w))`` in sorted key
 order); ``load_scenario``'s accepted kinds.
@@ -46,7 +46,8 @@ def test_unknown_keys_and_null_reference_are_refused_naming_them():
     refused({"randomize": {"L1": 1.0}}, r"randomize.L1 \(a relative width\)")
     refused({"true_arm": {"L1": 1.0, "zz": 1.0}}, r"^<dict>: true_arm has unknown key\(s\) \['zz'\]")
     refused({"nominal_arm": {"L2": -1.0}}, r"^<dict>: nominal_arm.L2 must be")
-    refused({"observation_noise": {"x": -1.0}}, r"observation_noise.x must be")
+    refused({"sensors": {"x": -1.0}}, r"sensors.x must be")
+    refused({"observation_noise": {"x": 0.001}}, r"unknown scenario key\(s\) \['observation_noise'\]")  # no alias
     with pytest.raises(ScenarioError, match=r"^<defaults>: true_arm must be an arm"):
         Scenario(true_arm="x")
     for key in ("sensors", "actuators", "reward", "termination"):
@@ -76,11 +77,10 @@ def test_replace_names_its_source_and_the_overrides():
 
 
 def test_null_values_have_their_documented_meaning():
-    base = Scenario.from_dict({"randomize": {"m1": 0.1}, "sensors": {"q": 0.01}, "actuators": {"lag": 0.01},
-                               "observation_noise": {"x": 0.001}})
-    s = base.replace(disturbance=None, randomize=None, observation_noise=None, sensors=None, actuators=None)
-    assert s.disturbance == {"type": "none"} and s.randomize == {}
-    assert s.observation_noise == {"x": 0.0, "dx": 0.0}
+    base = Scenario.from_dict({"randomize": {"m1": 0.1}, "sensors": {"q": 0.01, "x": 0.001}, "actuators": {"lag": 0.01},
+                               "payload": {"mass": 1.0}})
+    s = base.replace(disturbance=None, randomize=None, sensors=None, actuators=None, payload=None)
+    assert s.disturbance == {"type": "none"} and s.randomize == {} and s.payload.mass == 0.0
     assert s.sensors == type(s.sensors)() and not s.sensors.active
     assert s.actuators == type(s.actuators)() and not s.actuators.active
 
@@ -97,31 +97,15 @@ def test_merge_rules():
     assert s.disturbance == {"type": "none"}  # another type replaces the old one whole
 
 
-# ---------------------------------------------------------------------------------- sensors alias
-def test_observation_noise_is_an_alias_of_the_camera_sensors():
-    s = Scenario.from_dict({"observation_noise": {"x": 0.001, "dx": 0.02}})
-    assert (s.sensors.x, s.sensors.dx) == (0.001, 0.02)
-    s = Scenario.from_dict({"observation_noise": {"x": 0.001}, "sensors": {"x": 0.001, "dx": 0.03}})
-    assert (s.sensors.x, s.sensors.dx) == (0.001, 0.03)  # the same value twice is no conflict
-    refused({"observation_noise": {"dx": 0.02}, "sensors": {"dx": 0.03}},
-            r"^<dict>: observation_noise.dx \(0.02\) conflicts with sensors.dx \(0.03\)")
-    refused({"observation_noise": {"x": 0.001}, "sensors": {"task_space": "from_joints"}},
+# ---------------------------------------------------------------------------------- sensors
+def test_from_joints_refuses_camera_noise_and_replace_keeps_the_sensors():
+    refused({"sensors": {"task_space": "from_joints", "x": 0.001}},
             r"^<dict>: sensors.task_space is from_joints: .* must be 0, got 'from_joints'")
     refused({"sensors": {"task_space": "from_joints", "dx": 0.1}}, r"sensors.task_space is from_joints")
     assert Scenario.from_dict({"sensors": {"task_space": "from_joints", "q": 0.01}}).sensors.q == 0.01
-
-
-def test_replace_keeps_the_sensors_and_drops_what_the_alias_put_there():
-    aliased = Scenario.from_dict({"observation_noise": {"x": 0.001, "dx": 0.02}})
-    off = aliased.replace(observation_noise={"x": 0.0, "dx": 0.0})
-    assert (off.sensors.x, off.sensors.dx) == (0.0, 0.0)
-    kept = aliased.replace(horizon=2.0)
-    assert (kept.sensors.x, kept.sensors.dx) == (0.001, 0.02)
     direct = Scenario.from_dict({"sensors": {"x": 0.002, "dx": 0.01, "q": 0.003}})
     kept = direct.replace(horizon=2.0)
     assert (kept.sensors.x, kept.sensors.dx, kept.sensors.q) == (0.002, 0.01, 0.003)
-    partial = Scenario(observation_noise={"x": 0.001}, sensors=SensorConfig(dx=0.02))  # an alias of x only
-    assert (partial.replace(horizon=2.0).sensors.x, partial.replace(horizon=2.0).sensors.dx) == (0.001, 0.02)
     changed = direct.replace(sensors={"q": 0.0})
     assert (changed.sensors.x, changed.sensors.dx, changed.sensors.q) == (0.002, 0.01, 0.0)
 
@@ -169,14 +153,7 @@ def test_source_is_not_a_scenario_key_and_widths_and_noise_keys_are_checked():
     refused({"source": "x.yaml"}, r"unknown scenario key\(s\) \['source'\]")
     refused({"randomize": {"L1": -0.1}}, r"randomize.L1 \(a relative width\)")
     assert Scenario.from_dict({"randomize": {"L1": 0.0, "m1": 0.999}}).randomize == {"L1": 0.0, "m1": 0.999}
-    refused({"observation_noise": {"z": 0.1}}, r"observation_noise has unknown key\(s\) \['z'\]")
-    assert Scenario.from_dict({"observation_noise": {"x": 0.0}}).observation_noise == {"x": 0.0, "dx": 0.0}
-
-
-def test_replace_of_sensors_over_an_aliased_scenario_starts_from_the_sensors_without_the_alias():
-    aliased = Scenario.from_dict({"observation_noise": {"x": 0.001}, "sensors": {"dx": 0.02}})
-    s = aliased.replace(sensors={"q": 0.01}, observation_noise={"x": 0.0})
-    assert (s.sensors.x, s.sensors.dx, s.sensors.q) == (0.0, 0.02, 0.01)
+    refused({"sensors": {"z": 0.1}}, r"sensors has unknown key\(s\) \['z'\]")
 
 
 @pytest.mark.parametrize("sensors, joint, camera, active", [

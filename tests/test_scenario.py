@@ -54,7 +54,7 @@ def write(tmp_path, data):
     ({"disturbance": {"type": "sinusoid", "amplitud": 3}}, "amplitud"),
     ({"randomize": {"mass": 0.1}}, "randomize.mass"),
     ({"randomize": {"m1": 1.5}}, "randomize.m1"),
-    ({"observation_noise": {"q": 0.1}}, "observation_noise"),
+    ({"sensors": {"camera": 0.1}}, "sensors"),
     ({"elbow_up": "yes"}, "elbow_up"),
 ])
 def test_bad_scenario_file_names_key_and_file(tmp_path, data, key):
@@ -139,7 +139,7 @@ def test_band_limited_noise_statistics():
     ({"reference": {"omega": float("nan")}}, "omega"),
     ({"reference": {"center": "ab"}}, "center"),
     ({"settle_time": float("nan")}, "settle_time"),
-    ({"observation_noise": {"x": True}}, "observation_noise.x"),
+    ({"sensors": {"x": True}}, "sensors.x"),
     ({"reward": {"tracking_weight": True}}, "reward.tracking_weight"),
     ({"substeps": True}, "substeps"),
 ])
@@ -158,8 +158,8 @@ def test_keyword_overrides_merge_into_a_named_scenario():
     assert ref["type"] == "figure_eight" and ref["omega"] == 2.0 and ref["width"] == 0.2
     dist = load_scenario("heavy_disturbance", disturbance={"omega": 2.0}).disturbance
     assert dist["amplitude"] == (40.0, 40.0) and dist["random_phase"] is True and dist["omega"] == 2.0
-    noisy = Scenario.from_dict({"observation_noise": {"x": 1e-4, "dx": 1e-3}})
-    assert noisy.replace(observation_noise={"x": 0.0}).observation_noise == {"x": 0.0, "dx": 0.001}
+    noisy = Scenario.from_dict({"sensors": {"x": 1e-4, "dx": 1e-3}})
+    assert (noisy.replace(sensors={"x": 0.0}).sensors.x, noisy.replace(sensors={"x": 0.0}).sensors.dx) == (0.0, 0.001)
     assert load_scenario("measurement_noise", sensors={"x": 0.0}).sensors.dx == 0.01  # sensors merge too
     assert load_scenario("randomized", true_arm={"m1": 11.0}).randomize["L2"] == 0.1
     assert load_scenario("randomized", randomize={}).randomize == {}  # randomize replaces
@@ -224,7 +224,7 @@ def test_a_50_mb_scenario_is_refused_by_its_size(tmp_path):
     ({"disturbance": {"type": "band_limited_noise", "n_components": 10**9}}, "n_components must be an integer from 1 to 1024"),
     ({"settle_time": 20.0}, "settle_time must be shorter than the horizon"),
     ({"settle_time": 2.0, "horizon": 2.0}, "settle_time must be shorter than the horizon"),
-    ({"observation_noise": {"x": -0.001}}, "observation_noise.x must be a finite number >= 0"),
+    ({"sensors": {"x": -0.001}}, "sensors.x must be a finite number >= 0"),
     ({"disturbance": {"type": "band_limited_noise", "std": [-1.0, 1.0]}}, "disturbance.std must be two numbers"),
     ({"reference": None}, "reference must be a mapping"),
 ])
@@ -264,7 +264,7 @@ def test_disturbance_null_means_no_disturbance(tmp_path):
         ob, *_ = b.step(np.array([5.0, -5.0], np.float32))
     assert np.array_equal(oa, ob)
     assert Scenario.from_dict({"randomize": None}).randomize == {}
-    assert Scenario.from_dict({"observation_noise": None}).observation_noise == {"x": 0.0, "dx": 0.0}
+    assert Scenario.from_dict({"sensors": None}).sensors == type(Scenario().sensors)()
 
 
 def test_numpy_scalars_of_any_real_dtype_are_accepted_and_stored_as_python_numbers():
@@ -275,7 +275,7 @@ def test_numpy_scalars_of_any_real_dtype_are_accepted_and_stored_as_python_numbe
         "true_arm": {"m1": np.float32(11.0), "L1": np.int8(1)}, "randomize": {"m2": np.float32(0.1)},
         "reference": {"radius": np.float32(0.1), "omega": np.int64(2), "center": (np.float32(1.0), 0.8)},
         "disturbance": {"amplitude": np.array([4, 4], np.int16), "omega": np.float32(1.0)},
-        "observation_noise": {"x": np.float32(1e-4)}, "reward": {"error_scale": np.float32(0.01)},
+        "sensors": {"x": np.float32(1e-4)}, "reward": {"error_scale": np.float32(0.01)},
         "termination": {"max_error": np.float16(0.5)},
     })
     assert sc.max_episode_steps == 2000 and sc.substeps == 2 and type(sc.substeps) is int
@@ -283,7 +283,7 @@ def test_numpy_scalars_of_any_real_dtype_are_accepted_and_stored_as_python_numbe
     assert sc.true_arm.m1 == 11.0 and sc.true_arm.L1 == 1.0
     for value in (sc.horizon, sc.control_period, sc.settle_time, *sc.torque_limit, *sc.initial_offset, sc.true_arm.m1,
                   sc.randomize["m2"], sc.reference["radius"], *sc.disturbance["amplitude"], sc.reward.error_scale,
-                  sc.termination.max_error, sc.observation_noise["x"]):
+                  sc.termination.max_error, sc.sensors.x):
         assert type(value) is float
     env = gym.make("TaskSpaceTwoLink-v0", scenario=sc)
     env.reset(seed=0)

@@ -276,16 +276,14 @@ def test_vector_env_equals_single_envs_with_everything_on(kwargs):
     assert resets >= 2 * n
 
 
-def test_legacy_observation_noise_gives_the_same_episode_as_before():
-    """observation_noise {x, dx} maps to sensors {x, dx}: the draws of the code before sensors, one
-    np_random.normal(size=4) per observation for (x, y, x', y')."""
-    old = make(observation_noise={"x": 1e-4, "dx": 1e-3})
-    new = make(sensors={"x": 1e-4, "dx": 1e-3})
-    assert old.scenario.sensors == new.scenario.sensors and old.rules.noise_width == 4
+def test_camera_noise_is_one_normal_draw_of_four_per_observation():
+    """sensors {x, dx}: one np_random.normal(size=4) per observation for (x, y, x', y'), joints exact."""
+    env = make(sensors={"x": 1e-4, "dx": 1e-3})
+    assert env.rules.noise_width == 4
     rng, _ = seeding.np_random(3)
-    for env in (old, new):
+    for _ in range(1):
         obs, info = env.reset(seed=3)
-        d = rng.normal(size=4) if env is old else d
+        d = rng.normal(size=4)
         o = unpack(obs)
         assert o["x"].tolist() == [info["x"][0] + 1e-4 * d[0], info["x"][1] + 1e-4 * d[1]]
         assert o["dx"].tolist() == [info["dx"][0] + 1e-3 * d[2], info["dx"][1] + 1e-3 * d[3]]
@@ -307,7 +305,10 @@ def test_pymunk_backend_lag_is_chosen_once_too():
     ({"sensors": {"delay": -1}}, "sensors.delay"),
     ({"sensors": {"gyro": 1}}, "gyro"),
     ({"sensors": {"task_space": "from_joints", "x": 1e-4}}, "sensors.task_space"),
-    ({"sensors": {"x": 1e-4}, "observation_noise": {"x": 2e-4}}, "observation_noise.x"),
+    ({"sensors": {"encoder_counts": -1}}, "sensors.encoder_counts"),
+    ({"actuators": {"torque_resolution": -0.1}}, "actuators.torque_resolution"),
+    ({"actuators": {"coulomb": [1.0, -1.0]}}, "actuators.coulomb"),
+    ({"payload": {"mass": -1.0}}, "payload.mass"),
     ({"actuators": {"lag": -0.001}}, "actuators.lag"),
     ({"actuators": {"rate_limit": [1e5, 0]}}, "actuators.rate_limit"),
     ({"actuators": {"rate_limit": True}}, "actuators.rate_limit"),

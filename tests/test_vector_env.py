@@ -312,7 +312,7 @@ def test_a_failed_reset_leaves_every_sub_env_as_it_was():
 
     def run(with_failed_reset):
         vec = gym.make_vec("TaskSpaceTwoLink-v0", num_envs=3, scenario="randomized",
-                           observation_noise={"x": 1e-4, "dx": 1e-3})
+                           sensors={"x": 1e-4, "dx": 1e-3})
         vec.reset(seed=1)
         vec.step(a)
         if with_failed_reset:

@@ -34,7 +34,6 @@ horizon: 10.0
 substeps: null       # backend default: 1 RK4 step per period (analytic)
 torque_limit: [1500.0, 1500.0]
 force_bound: [3000.0, 3000.0]
-observation_noise: {x: 0.0, dx: 0.0}   # legacy name of sensors' x, dx
 sensors:             # exact measurement of every channel (measurement_noise.yaml: a noisy one)
   q: 0.0             # rad, std per joint angle (encoder)
   dq: 0.0            # rad/s, std per joint velocity estimate

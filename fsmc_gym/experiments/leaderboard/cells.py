@@ -91,8 +91,7 @@ def stable_hash(obj: Any) -> str:
 def is_stochastic(sc: Scenario) -> bool:
     """Whether a scenario's episodes differ between seeds."""
     sensors = sc.sensors
-    noise = any(v > 0 for v in sc.observation_noise.values()) or \
-        any(getattr(sensors, k, 0.0) > 0 for k in ("q", "dq", "x", "dx"))
+    noise = any(getattr(sensors, k, 0.0) > 0 for k in ("q", "dq", "x", "dx"))
     dist = sc.disturbance.get("type") == "band_limited_noise" or bool(sc.disturbance.get("random_phase"))
     return bool(sc.randomize) or noise or dist or sc.reference.get("type") == "random"
 
