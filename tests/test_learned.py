@@ -260,3 +260,14 @@ def test_non_finite_observations_are_refused_not_answered_with_nan(name, bad):
     if name == "ppo":
         np.testing.assert_array_equal(agent.predict(timed, deterministic=True)[0],
                                       agent.predict(obs, deterministic=True)[0])
+
+
+def test_learned_agents_return_the_float64_actions_they_compute():
+    """The deterministic policy runs in float64, and so does the residual's fsmc base: their actions are
+    float64, not rounded to float32 (which would be torque steps of ~1e-4 N m that no controller made)."""
+    env = gym.make(ENV)
+    obs = episode_observations(5)
+    for name in ("ppo", "ppo-residual"):
+        action, _ = agents.make(name, env).predict(obs, deterministic=True)
+        assert action.dtype == np.float64, name
+        assert not np.array_equal(action, action.astype(np.float32).astype(np.float64)), name

@@ -105,7 +105,7 @@ def test_reloaded_model_gives_the_same_deterministic_actions(trained):
     again = PPOAgent(env, path=out / "model.zip")
     obs = _observations()
     batch, state = agent.predict(obs, deterministic=True)
-    assert state is None and batch.shape == (len(obs), 2) and batch.dtype == np.float32
+    assert state is None and batch.shape == (len(obs), 2) and batch.dtype == np.float64  # computed in float64
     assert np.all(np.abs(batch) <= 1.0)
     np.testing.assert_array_equal(batch, again.predict(obs, deterministic=True)[0])
     single = np.array([agent.predict(o, deterministic=True)[0] for o in obs])

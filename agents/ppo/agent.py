@@ -138,7 +138,9 @@ class PPOAgent:
         return z
 
     def policy_action(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
-        """The network's action in [-1, 1] for raw observations ``(21,)`` or ``(N, 21)``."""
+        """The network's action in [-1, 1] for raw observations ``(21,)`` or ``(N, 21)``: float64 on the
+        deterministic path, which evaluates the network in float64 (a float32 action would round the
+        torque to about 1e-4 N m, chattering that is not the policy's), float32 from SB3's sampling."""
         z = self.policy_observation(obs)
         if deterministic and self._mlp is not None:
             h = z
@@ -146,7 +148,7 @@ class PPOAgent:
                 h = h @ w.T + b
                 if act is not None:
                     h = act(h)
-            return np.clip(h, -1.0, 1.0).astype(np.float32)
+            return np.clip(h, -1.0, 1.0)
         action, _ = self.model.predict(z.astype(np.float32), deterministic=deterministic)
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 

@@ -18,9 +18,11 @@ __all__ = ["check_fraction", "make_base_controller", "residual_action"]
 
 
 def residual_action(base_action: np.ndarray, correction: np.ndarray, fraction: float) -> np.ndarray:
-    """``clip(base + fraction * clip(correction, -1, 1), -1, 1)``: the residual agent's action."""
+    """``clip(base + fraction * clip(correction, -1, 1), -1, 1)``: the residual agent's action, in float64
+    (the fuzzy SMC's base action is computed in float64; rounding it to float32 would add torque steps
+    of about 1e-4 N m that neither controller commands)."""
     corr = np.clip(np.asarray(correction, dtype=np.float64), -1.0, 1.0)
-    return np.clip(np.asarray(base_action, dtype=np.float64) + fraction * corr, -1.0, 1.0).astype(np.float32)
+    return np.clip(np.asarray(base_action, dtype=np.float64) + fraction * corr, -1.0, 1.0)
 
 
 def check_fraction(fraction: Any, where: str = "residual.fraction") -> float:
