@@ -283,9 +283,10 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         outcome = conclude(core.config_array, core.params, core.state, 0, x, disturbance(t_end), u1, u2, self._draws(),
                            core.lines[0], row)
         payload = self.scenario.payload
-        picked_up = payload.mass > 0.0 and t < payload.time <= t_end + 1e-12 * self.dt
+        loaded = payload.mass > 0.0 and t_end >= payload.time  # the kernel's rule (arm_of): from payload.time on
+        picked_up = loaded and t < payload.time
         if outcome[5] or picked_up:  # the state is not the backend's (kept, stopped) or the arm changed
-            arm = payload.carrying(self.true_arm) if payload.mass > 0.0 and t_end >= payload.time else self.true_arm
+            arm = payload.carrying(self.true_arm) if loaded else self.true_arm
             backend.reset(arm, (*s["q"], *s["dq"]), (u1, u2))
         return (*outcome[:5], clipped)
 

@@ -75,7 +75,6 @@ class EpisodeRules:
         self.dt = float(sc.control_period)
         self.max_episode_steps = int(sc.max_episode_steps)
         self.torque_limit = np.asarray(sc.torque_limit, dtype=float)
-        self.umax = tuple(float(v) for v in sc.torque_limit)
         self.reward_config = sc.reward
         self.penalty = float(sc.reward.termination_penalty)
         term = sc.termination

@@ -266,8 +266,7 @@ def advance(cfg, p, omega, phase, x, torque_start, torque_end, t, t_end, force_s
         t1 = t_end if k == n - 1 else t0 + h
         fm = force_at(p, omega, phase, t0 + 0.5 * h)
         f1 = force_at(p, omega, phase, t1)
-        u0 = _stage_torque(cfg, torque_start, torque_end, k * h) if k > 0 else (
-            torque_end if cfg["lag"] == 0.0 else torque_start)
+        u0 = _stage_torque(cfg, torque_start, torque_end, k * h)  # at k = 0: the start torque (g(0) = 0)
         um = _stage_torque(cfg, torque_start, torque_end, k * h + 0.5 * h)
         u1 = torque_end if k == n - 1 else _stage_torque(cfg, torque_start, torque_end, (k + 1) * h)
         x = rk4_step(cfg, dc, x, u0, um, u1, f0, fm, f1, h)

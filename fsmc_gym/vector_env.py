@@ -184,7 +184,9 @@ class TaskSpaceTwoLinkVectorEnv(VectorEnv):
             if self._streams is not None:
                 self._streams.forget(i)
                 self._streams.start_episode(i, 1 + self.rules.max_episode_steps)
-            self.core.start(i, q, self._draws(np.array([i]))[i], self._rows[i])
+            draws = (self._streams.draw(np.array([i]), self.np_randoms)[0] if self._streams is not None
+                     else np.zeros(0))
+            self.core.start(i, q, draws, self._rows[i])
         self._autoreset[index] = False
 
     def _infos(self, mask) -> dict:
