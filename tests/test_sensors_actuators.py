@@ -245,8 +245,9 @@ ALL_ON = {"scenario": "training", "horizon": 0.08,
 
 @pytest.mark.parametrize("kwargs", [ALL_ON, {**ALL_ON, "scenario": "randomized",
                                               "sensors": {"q": 1e-4, "dq": 1e-2, "task_space": "from_joints",
-                                                          "delay": 1}}],
-                         ids=["training-camera", "from-joints"])
+                                                          "delay": 1}},
+                                    {**ALL_ON, "scenario": "filtered_velocity"}],
+                         ids=["training-camera", "from-joints", "filtered-velocity-delayed"])
 def test_vector_env_equals_single_envs_with_everything_on(kwargs):
     n = 5
     vec = TaskSpaceTwoLinkVectorEnv(n, **kwargs)
@@ -307,6 +308,11 @@ def test_pymunk_backend_lag_is_chosen_once_too():
     ({"sensors": {"task_space": "from_joints", "x": 1e-4}}, "sensors.task_space"),
     ({"sensors": {"encoder_counts": -1}}, "sensors.encoder_counts"),
     ({"sensors": {"encoder_counts": 2}}, "sensors.encoder_counts must be 0 (exact) or from 64"),
+    ({"sensors": {"velocity_cutoff": -1.0}}, "sensors.velocity_cutoff"),
+    ({"sensors": {"velocity_cutoff": 600.0}}, "sensors.velocity_cutoff must be at most the Nyquist frequency of the "
+                                              "control period, 500 Hz"),
+    ({"sensors": {"velocity_cutoff": 100.0, "dq": 0.01}}, "sensors.dq must be 0 with sensors.velocity_cutoff = 100 Hz"),
+    ({"sensors": {"velocity_cutoff": 100.0, "dx": 0.01}}, "sensors.dx must be 0 with sensors.velocity_cutoff"),
     ({"actuators": {"torque_resolution": -0.1}}, "actuators.torque_resolution"),
     ({"actuators": {"torque_resolution": 2000.0}}, "actuators.torque_resolution must be at most"),
     ({"actuators": {"torque_resolution": 1e-306}}, "actuators.torque_resolution must be at least"),
@@ -336,8 +342,9 @@ def test_bad_sensor_actuator_and_random_keys_name_the_key_and_the_file(tmp_path,
 
 
 def test_observation_space_holds_every_channel_under_noise_and_random_references():
-    for name in ("training", "measurement_noise"):
-        env = make(scenario=name, sensors={"q": 1e-3, "dq": 1.0}, horizon=0.05)
+    for name, sensors in (("training", {"q": 1e-3, "dq": 1.0}), ("measurement_noise", {"q": 1e-3, "dq": 1.0}),
+                          ("filtered_velocity", {"q": 1e-3, "x": 1e-3})):
+        env = make(scenario=name, sensors=sensors, horizon=0.05)
         for seed in range(10):
             obs, _ = env.reset(seed=seed)
             assert env.observation_space.contains(obs)

@@ -81,7 +81,9 @@ class TaskSpaceTwoLinkEnv(gym.Env):
     the observation at step ``n`` shows the measurement of step ``n - k`` (the first one repeated
     until then). ``e = x - x_ref`` and ``de = dx - dx_ref`` are computed from the measured ``x``,
     ``dx`` and the current reference. With ``sensors: {encoder_counts: n}`` the measured angles are
-    rounded to the encoders' counts (``2 pi / n``). ``torque`` is the torque applied at the end of the previous
+    rounded to the encoders' counts (``2 pi / n``); with ``sensors: {velocity_cutoff: f}`` no velocity is
+    measured: each is the backward difference of its measured position through a first-order low-pass
+    at ``f`` Hz, with the filter's lag and the positions' noise. ``torque`` is the torque applied at the end of the previous
     period: the command itself, or with ``actuators`` the actuator's state (see Action Space).
     ``info`` holds the noise-free values.
 

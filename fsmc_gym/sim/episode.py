@@ -88,6 +88,9 @@ class EpisodeRules:
         """Standard normal draws per observation: (q1, q2, q1', q2') if the joints are noisy, then
         (x, y, x', y') if a camera is noisy."""
         self.delay = sensors.delay
+        cutoff = sensors.velocity_cutoff
+        self.velocity_alpha = 1.0 - math.exp(-2.0 * math.pi * cutoff * self.dt) if cutoff else 0.0
+        """The velocity filter's gain per period (0: velocities measured directly; SensorConfig)."""
         actuators = sc.actuators
         self.lag_decay = math.exp(-self.dt / actuators.lag) if actuators.lag else None
         self.rate_step = None if actuators.rate_limit is None else tuple(r * self.dt for r in actuators.rate_limit)
@@ -180,6 +183,7 @@ class EpisodeRules:
         c["camera_noise"], c["noise_x"], c["noise_dx"] = sensors.camera_noise, sensors.x, sensors.dx
         c["from_joints"], c["delay"] = self.from_joints, self.delay
         c["encoder_step"] = 2.0 * math.pi / sensors.encoder_counts if sensors.encoder_counts else 0.0
+        c["velocity_alpha"] = self.velocity_alpha
         act = sc.actuators
         c["torque_step"] = act.torque_resolution
         c["frictional"], c["coulomb"], c["viscous"] = act.frictional, act.coulomb, act.viscous
@@ -215,6 +219,9 @@ class EpisodeRules:
         r, w = self.max_reach, self.max_joint_speed
         nx, ndx = (NOISE_CLIP * s for s in self.noise)
         nq, ndq = (NOISE_CLIP * s for s in (self.sensors.q, self.sensors.dq))
+        if self.velocity_alpha:  # a filtered difference is a convex mix of differences of noisy, rounded positions
+            step = 2.0 * math.pi / self.sensors.encoder_counts if self.sensors.encoder_counts else 0.0
+            ndq, ndx = (2.0 * nq + step) / self.dt, 2.0 * nx / self.dt
         ref = self.reference_bounds()
         x_ref, dx_ref, ddx_ref = ref[0:2], ref[2:4], ref[4:6]
         v = 2.0 * r * (w + ndq)  # |X'| <= L1 |q1'| + L2 |q1' + q2'| <= 2 (L1 + L2) max |q_i'| (measured ones too)

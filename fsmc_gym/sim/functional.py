@@ -9,7 +9,7 @@ In the pattern of Gymnasium's ``FuncEnv``, gymnax and Brax, an episode is data a
   disturbance); :class:`Episode` bundles them;
 * :data:`STATE` (one record per env): the joint state, time, step count, the actuators' command
   and applied torque, the disturbance force now, the clip count; with the sensors' delay line
-  ``(N, delay + 1, 8)``.
+  ``(N, delay + 2, 8)`` (its last row the velocity filter's memory).
 
 Every array has a leading batch axis, so one definition serves one arm (``N = 1``, the single env)
 and ``N`` arms (the vector env). The rules, each written once and compiled by numba
@@ -23,7 +23,7 @@ integration         :func:`advance`: classic RK4 (paper eq. 1-4) over the contro
                     lag's torque and the disturbance at every stage's time
 state bound         :func:`in_bounds`
 sensors             :func:`measure` (noise, the task-space source) and the delay line in
-                    :func:`observe`
+                    :func:`observe`; velocities by :func:`filtered_difference`
 observation, info   :func:`observe` (the layout of :mod:`fsmc_gym.sim.observation`, :data:`INFO_FIELDS`)
 reward, terminal    :func:`outcome` (the termination order of :data:`TERMINATION_REASONS`, the
                     reward's terms, the penalty, truncation at the horizon)
@@ -56,7 +56,8 @@ from fsmc_gym.sim.observation import OBS_SIZE
 from fsmc_gym.sim.trajectories import REFERENCE_WIDTH, reference_at
 
 __all__ = ["CONFIG", "Core", "Episode", "INFO_FIELDS", "INFO_SIZE", "NOISE_CLIP", "OUTCOME", "PARAMS", "STATE",
-           "TERMINATION_REASONS", "JointState", "Params", "State", "advance", "actuate", "begun", "in_bounds",
+           "TERMINATION_REASONS", "JointState", "Params", "State", "advance", "actuate", "begun", "filtered_difference",
+           "in_bounds",
            "measure", "observe", "outcome", "params_of", "put", "settle", "state_of", "step_env", "transition",
            "transition_all"]
 
@@ -82,6 +83,7 @@ CONFIG = np.dtype([
     ("penalty", _F8), ("frictional", _B1), ("coulomb", _F8, (2,)), ("viscous", _F8, (2,)), ("friction_speed", _F8),
     ("joint_noise", _B1), ("noise_q", _F8), ("noise_dq", _F8), ("camera_noise", _B1), ("noise_x", _F8),
     ("noise_dx", _F8), ("from_joints", _B1), ("delay", _I8), ("encoder_step", _F8),
+    ("velocity_alpha", _F8),
 ])
 """The scenario's constants (one record): time step and horizon, actuators, state bound, termination,
 reward, sensors."""
@@ -336,13 +338,31 @@ def in_bounds(cfg, x):
 
 
 @kernel(inline="always")
-def measure(cfg, dc, x, task, draws):
+def filtered_difference(alpha, dt, memory, k, a, b, va, vb, first):
+    """The velocity estimates of the two positions ``a``, ``b`` measured now: their backward differences
+    over the period ``dt`` through a first-order low-pass, ``v = v + alpha ((p - p_last) / dt - v)``
+    (:class:`~fsmc_gym.sim.scenario.SensorConfig` ``velocity_cutoff``). ``memory[k:k + 2]`` holds the
+    last positions, ``memory[k + 2:k + 4]`` the estimates; at the ``first`` measurement they start at
+    ``a``, ``b`` and the true velocities ``va``, ``vb`` (the filter settled)."""
+    if first:
+        memory[k], memory[k + 1], memory[k + 2], memory[k + 3] = a, b, va, vb
+        return va, vb
+    v1 = memory[k + 2] + alpha * ((a - memory[k]) / dt - memory[k + 2])
+    v2 = memory[k + 3] + alpha * ((b - memory[k + 1]) / dt - memory[k + 3])
+    memory[k], memory[k + 1], memory[k + 2], memory[k + 3] = a, b, v1, v2
+    return v1, v2
+
+
+@kernel(inline="always")
+def measure(cfg, dc, x, task, draws, memory, first):
     """The measured ``(q1, q2, q1', q2', x, y, x', y')`` of the true joint state ``x`` and end-effector
     state ``task = (x, y, x', y')``, with the scenario's sensors: ``draws`` are standard normal draws
     (limited to :data:`NOISE_CLIP`), four for the joints first if they are noisy, then four for a noisy
-    camera; the angles are then rounded to the encoders' counts (:func:`quantize`), if given;
-    ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'`` with the true arm's
-    kinematics ``dc`` (a calibrated kinematic model)."""
+    camera; the angles are then rounded to the encoders' counts (:func:`quantize`), if given; with a
+    velocity filter (``velocity_alpha > 0``) every velocity is the :func:`filtered_difference` of its
+    measured position (its state in ``memory``, 8 numbers: the joints', then the camera's; ``first``:
+    the episode's first measurement); ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'``
+    with the true arm's kinematics ``dc`` (a calibrated kinematic model)."""
     c = NOISE_CLIP
     q1, q2, dq1, dq2 = x
     px, py, vx, vy = task
@@ -354,12 +374,18 @@ def measure(cfg, dc, x, task, draws):
         k = 4
     if cfg["encoder_step"] > 0.0:  # the encoders' counts
         q1, q2 = quantize(q1, cfg["encoder_step"]), quantize(q2, cfg["encoder_step"])
+    filtered = cfg["velocity_alpha"] > 0.0
+    if filtered:
+        dq1, dq2 = filtered_difference(cfg["velocity_alpha"], cfg["dt"], memory, 0, q1, q2, x.dq1, x.dq2, first)
     if cfg["from_joints"]:
         px, py, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2)
-    elif cfg["camera_noise"]:
-        sx, sdx = cfg["noise_x"], cfg["noise_dx"]
-        px, py = px + sx * _clip(draws[k], -c, c), py + sx * _clip(draws[k + 1], -c, c)
-        vx, vy = vx + sdx * _clip(draws[k + 2], -c, c), vy + sdx * _clip(draws[k + 3], -c, c)
+    else:
+        if cfg["camera_noise"]:
+            sx, sdx = cfg["noise_x"], cfg["noise_dx"]
+            px, py = px + sx * _clip(draws[k], -c, c), py + sx * _clip(draws[k + 1], -c, c)
+            vx, vy = vx + sdx * _clip(draws[k + 2], -c, c), vy + sdx * _clip(draws[k + 3], -c, c)
+        if filtered:
+            vx, vy = filtered_difference(cfg["velocity_alpha"], cfg["dt"], memory, 4, px, py, task[2], task[3], first)
     return q1, q2, dq1, dq2, px, py, vx, vy
 
 
@@ -369,16 +395,17 @@ def observe(cfg, p, s, draws, line, row):
     (:data:`INFO_FIELDS`); returns ``(sin q2, e_x, e_y)`` of the true state, for :func:`outcome`.
 
     The observation (:mod:`fsmc_gym.sim.observation`): the measured joints and end effector
-    (:func:`measure`), seen ``delay`` steps late through the delay ``line`` ``(delay + 1, 8)`` (at step
-    0 the first measurement fills it), the errors ``e = X_m - X_d``, ``e' = X_m' - X_d'`` (paper
+    (:func:`measure`), seen ``delay`` steps late through the delay ``line`` ``(delay + 2, 8)``: rows
+    ``0 .. delay`` the measurements (at step 0 the first fills them), row ``delay + 1`` the velocity
+    filter's memory; the errors ``e = X_m - X_d``, ``e' = X_m' - X_d'`` (paper
     eq. 14), the reference now, the applied torque, the time. The info holds the true values."""
     dc = arm_of(p, s.t)
     x = JointState(s.q[0], s.q[1], s.dq[0], s.dq[1])
     px, py, vx, vy, sin_q2 = task_state(dc, x.q1, x.q2, x.dq1, x.dq2)
     rx, ry, rvx, rvy, rax, ray = reference_at(p.ref_kind, p.ref, s.t)
-    m = measure(cfg, dc, x, (px, py, vx, vy), draws)
+    rows = cfg["delay"] + 1
+    m = measure(cfg, dc, x, (px, py, vx, vy), draws, line[rows], s.steps == 0)
     if cfg["delay"] > 0:
-        rows = line.shape[0]
         for j in range(8):
             line[s.steps % rows, j] = m[j]
         if s.steps == 0:
@@ -591,7 +618,7 @@ class Core:
         self.params = np.zeros(self.n, PARAMS)
         self.omega, self.phase = np.zeros((self.n, 2, k)), np.zeros((self.n, 2, k))
         self.state = np.zeros(self.n, STATE)
-        self.lines = np.zeros((self.n, rules.delay + 1, 8))
+        self.lines = np.zeros((self.n, rules.delay + 2, 8))
         self.true_arms = [rules.scenario.true_arm] * self.n
         self.references = [rules.reference] * self.n
 

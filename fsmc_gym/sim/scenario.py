@@ -26,7 +26,8 @@ beyond each key's type:
   randomized lengths), exactly or with a bounded error (:func:`fsmc_gym.sim.trajectories.check_reachable`);
   a ``random`` reference by every draw of its ranges (:class:`fsmc_gym.sim.trajectories.RandomReference`);
 - ``sensors`` (:class:`SensorConfig`): noise stds >= 0, ``task_space`` ``camera`` or
-  ``from_joints`` (then ``x``, ``dx`` must be 0), ``delay`` an integer in ``[0, MAX_DELAY]``;
+  ``from_joints`` (then ``x``, ``dx`` must be 0), ``delay`` an integer in ``[0, MAX_DELAY]``,
+  ``velocity_cutoff`` >= 0 Hz up to ``1 / (2 control_period)`` (then ``dq``, ``dx`` must be 0);
   ``sensors: null`` means exact sensors;
 - ``actuators`` (:class:`ActuatorConfig`): ``lag`` >= 0 s (0: none), ``rate_limit`` null or one or
   two positive N m/s; ``actuators: null`` means ideal drives;
@@ -125,7 +126,17 @@ class SensorConfig:
       (control periods; the first measurement is repeated until there is one that old);
     * ``encoder_counts``: the joint encoders' resolution, counts per revolution (0: exact): a
       measured angle is rounded to the nearest multiple of ``2 pi / encoder_counts`` (after the
-      angle noise, if any), and ``task_space: from_joints`` is computed from the rounded angles.
+      angle noise, if any), and ``task_space: from_joints`` is computed from the rounded angles;
+    * ``velocity_cutoff`` [Hz] (0: velocities measured directly, with the noise ``dq``, ``dx``): every
+      velocity is estimated as hardware does, by the backward difference of its measured position
+      (the noisy, rounded joint angles; a camera's noisy end-effector point) through a first-order
+      low-pass filter with this cut-off, ``v_n = v_(n-1) + alpha ((p_n - p_(n-1)) / T - v_(n-1))``,
+      ``alpha = 1 - exp(-2 pi f_c T)`` (the pole matched at the control period ``T``; the filter starts
+      settled on the true velocity). Its noise comes from the positions' (``dq``, ``dx`` must be 0);
+      ``from_joints`` computes ``X' = J(q_m) q_m'`` from the estimated joint velocities. At most the
+      Nyquist frequency ``1 / (2 T)``. At low frequencies the
+      estimate lags by ``(1 - alpha) T / alpha + T / 2`` (about ``1 / (2 pi f_c)``); white position
+      noise ``sigma`` becomes velocity noise ``sigma alpha sqrt(2 / (2 - alpha)) / T``.
     """
 
     q: float = field(default=0.0, metadata=checked(nonnegative()))
@@ -135,6 +146,7 @@ class SensorConfig:
     dx: float = field(default=0.0, metadata=checked(nonnegative()))
     delay: int = field(default=0, metadata=checked(integer(0, MAX_DELAY)))
     encoder_counts: int = field(default=0, metadata=checked(_encoder_counts))  # counts per revolution of each joint encoder (0: exact angles)
+    velocity_cutoff: float = field(default=0.0, metadata=checked(nonnegative()))  # Hz: every velocity the backward difference of its measured position through a first-order low-pass of this cut-off, dq and dx then 0 (0: velocities measured)
 
     @property
     def joint_noise(self) -> bool:
@@ -148,7 +160,7 @@ class SensorConfig:
     def active(self) -> bool:
         """Anything to do beyond the exact measurement (a branch taken once, at construction)."""
         return (self.joint_noise or self.camera_noise or self.delay > 0 or self.task_space != "camera"
-                or self.encoder_counts > 0)
+                or self.encoder_counts > 0 or self.velocity_cutoff > 0.0)
 
 
 @dataclass(frozen=True)
@@ -310,11 +322,24 @@ class Scenario:
         self._validate()
 
     def _check_sensors(self, at: At) -> None:
-        """``task_space: from_joints`` computes the task space from the joints: no camera noise with it."""
-        if self.sensors.task_space == "from_joints" and (self.sensors.x or self.sensors.dx):
+        """``task_space: from_joints`` computes the task space from the joints: no camera noise with it.
+        Velocities by a filtered difference (``velocity_cutoff``) take their noise from the positions:
+        no velocity noise of their own, and a cut-off at most the control period's Nyquist frequency."""
+        sensors = self.sensors
+        if sensors.task_space == "from_joints" and (sensors.x or sensors.dx):
             (at / "sensors" / "task_space").fail("is from_joints: the task-space measurement comes from the "
                                                  "measured joints, so sensors.x and sensors.dx must be 0",
-                                                 self.sensors.task_space)
+                                                 sensors.task_space)
+        if sensors.velocity_cutoff > 0.0:
+            for key in ("dq", "dx"):
+                if getattr(sensors, key):
+                    (at / "sensors" / key).fail(f"must be 0 with sensors.velocity_cutoff = {sensors.velocity_cutoff:g} "
+                                                "Hz: velocities are then estimated from the measured positions, "
+                                                "whose noise they carry", getattr(sensors, key))
+            nyquist = 0.5 / self.control_period
+            if sensors.velocity_cutoff > nyquist:
+                (at / "sensors" / "velocity_cutoff").fail(f"must be at most the Nyquist frequency of the control "
+                                                          f"period, {nyquist:g} Hz", sensors.velocity_cutoff)
 
     def _check_dac(self, at: At) -> None:
         """A DAC step ``actuators.torque_resolution`` has at least one code beside 0 inside each joint's
