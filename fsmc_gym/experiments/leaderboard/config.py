@@ -29,6 +29,11 @@ key                     meaning
                         backend they share it, on pymunk (a cell after the other) each has its own. A
                         job past it is stopped, its processes killed, and the board ends naming the
                         scenario and the agent that was running
+``ablations``           ``{agent: the agent it ablates}``: agents run on every episode but not ranked,
+                        each reported beside its reference (:mod:`.ablations`)
+``sensing``             the test scenarios that sense as hardware does (a measurement delay, velocities by
+                        a filtered difference): the board says which agents keep their rank with them
+                        (:mod:`.sensing`); another split or a quick run keeps those it has
 ``quick``               a mapping of ``horizon``, ``episodes``, ``seeds``, ``scenarios``, ``agents`` that
                         ``fsmc-gym leaderboard --quick`` lays over the keys above (with splits, its
                         ``scenarios`` are a subset of the test split; ``--quick --split validation``
@@ -66,7 +71,7 @@ __all__ = ["CELL_TIMEOUT", "DEFAULT_CONFIG", "SPLITS", "LeaderboardConfig", "Lea
 DEFAULT_CONFIG = LEADERBOARD_CONFIG
 QUICK_KEYS = ("horizon", "seeds", "episodes", "scenarios", "agents")
 YAML_KEYS = ("agents", "splits", "episodes", "scenarios", "seeds", "backend", "horizon", "cutoff_hz",
-             "chattering_weight", "dac_bits", "chatter_share", "cell_timeout", "ablations", "quick")
+             "chattering_weight", "dac_bits", "chatter_share", "cell_timeout", "ablations", "sensing", "quick")
 CELL_TIMEOUT = 600.0
 """Seconds a cell may take by default (the full board's longest job, all of a scenario's cells, takes
 well under a minute on the reference machine)."""
@@ -92,6 +97,11 @@ def _ablations(value: Any, at: At) -> dict[str, str]:
     return {check(a, at): check(ref, at / a) for a, ref in pairs.items()}
 
 
+def _sensing(value: Any, at: At) -> tuple[str, ...]:
+    """The scenarios that sense as hardware does (:mod:`.sensing`): a list of names, or none."""
+    return name_list(value, at) if value else ()
+
+
 def _agent_gains(value: Any, at: At) -> dict[str, dict[str, Any]]:
     """``{agent: {keyword: value}}``: the keywords each named agent is built with."""
     gains = mapping()(value, at)
@@ -114,6 +124,7 @@ class LeaderboardConfig:
     cell_timeout: float | None = field(default=CELL_TIMEOUT, metadata=checked(optional(positive())))
     agent_gains: dict[str, dict[str, Any]] = field(default_factory=dict, metadata=checked(_agent_gains))
     ablations: dict[str, str] = field(default_factory=dict, metadata=checked(_ablations))
+    sensing: tuple[str, ...] = field(default=(), metadata=checked(_sensing))
     source: str = "<config>"
     quick: bool = False
     split: str = "custom"
@@ -215,12 +226,19 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test", extr
     for key in ("agents", "scenarios"):
         if key not in data:
             (at / key).fail("is required (a non-empty list of names)")
+    if (split_name != "test" or quick) and isinstance(data.get("sensing"), list):
+        data["sensing"] = [s for s in data["sensing"] if s in (data.get("scenarios") or ())]
     cfg = check_fields(LeaderboardConfig, {**data, "source": str(path), "quick": bool(quick), "split": split_name}, at)
     if not (quick and "agents" in quick_part):  # a quick run's own agents may leave an ablation out
         for ablation, reference in cfg.ablations.items():
             if ablation not in cfg.agents or reference not in cfg.agents:
                 (at / "ablations" / ablation).fail(f"names an agent the board does not run (its agents: "
                                                    f"{list(cfg.agents)})", f"{ablation}: {reference}")
+    if split_name == "test" and not quick:  # another split or a quick run keeps the ones it has
+        for i, scenario in enumerate(cfg.sensing):
+            if scenario not in cfg.scenarios:
+                (at / "sensing" / i).fail(f"is not a scenario of the board (its scenarios: {list(cfg.scenarios)})",
+                                          scenario)
     unused = sorted(set(cfg.agent_gains) - set(cfg.agents))
     if unused:
         raise LeaderboardError(f"--agent-gains: {unused} are not agents of the board; its agents: {list(cfg.agents)}")

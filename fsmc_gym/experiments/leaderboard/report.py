@@ -25,6 +25,7 @@ from fsmc_gym.experiments.leaderboard.ranking import INTERVAL_KEYS, RANKED_METRI
 from fsmc_gym.experiments.leaderboard.redundancy import participation, participation_sentence
 from fsmc_gym.experiments.leaderboard.score import REFERENCE_ERROR, resolution_floor
 from fsmc_gym.experiments.leaderboard.seeds import RUN_KINDS, runs_markdown, runs_sections
+from fsmc_gym.experiments.leaderboard.sensing import SENSING_INTRO, sensing_entries, sensing_sentence, sensing_table
 from fsmc_gym.experiments.leaderboard.sensitivity import SENSITIVITY_INTRO, dependence_sentence, \
     first_rank_dependence, sensitivity_table
 from fsmc_gym.util.files import json_default
@@ -248,7 +249,8 @@ def introduction(cfg: LeaderboardConfig, stamp: dict, rows: list[dict]) -> list[
 def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[dict]) -> str:
     """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, the rank against the
     chattering weight with the crossing weights (:mod:`.crossings`), the rank with one scenario left out
-    (:mod:`.sensitivity`), the suite's participation ratio (:mod:`.redundancy`) and the adjacent orders
+    (:mod:`.sensitivity`), who keeps its rank with the sensing scenarios (:mod:`.sensing`), the suite's
+    participation ratio (:mod:`.redundancy`) and the adjacent orders
     under both kinds of interval (:mod:`.multiplicity`) on a full board, the ablations
     (:mod:`.ablations`), one table per scenario (the overall one with its intervals)."""
     lines = ["# fsmc-gym leaderboard"]
@@ -261,6 +263,9 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
     dependence = first_rank_dependence(table)
     if dependence is not None:
         lines += ["", f"{SENSITIVITY_INTRO} {dependence_sentence(dependence)}", "", sensitivity_table(dependence)]
+    sensing = sensing_entries(table, cfg.sensing)
+    if sensing:
+        lines += ["", f"{SENSING_INTRO} {sensing_sentence(sensing)}", "", sensing_table(sensing)]
     if not cfg.quick:  # three scenarios of 2 s say nothing of the suite
         lines += ["", participation_sentence(participation(table))]
         found = board_comparisons(cfg, rows, table)

@@ -19,6 +19,8 @@ from fsmc_gym.experiments.leaderboard.multiplicity import COMPARISONS_INTRO, cla
     comparisons_table
 from fsmc_gym.experiments.leaderboard.redundancy import participation, participation_sentence
 from fsmc_gym.experiments.leaderboard.results import overall
+from fsmc_gym.experiments.leaderboard.sensing import SENSING_INTRO, sensing_entries, sensing_of, sensing_sentence, \
+    sensing_table
 from fsmc_gym.experiments.leaderboard.sensitivity import SENSITIVITY_INTRO, dependence_sentence, \
     first_rank_dependence, sensitivity_table
 
@@ -81,6 +83,7 @@ def results_markdown(results: dict, figure: str, current_agents: Sequence[str] =
         "is written from that file at every docs build, which fails when the file's checksum does not match or "
         "the README's table differs from it. How to read the columns: [The board](board.md).", ""]
     dependence = first_rank_dependence(results["table"])
+    sensing = sensing_entries(results["table"], sensing_of(cfg))
     weight = cfg["chattering_weight"]
     crossings = crossing_weights(results["table"], weight)
     ablations = [e["agent"] for e in results.get("ablations", [])]  # on the board, apart from the ranking
@@ -95,6 +98,8 @@ def results_markdown(results: dict, figure: str, current_agents: Sequence[str] =
               RANKING_HEADER, *(ranking_row(e) for e in entries), "",
               "## Leaving one scenario out", "", SENSITIVITY_INTRO, "", dependence_sentence(dependence), "",
               sensitivity_table(dependence), "",
+              *(["## Sensing as hardware does", "", SENSING_INTRO, "", sensing_sentence(sensing), "",
+                 sensing_table(sensing), ""] if sensing else []),
               *(["## Two kinds of interval, Holm-corrected", "", COMPARISONS_INTRO, "",
                  comparisons_sentence(results["comparisons"]), "", comparisons_table(results["comparisons"]), "",
                  "The orders the README states in words, one family for Holm's correction: "
@@ -124,12 +129,15 @@ _ROW = re.compile(r"^\| (\d+) \| ([^|]+?) \|.*\|$")
 def _required_sentences(results: dict) -> list[tuple[str, str]]:
     """``(what it says, the sentence)`` for each reading of the shipped results the README must carry
     word for word: the first rank with one scenario left out, the pairs the weight orders, the
-    participation ratio and, where the results hold them, the orders under both kinds of interval."""
+    participation ratio, who keeps its rank with the sensing scenarios (where the results have them) and, where the results hold them, the orders under both kinds of interval."""
     table, weight = results["table"], results["config"]["chattering_weight"]
     found = [("what the shipped results say of the first rank with one scenario left out",
               dependence_sentence(first_rank_dependence(table))),
              ("which adjacent pairs the weight orders", crossing_sentence(crossing_weights(table, weight), weight)),
              ("the shipped results' participation ratio", participation_sentence(participation(table)))]
+    sensing = sensing_entries(table, sensing_of(results["config"]))
+    if sensing:
+        found.append(("which agents keep their rank with the sensing scenarios", sensing_sentence(sensing)))
     if results.get("comparisons"):
         what = "what the shipped results say of its orders under both kinds of interval"
         found += [(what, comparisons_sentence(results["comparisons"])), (what, claims_sentence(results["claims"]))]

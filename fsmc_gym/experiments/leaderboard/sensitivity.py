@@ -16,14 +16,14 @@ board, the results page and the README print, and :func:`sensitivity_table` the 
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from typing import Collection, Mapping, Sequence
 
 from fsmc_gym.experiments.leaderboard.columns import BoardColumn
 from fsmc_gym.experiments.leaderboard.ranking import rank_agents
 from fsmc_gym.util.tables import markdown_table
 
 __all__ = ["SENSITIVITY_COLUMNS", "SENSITIVITY_INTRO", "dependence_sentence", "first_rank_dependence",
-           "leave_one_out", "per_scenario_scores", "sensitivity_entries", "sensitivity_table"]
+           "leave_one_out", "overall_ranks", "per_scenario_scores", "sensitivity_entries", "sensitivity_table"]
 
 
 def per_scenario_scores(table: Sequence[dict]) -> dict[str, dict[str, float]]:
@@ -36,10 +36,12 @@ def per_scenario_scores(table: Sequence[dict]) -> dict[str, dict[str, float]]:
     return out
 
 
-def _ranks(per_scenario: Mapping[str, Mapping[str, float]], without: str | None = None) -> dict[str, int]:
+def overall_ranks(per_scenario: Mapping[str, Mapping[str, float]], without: Collection[str] = ()) -> dict[str, int]:
+    """``{agent: rank}`` of the overall score (the mean of the scenario means) over the scenarios not in
+    ``without`` (:func:`~.ranking.rank_agents`, ties by name)."""
     means = {}
     for agent, scores in per_scenario.items():
-        kept = sorted(v for s, v in scores.items() if s != without)
+        kept = sorted(v for s, v in scores.items() if s not in without)
         means[agent] = math.fsum(kept) / len(kept) if kept else math.nan
     return rank_agents(means)
 
@@ -50,7 +52,7 @@ def leave_one_out(per_scenario: Mapping[str, Mapping[str, float]]) -> dict[str, 
     scenarios = sorted({s for scores in per_scenario.values() for s in scores})
     if len(scenarios) < 2:
         raise ValueError(f"leaving one scenario out needs at least two scenarios, the board has {scenarios}")
-    return {s: _ranks(per_scenario, without=s) for s in scenarios}
+    return {s: overall_ranks(per_scenario, without=(s,)) for s in scenarios}
 
 
 def first_rank_dependence(table: Sequence[dict]) -> dict | None:
@@ -62,7 +64,7 @@ def first_rank_dependence(table: Sequence[dict]) -> dict | None:
     per = per_scenario_scores(table)
     if len({s for scores in per.values() for s in scores}) < 2:
         return None
-    full = _ranks(per)
+    full = overall_ranks(per)
     first = min(full, key=full.get)
     without = leave_one_out(per)
     first_without = {s: min(r, key=r.get) for s, r in without.items()}

@@ -37,6 +37,8 @@ from fsmc_gym.experiments.leaderboard.multiplicity import COMPARISON_COLUMNS, CO
 from fsmc_gym.experiments.leaderboard.redundancy import participation, participation_sentence
 from fsmc_gym.experiments.leaderboard.report import (WEIGHT_TABLE_INTRO, board_columns, introduction, table_title,
                                                      weight_columns, weight_entries)
+from fsmc_gym.experiments.leaderboard.sensing import SENSING_INTRO, sensing_columns, sensing_entries, \
+    sensing_sentence
 from fsmc_gym.experiments.leaderboard.sensitivity import SENSITIVITY_COLUMNS, SENSITIVITY_INTRO, \
     dependence_sentence, first_rank_dependence, sensitivity_entries
 from fsmc_gym.experiments.leaderboard.seeds import run_columns, runs_note, runs_sections
@@ -180,6 +182,16 @@ def _sensitivity_section(table: Sequence[dict]) -> list[str]:
                      + sortable_table(SENSITIVITY_COLUMNS, sensitivity_entries(dependence), classes="board"))]
 
 
+def _sensing_section(cfg: LeaderboardConfig, table: Sequence[dict]) -> list[str]:
+    """Who keeps its rank with the sensing scenarios (:mod:`.sensing`): its sentence shown, its table folded."""
+    entries = sensing_entries(table, cfg.sensing)
+    if not entries:
+        return []
+    return [f"<p>{_inline_markdown(sensing_sentence(entries))}</p>",
+            _details("The rank with and without the sensing scenarios", f"<p>{_inline_markdown(SENSING_INTRO)}</p>"
+                     + sortable_table(sensing_columns(list(entries[0]["rank_on"])), entries, classes="board"))]
+
+
 def _crossings_html(cfg: LeaderboardConfig, table: Sequence[dict]) -> str:
     """The exact weights where adjacent agents swap (:mod:`.crossings`), under the rank-against-weight table."""
     if not cfg.chattering_weight > 0:
@@ -237,6 +249,7 @@ def page(out: Path, cfg: LeaderboardConfig, rows: Sequence[dict], table: Sequenc
                                                                          classes="board weights")
                          + _crossings_html(cfg, table)),
                 *_sensitivity_section(table),
+                *_sensing_section(cfg, table),
                 *([] if cfg.quick else [f"<p>{_inline_markdown(participation_sentence(participation(table)))}</p>"]),
                 *_comparisons_section(cfg, rows, table),
                 *_ablations_section(cfg, rows, table), "</section>"]
