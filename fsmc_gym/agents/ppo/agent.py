@@ -117,6 +117,9 @@ class PPOAgent:
         self.normalization = normalization
         # of the env only its spaces are kept (no reference to it: the agent never reaches the true arm)
         self.observation_space = self.action_space = None
+        self.torque_gain = None
+        """The trained torque limit over the env's, per joint (None: the same): on weaker drives the policy
+        commands the torques it learned, ``a u_trained``, which the env's limit then clips."""
         if env is not None:
             self._check_env(env)
             self.observation_space, self.action_space = env.observation_space, env.action_space
@@ -159,9 +162,9 @@ class PPOAgent:
                              f"{env_arm!r}")
         trained = self.meta.get("torque_limit")
         limit = getattr(env.unwrapped, "torque_limit", trained)
-        if trained is not None and not np.allclose(trained, limit):
-            raise ValueError(f"{type(self).__name__}: model trained with torque_limit {trained}, "
-                             f"the env has {list(limit)}")
+        if trained is not None and not np.allclose(trained, limit):  # the same torque commands, the env's drives
+            self.torque_gain = np.broadcast_to(np.asarray(trained, dtype=np.float64), (self.n,)) / np.asarray(
+                limit, dtype=np.float64)
 
     # ------------------------------------------------------------------ preprocessing
     def policy_observation(self, obs: np.ndarray) -> np.ndarray:
@@ -207,8 +210,12 @@ class PPOAgent:
         return obs
 
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
-        """stable-baselines3's ``predict``: ``(actions, state)`` for one or a batch of observations."""
-        return self.policy_action(self._observation(obs), deterministic), state
+        """stable-baselines3's ``predict``: ``(actions, state)`` for one or a batch of observations (on an
+        env of another torque limit, the trained torques as the env's actions: :attr:`torque_gain`)."""
+        action = self.policy_action(self._observation(obs), deterministic)
+        if self.torque_gain is not None:
+            action = np.clip(action * self.torque_gain, -1.0, 1.0).astype(action.dtype, copy=False)
+        return action, state
 
     def fingerprint(self) -> dict:
         """What this agent is, for the leaderboard's cell key (:mod:`fsmc_gym.agents.fingerprint`): every
@@ -261,7 +268,8 @@ class ResidualPPOAgent(PPOAgent):
     def predict(self, obs, state=None, episode_start=None, deterministic: bool = False):
         obs = self._observation(obs)
         base, state = self.controller.predict(obs, state=state, episode_start=episode_start, deterministic=True)
-        return residual_action(base, self.policy_action(obs, deterministic), self.fraction), state
+        fraction = self.fraction if self.torque_gain is None else self.fraction * self.torque_gain  # of the trained limit
+        return residual_action(base, self.policy_action(obs, deterministic), fraction), state
 
 
 def load_agent(env: gym.Env | None, path: str | Path, **kwargs) -> PPOAgent:
