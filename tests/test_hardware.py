@@ -9,11 +9,14 @@ import numpy as np
 import pytest
 
 from fsmc_gym.envs.two_link_env import TaskSpaceTwoLinkEnv
+from fsmc_gym.sim.episode import EpisodeRules
 from fsmc_gym.sim.functional import friction, quantize
+from fsmc_gym.sim.scenario import load_scenario
 from fsmc_gym.sim.model import total_energy
 from fsmc_gym.envs.vector_env import TaskSpaceTwoLinkVectorEnv
 
 FRICTION = {"coulomb": [4.0, 2.0], "viscous": [3.0, 1.5], "friction_speed": 0.05}
+STRIBECK = {**FRICTION, "stiction": [3.0, 1.5], "stribeck_speed": 0.5}  # breakaway 7 / 3.5 N m near rest
 
 
 def _run(env, actions):
@@ -75,13 +78,14 @@ def test_encoders_measure_whole_counts_within_half_a_count():
         assert np.array_equal(obs[2:4], info["dq"])  # velocities are not quantized
 
 
+@pytest.mark.parametrize("actuators", [FRICTION, STRIBECK], ids=["coulomb", "stribeck"])
 @pytest.mark.parametrize("backend", ["analytic", "pymunk"])
-def test_friction_dissipates_exactly_the_power_it_takes(backend):
+def test_friction_dissipates_exactly_the_power_it_takes(backend, actuators):
     """No gravity, no disturbance, no torque: the arm coasts, and its energy falls by the work of the
     friction torques, sum_i tau_f,i q_i' dt (trapezoid on the 1 ms grid), an independent oracle."""
     arm = {"L1": 1.0, "L2": 0.8, "m1": 10.0, "m2": 8.0, "g": 0.0, "I1": 0.002, "I2": 0.0016}
     env = TaskSpaceTwoLinkEnv(backend=backend, horizon=0.3, true_arm=arm, nominal_arm=arm, disturbance=None,
-                              actuators=FRICTION, termination={"max_error": 10.0})
+                              actuators=actuators, termination={"max_error": 10.0})
     env.reset(seed=0)
     env.core.state["dq"][0] = (2.0, -3.0)  # a push: then coast
     if not env.backend.compiled:
@@ -99,9 +103,10 @@ def test_friction_dissipates_exactly_the_power_it_takes(backend):
     assert np.allclose(energy[0] - energy, work, rtol=0, atol=2e-3 * energy[0])
 
 
-def test_friction_on_pymunk_follows_the_analytic_backend():
+@pytest.mark.parametrize("actuators", [FRICTION, STRIBECK], ids=["coulomb", "stribeck"])
+def test_friction_on_pymunk_follows_the_analytic_backend(actuators):
     actions = np.tile([0.02, -0.01], (200, 1))
-    runs = [_run(TaskSpaceTwoLinkEnv(backend=b, horizon=0.2, actuators=FRICTION), actions) for b in ("analytic", "pymunk")]
+    runs = [_run(TaskSpaceTwoLinkEnv(backend=b, horizon=0.2, actuators=actuators), actions) for b in ("analytic", "pymunk")]
     qa = np.array([i["q"] for _, i in runs[0]])
     qp = np.array([i["q"] for _, i in runs[1]])
     assert len(qa) == len(qp) == 201
@@ -207,3 +212,22 @@ def test_joint_limits_are_checked():
 
     with pytest.raises(ScenarioError, match=r"joint_limits.*q2.*min < max"):
         load_scenario(None, joint_limits=[[-3.0, 3.0], [1.0, 0.5]])
+
+
+def test_the_stribeck_peak_breaks_away_above_the_coulomb_level_and_falls_back_to_it():
+    """The friction curve of `stiction` (Coulomb 8 N m, stiction 6 N m over 0.05 rad/s, tanh width
+    0.01 rad/s, viscous 2 N m s) at speeds written out by hand: odd in the speed, its peak 12.7 N m
+    at 0.021 rad/s (the tanh's rise meets the Stribeck fall, under the 14 N m breakaway level), the
+    Coulomb level plus the viscous term far from rest, and the friction scenario's curve (no stiction)
+    unchanged."""
+    cfg = EpisodeRules(load_scenario("stiction")).config()
+    plain = EpisodeRules(load_scenario("friction")).config()
+    for v in (0.03, 0.05, 0.2, 1.0):
+        expected = (8.0 + 6.0 * math.exp(-(v / 0.05) ** 2)) * math.tanh(v / 0.01) + 2.0 * v
+        assert friction(cfg, v, -v)[0] == pytest.approx(expected, rel=1e-15)
+        assert friction(cfg, -v, v)[0] == -friction(cfg, v, -v)[0]
+        assert friction(plain, v, 0.0)[0] == 8.0 * math.tanh(v / 0.01) + 2.0 * v
+    peak = max(np.linspace(0.0, 0.2, 2001), key=lambda v: friction(cfg, v, 0.0)[0])
+    assert peak == pytest.approx(0.0208, abs=1e-4) and friction(cfg, peak, 0.0)[0] == pytest.approx(12.69, abs=0.01)
+    assert friction(cfg, 1.0, 0.0)[0] == pytest.approx(10.0, rel=1e-12)  # Coulomb 8 + viscous 2, the peak gone
+    assert friction(cfg, 0.0, 0.0) == (0.0, 0.0)

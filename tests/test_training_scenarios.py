@@ -27,7 +27,7 @@ def hardware_values(sc: Scenario) -> dict:
     s, a, p = sc.sensors, sc.actuators, sc.payload
     return {"noise": (s.q, s.dq, s.x, s.dx) if s.active else None, "encoder": s.encoder_counts or None,
             "dac": a.torque_resolution or None, "lag": a.lag or None,
-            "friction": (a.coulomb, a.viscous, a.friction_speed) if a.frictional else None,
+            "friction": a.friction if a.frictional else None,
             "payload": (p.mass, p.time) if p.mass else None}
 
 

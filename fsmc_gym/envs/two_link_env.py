@@ -178,7 +178,7 @@ class TaskSpaceTwoLinkEnv(gym.Env):
         self.scenario = sc = load_scenario(scenario, **overrides)
         act = sc.actuators
         self.backend = make_backend(backend, sc.substeps, lag=act.lag,
-                                    friction=(act.coulomb, act.viscous, act.friction_speed) if act.frictional else None)
+                                    friction=act.friction if act.frictional else None)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode {render_mode!r} is not one of {self.metadata['render_modes']}")
         self.render_mode = render_mode

@@ -188,6 +188,7 @@ class EpisodeRules:
         c["torque_step"] = act.torque_resolution
         c["frictional"], c["coulomb"], c["viscous"] = act.frictional, act.coulomb, act.viscous
         c["friction_speed"] = act.friction_speed
+        c["stiction"], c["stribeck_speed"] = act.stiction, act.stribeck_speed
         c["limited"] = sc.joint_limits is not None
         if sc.joint_limits is not None:
             (lo1, hi1), (lo2, hi2) = sc.joint_limits

@@ -81,6 +81,7 @@ CONFIG = np.dtype([
     ("max_joint_speed", _F8), ("max_joint_angle", _F8), ("limited", _B1), ("q_min", _F8, (2,)), ("q_max", _F8, (2,)), ("min_abs_sin_q2", _F8), ("max_error", _F8),
     ("tracking_weight", _F8), ("chattering_weight", _F8), ("error_scale", _F8), ("torque_rate_scale", _F8),
     ("penalty", _F8), ("frictional", _B1), ("coulomb", _F8, (2,)), ("viscous", _F8, (2,)), ("friction_speed", _F8),
+    ("stiction", _F8, (2,)), ("stribeck_speed", _F8),
     ("joint_noise", _B1), ("noise_q", _F8), ("noise_dq", _F8), ("camera_noise", _B1), ("noise_x", _F8),
     ("noise_dx", _F8), ("from_joints", _B1), ("delay", _I8), ("encoder_step", _F8),
     ("velocity_alpha", _F8),
@@ -190,11 +191,14 @@ def dac(x, step, limit):
 
 @kernel(inline="always")
 def friction(cfg, dq1, dq2):
-    """The joints' friction torques [N m] at the joint speeds ``(dq1, dq2)``: ``coulomb_i tanh(q_i' /
-    friction_speed) + viscous_i q_i'``, a smooth Coulomb model (``fsmc_gym.sim.scenario.ActuatorConfig``)."""
-    v = cfg["friction_speed"]
-    return (cfg["coulomb"][0] * math.tanh(dq1 / v) + cfg["viscous"][0] * dq1,
-            cfg["coulomb"][1] * math.tanh(dq2 / v) + cfg["viscous"][1] * dq2)
+    """The joints' friction torques [N m] at the joint speeds ``(dq1, dq2)``: ``(coulomb_i + stiction_i
+    exp(-(q_i' / stribeck_speed)^2)) tanh(q_i' / friction_speed) + viscous_i q_i'``, a smooth Coulomb
+    model with a Stribeck peak (``fsmc_gym.sim.scenario.ActuatorConfig``; no stiction: the Coulomb
+    level exactly, ``c + 0 exp(.) = c``)."""
+    v, s = cfg["friction_speed"], cfg["stribeck_speed"]
+    c1 = cfg["coulomb"][0] + cfg["stiction"][0] * math.exp(-(dq1 / s) ** 2)
+    c2 = cfg["coulomb"][1] + cfg["stiction"][1] * math.exp(-(dq2 / s) ** 2)
+    return c1 * math.tanh(dq1 / v) + cfg["viscous"][0] * dq1, c2 * math.tanh(dq2 / v) + cfg["viscous"][1] * dq2
 
 
 @kernel(inline="always")

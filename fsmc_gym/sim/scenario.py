@@ -173,9 +173,11 @@ class ActuatorConfig:
 
     ``torque_resolution`` [N m] (0: exact) rounds the clipped command to the DAC's step, before the
     rate limit. Joint friction opposes each joint's motion inside the dynamics, at every integration
-    stage: ``tau_f,i = coulomb_i tanh(q_i' / friction_speed) + viscous_i q_i'`` (a smooth Coulomb
-    model: within ``friction_speed`` of rest it is viscous-like, so there is no stick-slip), subtracted
-    from the joint torque ``u_i``."""
+    stage: ``tau_f,i = (coulomb_i + stiction_i exp(-(q_i' / stribeck_speed)^2)) tanh(q_i' /
+    friction_speed) + viscous_i q_i'``, subtracted from the joint torque ``u_i``: a smooth Coulomb model
+    (within ``friction_speed`` of rest it is viscous-like, so the arm never sticks exactly) with a
+    Stribeck peak, the breakaway torque ``coulomb_i + stiction_i`` near rest falling to the Coulomb level
+    over ``stribeck_speed`` (geared drives break away at 1.2-2 times their Coulomb level)."""
 
     lag: float = field(default=0.0, metadata=checked(nonnegative()))
     rate_limit: tuple | None = field(default=None, metadata=checked(optional(pair(positive()))))
@@ -183,6 +185,8 @@ class ActuatorConfig:
     coulomb: tuple = field(default=(0.0, 0.0), metadata=checked(pair(nonnegative())))  # N m: Coulomb friction per joint
     viscous: tuple = field(default=(0.0, 0.0), metadata=checked(pair(nonnegative())))  # N m s: viscous friction per joint
     friction_speed: float = field(default=0.01, metadata=checked(positive()))  # rad/s: the Coulomb term's tanh width
+    stiction: tuple = field(default=(0.0, 0.0), metadata=checked(pair(nonnegative())))  # N m: the breakaway torque above the Coulomb level, per joint
+    stribeck_speed: float = field(default=0.05, metadata=checked(positive()))  # rad/s: the speed over which the stiction falls to the Coulomb level
 
     @property
     def active(self) -> bool:
@@ -190,7 +194,13 @@ class ActuatorConfig:
 
     @property
     def frictional(self) -> bool:
-        return any(self.coulomb) or any(self.viscous)
+        return any(self.coulomb) or any(self.viscous) or any(self.stiction)
+
+    @property
+    def friction(self) -> tuple:
+        """``(coulomb, viscous, friction_speed, stiction, stribeck_speed)``: the friction model's values,
+        as the pymunk backend takes them."""
+        return self.coulomb, self.viscous, self.friction_speed, self.stiction, self.stribeck_speed
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ BACKENDS = ("analytic", "pymunk")
 def make_backend(name: str, substeps: int | None = None, lag: float = 0.0, friction: tuple | None = None) -> Backend:
     """Build the backend called ``name`` (``"analytic"`` or ``"pymunk"``); ``lag`` [s] > 0 makes the
     joint torque follow a first-order lag within each period (:mod:`fsmc_gym.sim.backends.base`);
-    ``friction = (coulomb, viscous, friction_speed)`` is pymunk's (the analytic backend's integrator
+    ``friction`` (:attr:`fsmc_gym.sim.scenario.ActuatorConfig.friction`) is pymunk's (the analytic backend's integrator
     reads the scenario's friction from the step's constants)."""
     if name == "analytic":
         return AnalyticBackend(substeps=1 if substeps is None else substeps, lag=lag)

@@ -87,8 +87,9 @@ class PymunkBackend:
 
     def __init__(self, substeps: int = DEFAULT_SUBSTEPS, iterations: int = DEFAULT_ITERATIONS,
                  lag: float = 0.0, friction: tuple | None = None) -> None:
-        """``friction = (coulomb, viscous, friction_speed)`` (:class:`fsmc_gym.sim.scenario.ActuatorConfig`)
-        opposes each joint's motion at every kick, with the relative speed the kick sees."""
+        """``friction = (coulomb, viscous, friction_speed, stiction, stribeck_speed)``
+        (:attr:`fsmc_gym.sim.scenario.ActuatorConfig.friction`) opposes each joint's motion at every
+        kick, with the relative speed the kick sees."""
         self.friction = friction
         self.substeps = _check_positive_int("substeps", substeps)
         self.iterations = _check_positive_int("iterations", iterations)
@@ -203,10 +204,10 @@ class PymunkBackend:
                 k1, k2 = p1 + (u1 - p1) * g, p2 + (u2 - p2) * g
                 tau1, tau2 = k1 - k2, k2
             if self.friction is not None:  # the joints' friction at the joint speeds now
-                (c1, c2), (v1, v2), speed = self.friction
+                (c1, c2), (v1, v2), speed, (s1, s2), stribeck = self.friction
                 w1, w12 = b1.angular_velocity, b2.angular_velocity - b1.angular_velocity
-                r1 = c1 * math.tanh(w1 / speed) + v1 * w1
-                r2 = c2 * math.tanh(w12 / speed) + v2 * w12
+                r1 = (c1 + s1 * math.exp(-(w1 / stribeck) ** 2)) * math.tanh(w1 / speed) + v1 * w1
+                r2 = (c2 + s2 * math.exp(-(w12 / stribeck) ** 2)) * math.tanh(w12 / speed) + v2 * w12
                 j1, j2 = (k1, k2) if kicks is not None else (u1, u2)
                 tau1, tau2 = (j1 - r1) - (j2 - r2), j2 - r2
             b1.torque = tau1
