@@ -172,7 +172,7 @@ def training_config(tmp_path, scenario, n_envs=64):
 
 
 @pytest.mark.parametrize("scenario, split", [
-    ("val_friction", "validation"), ("validation", "validation"), ("friction", "test"), ("paper", "test"),
+    ("val_friction", "validation"), ("validation", "validation"), ("stiction", "test"), ("paper", "test"),
     (["training_hardware", "payload"], "test"), (["training_lag", "val_stress"], "validation"),
 ])
 def test_training_on_a_held_out_scenario_is_refused(tmp_path, scenario, split):
