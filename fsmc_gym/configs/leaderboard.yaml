@@ -23,6 +23,12 @@ splits:
                 heavy_noise, actuator_lag, step_disturbance, band_disturbance, near_singularity, stress,
                 stiction, payload, torque_limited, measurement_delay, filtered_velocity]
     seeds: [2000, 2999]
+classes:               # the Pareto verdict per class (leaderboard/classes.py); paper, the reproduction case, is in none
+  reference: [circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point, near_singularity]
+  disturbance: [disturbance_shift, no_disturbance, heavy_disturbance, step_disturbance, band_disturbance]
+  sensing: [heavy_noise, measurement_delay, filtered_velocity]
+  drives: [control_period_2ms, actuator_lag, torque_limited, stiction]
+  model: [arm_beyond, payload, stress]
 sensing: [measurement_delay, filtered_velocity]   # sensing as hardware does: the board says who keeps its rank with them (leaderboard/sensing.py)
 episodes: 5            # seeds per stochastic scenario: the first 5 of the split's range
 backend: analytic

@@ -34,6 +34,8 @@ key                     meaning
 ``sensing``             the test scenarios that sense as hardware does (a measurement delay, velocities by
                         a filtered difference): the board says which agents keep their rank with them
                         (:mod:`.sensing`); another split or a quick run keeps those it has
+``classes``             ``{class: [scenario, ...]}``: the test scenarios grouped by what they vary, each
+                        class's Pareto front of tracking against chattering reported (:mod:`.classes`)
 ``quick``               a mapping of ``horizon``, ``episodes``, ``seeds``, ``scenarios``, ``agents`` that
                         ``fsmc-gym leaderboard --quick`` lays over the keys above (with splits, its
                         ``scenarios`` are a subset of the test split; ``--quick --split validation``
@@ -71,7 +73,7 @@ __all__ = ["CELL_TIMEOUT", "DEFAULT_CONFIG", "SPLITS", "LeaderboardConfig", "Lea
 DEFAULT_CONFIG = LEADERBOARD_CONFIG
 QUICK_KEYS = ("horizon", "seeds", "episodes", "scenarios", "agents")
 YAML_KEYS = ("agents", "splits", "episodes", "scenarios", "seeds", "backend", "horizon", "cutoff_hz",
-             "chattering_weight", "dac_bits", "chatter_share", "cell_timeout", "ablations", "sensing", "quick")
+             "chattering_weight", "dac_bits", "chatter_share", "cell_timeout", "ablations", "sensing", "classes", "quick")
 CELL_TIMEOUT = 600.0
 """Seconds a cell may take by default (the full board's longest job, all of a scenario's cells, takes
 well under a minute on the reference machine)."""
@@ -102,6 +104,13 @@ def _sensing(value: Any, at: At) -> tuple[str, ...]:
     return name_list(value, at) if value else ()
 
 
+def _classes(value: Any, at: At) -> dict[str, tuple[str, ...]]:
+    """``{class: [scenario, ...]}``: the scenario classes of the Pareto verdict (:mod:`.classes`), or none."""
+    groups = mapping()(value or {}, at)
+    check = name()
+    return {check(c, at): name_list(members, at / c) for c, members in groups.items()}
+
+
 def _agent_gains(value: Any, at: At) -> dict[str, dict[str, Any]]:
     """``{agent: {keyword: value}}``: the keywords each named agent is built with."""
     gains = mapping()(value, at)
@@ -125,6 +134,7 @@ class LeaderboardConfig:
     agent_gains: dict[str, dict[str, Any]] = field(default_factory=dict, metadata=checked(_agent_gains))
     ablations: dict[str, str] = field(default_factory=dict, metadata=checked(_ablations))
     sensing: tuple[str, ...] = field(default=(), metadata=checked(_sensing))
+    classes: dict[str, tuple[str, ...]] = field(default_factory=dict, metadata=checked(_classes))
     source: str = "<config>"
     quick: bool = False
     split: str = "custom"
@@ -226,19 +236,25 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test", extr
     for key in ("agents", "scenarios"):
         if key not in data:
             (at / key).fail("is required (a non-empty list of names)")
-    if (split_name != "test" or quick) and isinstance(data.get("sensing"), list):
-        data["sensing"] = [s for s in data["sensing"] if s in (data.get("scenarios") or ())]
+    if split_name != "test" or quick:  # another split or a quick run keeps the ones it has
+        have = set(data.get("scenarios") or ())
+        if isinstance(data.get("sensing"), list):
+            data["sensing"] = [s for s in data["sensing"] if s in have]
+        if isinstance(data.get("classes"), dict):
+            kept = {c: [s for s in m if s in have] for c, m in data["classes"].items() if isinstance(m, list)}
+            data["classes"] = {c: m for c, m in kept.items() if m}
     cfg = check_fields(LeaderboardConfig, {**data, "source": str(path), "quick": bool(quick), "split": split_name}, at)
     if not (quick and "agents" in quick_part):  # a quick run's own agents may leave an ablation out
         for ablation, reference in cfg.ablations.items():
             if ablation not in cfg.agents or reference not in cfg.agents:
                 (at / "ablations" / ablation).fail(f"names an agent the board does not run (its agents: "
                                                    f"{list(cfg.agents)})", f"{ablation}: {reference}")
-    if split_name == "test" and not quick:  # another split or a quick run keeps the ones it has
-        for i, scenario in enumerate(cfg.sensing):
+    if split_name == "test" and not quick:
+        named = [(at / "sensing" / i, s) for i, s in enumerate(cfg.sensing)]
+        named += [(at / "classes" / c / i, s) for c, members in cfg.classes.items() for i, s in enumerate(members)]
+        for where, scenario in named:
             if scenario not in cfg.scenarios:
-                (at / "sensing" / i).fail(f"is not a scenario of the board (its scenarios: {list(cfg.scenarios)})",
-                                          scenario)
+                where.fail(f"is not a scenario of the board (its scenarios: {list(cfg.scenarios)})", scenario)
     unused = sorted(set(cfg.agent_gains) - set(cfg.agents))
     if unused:
         raise LeaderboardError(f"--agent-gains: {unused} are not agents of the board; its agents: {list(cfg.agents)}")

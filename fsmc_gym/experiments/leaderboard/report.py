@@ -25,6 +25,7 @@ from fsmc_gym.experiments.leaderboard.ranking import INTERVAL_KEYS, RANKED_METRI
 from fsmc_gym.experiments.leaderboard.redundancy import participation, participation_sentence
 from fsmc_gym.experiments.leaderboard.score import REFERENCE_ERROR, resolution_floor
 from fsmc_gym.experiments.leaderboard.seeds import RUN_KINDS, runs_markdown, runs_sections
+from fsmc_gym.experiments.leaderboard.classes import CLASSES_INTRO, class_fronts, fronts_sentence, fronts_table
 from fsmc_gym.experiments.leaderboard.sensing import SENSING_INTRO, sensing_entries, sensing_sentence, sensing_table
 from fsmc_gym.experiments.leaderboard.sensitivity import SENSITIVITY_INTRO, dependence_sentence, \
     first_rank_dependence, sensitivity_table
@@ -249,7 +250,8 @@ def introduction(cfg: LeaderboardConfig, stamp: dict, rows: list[dict]) -> list[
 def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[dict]) -> str:
     """``leaderboard.md``: the stamp, what the columns mean, the ranking rule, the rank against the
     chattering weight with the crossing weights (:mod:`.crossings`), the rank with one scenario left out
-    (:mod:`.sensitivity`), who keeps its rank with the sensing scenarios (:mod:`.sensing`), the suite's
+    (:mod:`.sensitivity`), who keeps its rank with the sensing scenarios (:mod:`.sensing`), the Pareto front per scenario
+    class (:mod:`.classes`), the suite's
     participation ratio (:mod:`.redundancy`) and the adjacent orders
     under both kinds of interval (:mod:`.multiplicity`) on a full board, the ablations
     (:mod:`.ablations`), one table per scenario (the overall one with its intervals)."""
@@ -266,6 +268,9 @@ def markdown(cfg: LeaderboardConfig, table: list[dict], stamp: dict, rows: list[
     sensing = sensing_entries(table, cfg.sensing)
     if sensing:
         lines += ["", f"{SENSING_INTRO} {sensing_sentence(sensing)}", "", sensing_table(sensing)]
+    fronts = class_fronts(table, cfg.classes, cfg.chattering_weight)
+    if fronts:
+        lines += ["", f"{CLASSES_INTRO} {fronts_sentence(fronts)}", "", fronts_table(fronts)]
     if not cfg.quick:  # three scenarios of 2 s say nothing of the suite
         lines += ["", participation_sentence(participation(table))]
         found = board_comparisons(cfg, rows, table)

@@ -19,6 +19,7 @@ from fsmc_gym.experiments.leaderboard.multiplicity import COMPARISONS_INTRO, cla
     comparisons_table
 from fsmc_gym.experiments.leaderboard.redundancy import participation, participation_sentence
 from fsmc_gym.experiments.leaderboard.results import overall
+from fsmc_gym.experiments.leaderboard.classes import CLASSES_INTRO, class_fronts, fronts_sentence, fronts_table
 from fsmc_gym.experiments.leaderboard.sensing import SENSING_INTRO, sensing_entries, sensing_of, sensing_sentence, \
     sensing_table
 from fsmc_gym.experiments.leaderboard.sensitivity import SENSITIVITY_INTRO, dependence_sentence, \
@@ -85,6 +86,7 @@ def results_markdown(results: dict, figure: str, current_agents: Sequence[str] =
     dependence = first_rank_dependence(results["table"])
     sensing = sensing_entries(results["table"], sensing_of(cfg))
     weight = cfg["chattering_weight"]
+    fronts = class_fronts(results["table"], cfg.get("classes", {}), weight)
     crossings = crossing_weights(results["table"], weight)
     ablations = [e["agent"] for e in results.get("ablations", [])]  # on the board, apart from the ranking
     absent = [a for a in current_agents if a not in agents and a not in ablations]
@@ -100,6 +102,8 @@ def results_markdown(results: dict, figure: str, current_agents: Sequence[str] =
               sensitivity_table(dependence), "",
               *(["## Sensing as hardware does", "", SENSING_INTRO, "", sensing_sentence(sensing), "",
                  sensing_table(sensing), ""] if sensing else []),
+              *(["## The Pareto front per scenario class", "", CLASSES_INTRO, "", fronts_sentence(fronts), "",
+                 fronts_table(fronts), ""] if fronts else []),
               *(["## Two kinds of interval, Holm-corrected", "", COMPARISONS_INTRO, "",
                  comparisons_sentence(results["comparisons"]), "", comparisons_table(results["comparisons"]), "",
                  "The orders the README states in words, one family for Holm's correction: "
@@ -129,7 +133,8 @@ _ROW = re.compile(r"^\| (\d+) \| ([^|]+?) \|.*\|$")
 def _required_sentences(results: dict) -> list[tuple[str, str]]:
     """``(what it says, the sentence)`` for each reading of the shipped results the README must carry
     word for word: the first rank with one scenario left out, the pairs the weight orders, the
-    participation ratio, who keeps its rank with the sensing scenarios (where the results have them) and, where the results hold them, the orders under both kinds of interval."""
+    participation ratio, who keeps its rank with the sensing scenarios and the Pareto front per scenario
+    class (where the results have them) and, where the results hold them, the orders under both kinds of interval."""
     table, weight = results["table"], results["config"]["chattering_weight"]
     found = [("what the shipped results say of the first rank with one scenario left out",
               dependence_sentence(first_rank_dependence(table))),
@@ -138,6 +143,9 @@ def _required_sentences(results: dict) -> list[tuple[str, str]]:
     sensing = sensing_entries(table, sensing_of(results["config"]))
     if sensing:
         found.append(("which agents keep their rank with the sensing scenarios", sensing_sentence(sensing)))
+    fronts = class_fronts(table, results["config"].get("classes", {}), weight)
+    if fronts:
+        found.append(("the Pareto front per scenario class", fronts_sentence(fronts)))
     if results.get("comparisons"):
         what = "what the shipped results say of its orders under both kinds of interval"
         found += [(what, comparisons_sentence(results["comparisons"])), (what, claims_sentence(results["claims"]))]

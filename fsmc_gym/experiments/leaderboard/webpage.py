@@ -37,6 +37,7 @@ from fsmc_gym.experiments.leaderboard.multiplicity import COMPARISON_COLUMNS, CO
 from fsmc_gym.experiments.leaderboard.redundancy import participation, participation_sentence
 from fsmc_gym.experiments.leaderboard.report import (WEIGHT_TABLE_INTRO, board_columns, introduction, table_title,
                                                      weight_columns, weight_entries)
+from fsmc_gym.experiments.leaderboard.classes import CLASSES_INTRO, FRONT_COLUMNS, class_fronts, fronts_sentence
 from fsmc_gym.experiments.leaderboard.sensing import SENSING_INTRO, sensing_columns, sensing_entries, \
     sensing_sentence
 from fsmc_gym.experiments.leaderboard.sensitivity import SENSITIVITY_COLUMNS, SENSITIVITY_INTRO, \
@@ -192,6 +193,16 @@ def _sensing_section(cfg: LeaderboardConfig, table: Sequence[dict]) -> list[str]
                      + sortable_table(sensing_columns(list(entries[0]["rank_on"])), entries, classes="board"))]
 
 
+def _fronts_section(cfg: LeaderboardConfig, table: Sequence[dict]) -> list[str]:
+    """The Pareto front per scenario class (:mod:`.classes`): its sentence shown, its table folded."""
+    fronts = class_fronts(table, cfg.classes, cfg.chattering_weight)
+    if not fronts:
+        return []
+    return [f"<p>{_inline_markdown(fronts_sentence(fronts))}</p>",
+            _details("The Pareto front per scenario class", f"<p>{_inline_markdown(CLASSES_INTRO)}</p>"
+                     + sortable_table(FRONT_COLUMNS, fronts, classes="board"))]
+
+
 def _crossings_html(cfg: LeaderboardConfig, table: Sequence[dict]) -> str:
     """The exact weights where adjacent agents swap (:mod:`.crossings`), under the rank-against-weight table."""
     if not cfg.chattering_weight > 0:
@@ -250,6 +261,7 @@ def page(out: Path, cfg: LeaderboardConfig, rows: Sequence[dict], table: Sequenc
                          + _crossings_html(cfg, table)),
                 *_sensitivity_section(table),
                 *_sensing_section(cfg, table),
+                *_fronts_section(cfg, table),
                 *([] if cfg.quick else [f"<p>{_inline_markdown(participation_sentence(participation(table)))}</p>"]),
                 *_comparisons_section(cfg, rows, table),
                 *_ablations_section(cfg, rows, table), "</section>"]
