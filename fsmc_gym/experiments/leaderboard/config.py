@@ -237,7 +237,8 @@ def load_config(path: str | Path, quick: bool = False, split: str = "test", extr
         if key not in data:
             (at / key).fail("is required (a non-empty list of names)")
     if split_name != "test" or quick:  # another split or a quick run keeps the ones it has
-        have = set(data.get("scenarios") or ())
+        listed = data.get("scenarios")  # checked below: only its names count here
+        have = {s for s in listed if isinstance(s, str)} if isinstance(listed, (list, tuple)) else set()
         if isinstance(data.get("sensing"), list):
             data["sensing"] = [s for s in data["sensing"] if s in have]
         if isinstance(data.get("classes"), dict):
