@@ -1,4 +1,4 @@
-# resolved from /work/wt-ppo3/fsmc_gym/configs/agents/ppo.yaml for algo ppo
+# resolved from /work/main/fsmc_gym/configs/agents/ppo.yaml for algo ppo
 n_envs: 64
 n_timesteps: 2000000
 policy: MlpPolicy

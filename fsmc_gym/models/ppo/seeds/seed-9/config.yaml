@@ -1,0 +1,38 @@
+# resolved from /work/main/fsmc_gym/configs/agents/ppo.yaml for algo ppo
+n_envs: 64
+n_timesteps: 2000000
+policy: MlpPolicy
+normalize: dict(norm_obs=False, norm_reward=True)
+policy_kwargs: dict(log_std_init=-2, net_arch=[128, 128])
+learning_rate: lin_3.0e-4
+n_steps: 128
+batch_size: 1024
+n_epochs: 10
+gamma: 0.99
+gae_lambda: 0.95
+clip_range: 0.2
+ent_coef: 0.0
+seed: 9
+scenario:
+- training_hardware
+- training_friction
+- training_payload
+- training_lag
+env_kwargs:
+  reward:
+    error_scale: 0.005
+    torque_rate_scale: 100.0
+eval:
+  freq: 200000
+  split: validation
+  scenarios:
+  - val_friction
+  - val_payload
+  - val_stress
+  - val_circle_fast
+  - val_step_disturbance
+  seeds:
+  - 1000
+  - 1001
+  best_metric: rmse
+  max_chattering_ratio: 5.0
