@@ -275,15 +275,15 @@ def test_learned_agents_return_the_float64_actions_they_compute():
 
 @pytest.mark.parametrize("name", ["ppo", "ppo-residual"])
 def test_on_weaker_drives_the_learned_agents_command_the_torques_they_learned_clipped(name):
-    """A model trained at 1500 N m on the scenario `torque_limited` (220 / 50 N m): its torque commands
+    """A model trained at 1500 N m on the scenario `torque_limited` (300 / 80 N m): its torque commands
     ``a u_trained`` are kept and clipped to the env's limit; the residual's base acts for the env's own
     limit and its correction stays a fraction of the trained one."""
     strong = gym.make("TaskSpaceTwoLink-v0", scenario="heavy_disturbance")
     weak = gym.make("TaskSpaceTwoLink-v0", scenario="torque_limited")
     on_strong, on_weak = agents.make(name, env=strong), agents.make(name, env=weak)
-    assert on_strong.torque_gain is None and on_weak.torque_gain.tolist() == [1500.0 / 220.0, 1500.0 / 50.0]
+    assert on_strong.torque_gain is None and on_weak.torque_gain.tolist() == [1500.0 / 300.0, 1500.0 / 80.0]
     obs, _ = weak.reset(seed=3)
-    limit = np.array([220.0, 50.0])
+    limit = np.array([300.0, 80.0])
     torques_weak = on_weak.predict(obs, deterministic=True)[0] * limit
     if name == "ppo":
         wanted = np.clip(on_strong.predict(obs, deterministic=True)[0] * 1500.0, -limit, limit)

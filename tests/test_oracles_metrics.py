@@ -307,20 +307,20 @@ def steps_of(n, u):
 
 def test_record_episode_keeps_the_end_the_reason_and_the_cutoff():
     """record_episode passes the episode's end, its reason and the cut-off through: a 15 Hz tone
-    counts above fc = 10 Hz and not above fc = 20 Hz; a torque at the limit is saturated."""
+    counts above fc = 10 Hz and not above fc = 20 Hz; a command at the limit (|action| = 1, joint 2's
+    10 N m here) is saturated."""
     from fsmc_gym.evaluation.metrics import record_episode
 
     n = 1001  # the window, rows 1 .. 1000 after settle_time 0: whole periods of 15 Hz
     t = np.arange(n) * DT
     u = np.stack([np.sin(2 * np.pi * 15.0 * t), np.full(n, 10.0)], -1)
     u[0] = 0.0
-    limit = np.array([100.0, 10.0])
-    rec = record_episode(steps_of(n, u), True, "left_workspace", 0.1, DT, 0.0, 20.0, limit)
+    rec = record_episode(steps_of(n, u), True, "left_workspace", 0.1, DT, 0.0, 20.0)
     assert rec.terminated is True and rec.termination_reason == "left_workspace"
     assert rec.metrics["terminated"] is True and rec.metrics["termination_reason"] == "left_workspace"
     assert rec.metrics["hf_power_share_1"] == pytest.approx(0.0, abs=1e-9)
     assert rec.metrics["saturated_share"] == 1.0 and not rec.saturated[0]  # row 0: the reset, never saturated
-    rec = record_episode(steps_of(n, u), False, None, 0.1, DT, 0.0, 10.0, limit)
+    rec = record_episode(steps_of(n, u), False, None, 0.1, DT, 0.0, 10.0)
     assert rec.metrics["hf_power_share_1"] == pytest.approx(1.0, abs=1e-9)
     assert rec.terminated is False and rec.metrics["terminated"] is False
 
@@ -360,3 +360,22 @@ def test_metric_column_scale_header_and_digits():
     col = METRICS["rmse"].column("µm", header="e", digits=2)
     assert (col.key, col.header, col.scale, col.digits) == ("rmse", "e", 1e6, 2)
     assert METRICS["saturated_share"].column().header == "saturated"
+
+
+def test_a_clipped_command_behind_a_lag_is_saturated_though_the_applied_torque_never_reaches_the_limit():
+    """The saturated share counts the steps whose command the env clipped (|action| >= 1). Behind the
+    3 ms torque lag the applied torque only approaches the limit, ``u = u_max (1 - exp(-t / lag))``,
+    so a share read off the torque was 0 on every scenario with a lag (issue 24: 0 in every cell)."""
+    import gymnasium as gym
+
+    from fsmc_gym.evaluation import run_episode
+
+    class Push:
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            return np.array([2.0, 0.5]), state  # joint 1 beyond its limit, joint 2 inside it
+
+    env = gym.make("TaskSpaceTwoLink-v0", horizon=0.05, settle_time=0.0, actuators={"lag": 0.003},
+                   termination={"max_error": 10.0})
+    rec = run_episode(Push(), env, seed=0)
+    assert np.max(np.abs(rec.torque[:, 0])) < 1500.0  # the lag: the applied torque stays below the limit
+    assert rec.metrics["saturated_share"] == 1.0 and rec.saturated[1:].all()

@@ -77,7 +77,7 @@ def run_episode(agent: Predictor, env: Any, seed: int | None = None, determinist
         if terminated or truncated:
             break
     return _metrics.record_episode(record.episode(0), terminated, info.get("termination_reason"), predict_seconds,
-                                   base.dt, base.scenario.settle_time, cutoff_hz, base.torque_limit)
+                                   base.dt, base.scenario.settle_time, cutoff_hz)
 
 
 def run_episodes(agent: Predictor, vec_env: Any, seeds: Sequence[int], deterministic: bool = True,
@@ -118,6 +118,5 @@ def run_episodes(agent: Predictor, vec_env: Any, seeds: Sequence[int], determini
                 reasons[i] = info["termination_reason"][i]
         alive &= ~done
     return [_metrics.record_episode(record.episode(i, int(length[i])), terminated_at[i], reasons[i],
-                                    predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz,
-                                    base.torque_limit)
+                                    predict_seconds / n, base.dt, base.scenario.settle_time, cutoff_hz)
             for i in range(n)]

@@ -225,19 +225,22 @@ def episode_metrics(rec: EpisodeRecord, dt: float, settle_time: float, cutoff_hz
     return out
 
 
-def _saturated(torque: np.ndarray, limit: np.ndarray) -> np.ndarray:
-    """Whether a step's applied torque reached the limit on some joint (``torque``: ``(..., 2)``)."""
-    return np.any(np.abs(torque) >= np.asarray(limit) * (1 - 1e-9), axis=-1)
+def _saturated(action: np.ndarray) -> np.ndarray:
+    """Whether a step's command reached the torque limit on some joint: its action at or beyond
+    ``+-1`` (the env clips it there; ``action``: ``(..., n)``). Not the applied torque: behind a
+    first-order lag it approaches the clipped command and never reaches it, so a share read off it
+    was 0 on every scenario with a lag, however often the command was clipped."""
+    return np.any(np.abs(action) >= 1.0, axis=-1)
 
 
 def record_episode(steps: dict, terminated: bool, reason: str | None, predict_seconds: float, dt: float,
-                   settle_time: float, cutoff_hz: float, limit) -> EpisodeRecord:
+                   settle_time: float, cutoff_hz: float) -> EpisodeRecord:
     """An :class:`EpisodeRecord` from per-step arrays (row 0: the reset), with its metrics filled in."""
     torque = np.asarray(steps["torque"], dtype=float)
     rec = EpisodeRecord(t=np.asarray(steps["t"], dtype=float), q=np.asarray(steps["q"]), x=np.asarray(steps["x"]),
                         x_ref=np.asarray(steps["x_ref"]), torque=torque, action=np.asarray(steps["action"]),
                         reward=np.asarray(steps["reward"]), tracking=np.asarray(steps["tracking"]),
-                        chattering=np.asarray(steps["chattering"]), saturated=_saturated(torque, limit),
+                        chattering=np.asarray(steps["chattering"]), saturated=_saturated(np.asarray(steps["action"])),
                         terminated=bool(terminated), termination_reason=reason, predict_seconds=predict_seconds)
     rec.saturated[0] = False
     rec.metrics = episode_metrics(rec, dt, settle_time, cutoff_hz=cutoff_hz)

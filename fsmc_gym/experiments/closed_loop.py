@@ -176,5 +176,5 @@ def record_compiled(agent: TaskSpaceAgent, env: Any, seed: int | None = None, op
     for name in ("reward", "tracking", "chattering"):
         record[name] = np.concatenate([[0.0], outcomes[name][:n]])
     episode = _metrics.record_episode(record, code != 0, TERMINATION_REASONS[code], _predict_seconds(agent, obs),
-                                      base.dt, sc.settle_time, cutoff_hz, base.torque_limit)
+                                      base.dt, sc.settle_time, cutoff_hz)
     return episode, obs, _diagnostics(out[:n])

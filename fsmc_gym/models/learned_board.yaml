@@ -15,7 +15,7 @@ splits:
     scenarios: [paper, circle_reverse, circle_fast, circle_offset, figure_eight, point_to_point,
                 disturbance_shift, no_disturbance, heavy_disturbance, arm_beyond, control_period_2ms,
                 heavy_noise, actuator_lag, step_disturbance, band_disturbance, near_singularity, stress,
-                friction, payload]
+                stiction, payload, torque_limited, measurement_delay, filtered_velocity]
     seeds: [2000, 2999]
 episodes: 5
 backend: analytic
