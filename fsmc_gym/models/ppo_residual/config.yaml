@@ -1,4 +1,4 @@
-# resolved from /work/wt-ppo3/fsmc_gym/configs/agents/ppo_residual.yaml for algo ppo-residual
+# resolved from /work/main/fsmc_gym/configs/agents/ppo_residual.yaml for algo ppo-residual
 n_envs: 64
 n_timesteps: 2000000
 policy: MlpPolicy
@@ -12,7 +12,7 @@ gamma: 0.99
 gae_lambda: 0.95
 clip_range: 0.2
 ent_coef: 0.0
-seed: 2
+seed: 5
 scenario:
 - training_hardware
 - training_payload

@@ -1,4 +1,4 @@
-# resolved from /work/wt-ppo3/fsmc_gym/configs/agents/ppo_residual.yaml for algo ppo-residual
+# resolved from /work/main/fsmc_gym/configs/agents/ppo_residual.yaml for algo ppo-residual
 n_envs: 64
 n_timesteps: 2000000
 policy: MlpPolicy
