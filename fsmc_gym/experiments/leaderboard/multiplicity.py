@@ -43,9 +43,9 @@ ALPHA = 0.05
 """The family-wise error rate of Holm's correction over the adjacent comparisons."""
 KINDS = ("across", "on")
 """The two kinds of interval: across-suite (scenarios and seeds resampled), on-suite (seeds only)."""
-CLAIMED_ORDERS = (("ismc", "fsmc"), ("ismc-tuned", "fsmc-tuned"), ("sta-smc-tuned", "fsmc-tuned"), ("fsmc", "smc"),
-                  ("fsmc", "bl-smc-wide"), ("bl-smc-matched", "fsmc"), ("ppo", "pi-s"), ("ppo", "fsmc"),
-                  ("ppo-residual", "fsmc"), ("smc", "ctc"))
+CLAIMED_ORDERS = (("ismc-tuned", "fsmc-tuned"), ("sta-smc-tuned", "fsmc-tuned"), ("sta-smc", "fsmc"), ("fsmc", "smc"),
+                  ("fsmc", "bl-smc-wide"), ("bl-smc-matched", "fsmc"), ("ppo-residual", "fsmc"), ("ismc-tuned", "pi-s"),
+                  ("ismc", "ppo"), ("fsmc", "ctc"), ("ismc", "ctc-tuned"))
 """The orders the README states in words (one family for Holm's correction): the shipped results carry
 their comparisons (``claims``), and the docs build fails when one of them no longer holds under both
 kinds of interval (:func:`.results_page.readme_mismatches`)."""

@@ -28,6 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
+from fsmc_gym.experiments.leaderboard.cells import checksum
 from fsmc_gym.experiments.leaderboard.ranking import t_quantile_975
 from fsmc_gym.util.tables import markdown_table
 
@@ -55,10 +56,17 @@ def _by_seed(cells: list[dict], agent: str, scenario: str) -> dict[int, dict]:
 
 
 def _seed_scores(board: Path, agent: str, scenario: str) -> dict[int, list[float]]:
-    """Each training seed's episode scores on ``scenario`` from the board's training-seed section."""
+    """Each training seed's episode scores on ``scenario`` from the board's training-seed section (each
+    file ``{"schema", "result", "sha256"}``, :mod:`fsmc_gym.experiments.leaderboard.seeds`; one whose
+    checksum does not match its result is refused, naming it)."""
     out = {}
     for path in sorted((board / "seeds" / agent).glob(f"seed-*/{scenario}.json")):
-        out[int(path.parent.name.split("-", 1)[1])] = [float(s) for s in json.loads(path.read_text())["scores"]]
+        record = json.loads(path.read_text())
+        result = record.get("result") if isinstance(record, dict) else None
+        if not isinstance(result, dict) or record.get("sha256") != checksum({"result": result}):
+            raise ValueError(f"{path}: not a whole stored run result (its checksum does not match); run the board "
+                             f"again into {board}")
+        out[int(path.parent.name.split("-", 1)[1])] = [float(s) for s in result["scores"]]
     return out
 
 
