@@ -49,9 +49,15 @@ def test_a_crossing_near_the_boards_weight_is_named():
         crossing_weights(rows, 0.0)
 
 
-def test_the_shipped_board_sits_on_the_break_even_the_issue_found():
-    """Issue 24: fsmc and bl-smc-mid cross at w = 10.3 (the board uses 10), fsmc and smc at 3.7."""
+def test_the_shipped_board_sits_on_break_even_points_computed_by_hand():
+    """Issue 24: adjacent agents that swap near the board's w = 10. On the shipped board ppo and
+    bl-smc-matched cross at w = 10.7, from their overall tracking and chattering decades by hand:
+    ``w* = (T_a - T_b) / (c_a - c_b)`` with ``c = chattering decades / w``."""
     results = load_results()
     found = {(e["agent"], e["next"]): e for e in crossing_weights(results["table"], W)}
-    mid = found[("bl-smc-mid", "fsmc")]
-    assert mid["crossing"] == pytest.approx(10.32, abs=0.01) and mid["near"] and mid["leads_above"] == "fsmc"
+    overall_rows = {e["agent"]: e for e in results["table"] if e["scenario"] == "all"}
+    a, b = overall_rows["ppo"], overall_rows["bl-smc-matched"]
+    by_hand = (a["tracking_decades"] - b["tracking_decades"]) / ((a["chattering_decades"] - b["chattering_decades"]) / W)
+    pair = found[("ppo", "bl-smc-matched")]
+    assert pair["crossing"] == pytest.approx(by_hand, rel=1e-9) and pair["crossing"] == pytest.approx(10.7, abs=0.05)
+    assert pair["near"] and pair["leads_above"] == "bl-smc-matched"  # above w*, the smoother agent leads

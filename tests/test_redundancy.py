@@ -60,6 +60,7 @@ def test_too_small_a_board_has_no_ratio(cols):
 
 def test_the_shipped_board_is_what_the_issue_measured():
     """Issue 24 measured 1.2 of 19 on the board then shipped (1.5 with the matched baselines and the ablation
-    apart): the suite asks far fewer questions than it has scenarios."""
+    apart; 1.7 of 22 with the hardware-like sensing and drives): the suite asks far fewer questions than it
+    has scenarios."""
     found = participation(load_results()["table"])
-    assert len(found["scenarios"]) == 19 and found["ratio"] < 19 / 2
+    assert len(found["scenarios"]) == 22 and found["ratio"] < 22 / 2

@@ -27,7 +27,7 @@ def results() -> dict:
 
 def test_the_shipped_results_are_a_full_test_board_and_an_edited_copy_is_refused(results, tmp_path):
     cfg = results["config"]
-    assert cfg["split"] == "test" and not cfg["quick"] and len(cfg["scenarios"]) == 19
+    assert cfg["split"] == "test" and not cfg["quick"] and len(cfg["scenarios"]) == 22
     agents = [e["agent"] for e in overall(results)]
     assert len(agents) == 17 and {"fsmc", "smc", "ppo", "sta-smc-tuned", "pi-s", "bl-smc-matched"} <= set(agents)
     assert "fsmc-literal" not in agents and [e["agent"] for e in results["ablations"]] == ["fsmc-literal"]
@@ -74,7 +74,7 @@ def test_the_paper_figure_is_vector_graphics_one_colour_per_agent_labels_apart(r
     boxes = paper_figure(results, tmp_path / "board.svg")
     svg = (tmp_path / "board.svg").read_text()
     assert "<image" not in svg and svg.count("<path") > 50  # drawn, not a bitmap
-    assert set(boxes) == {"sta-smc-tuned", "ismc-tuned", "ismc", "fsmc", "smc", "ppo"}  # every highlight labelled
+    assert set(boxes) == {"ismc-tuned", "sta-smc", "ismc", "fsmc", "smc", "ppo"}  # the first three, fsmc, smc, ppo
     for (a, p), (b, q) in combinations(boxes.items(), 2):
         assert not (p[0] < q[2] and q[0] < p[2] and p[1] < q[3] and q[1] < p[3]), (a, b)  # measured, no overlap
     agents = [e["agent"] for e in overall(results)]

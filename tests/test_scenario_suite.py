@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from fsmc_gym import agents
 import gymnasium as gym
@@ -159,12 +160,26 @@ def kinds(names):
     return found
 
 
+def _bases(name: str) -> list[str]:
+    """The chain of ``base:`` keys from the scenario file ``name`` down (its own name first)."""
+    chain = [name]
+    while True:
+        base = yaml.safe_load((CONFIG_DIR / f"{chain[-1]}.yaml").read_text()).get("base")
+        if base is None:
+            return chain
+        chain.append(base)
+
+
 @pytest.mark.parametrize("name", TEST)
 def test_every_test_scenario_but_the_papers_carries_noise_and_a_few_ms_of_lag(name):
+    """On the hardware base (directly, or through another test scenario: stiction on friction,
+    torque_limited on heavy_disturbance): noise on every position channel, and on every velocity one,
+    or velocities by a filtered difference of the noisy positions (filtered_velocity)."""
     sc = Scenario.from_yaml(name)
-    assert all(getattr(sc.sensors, k) > 0 for k in ("q", "dq", "x", "dx")), name
+    assert sc.sensors.q > 0 and sc.sensors.x > 0, name
+    assert (sc.sensors.dq > 0 and sc.sensors.dx > 0) or sc.sensors.velocity_cutoff > 0, name
     assert 0.002 <= sc.actuators.lag <= 0.008, name
-    assert "base: hardware" in (CONFIG_DIR / f"{name}.yaml").read_text()
+    assert _bases(name)[-1] == "hardware", _bases(name)
 
 
 def test_the_paper_scenario_stays_on_the_board_as_the_clean_case():
