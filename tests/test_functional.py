@@ -103,18 +103,18 @@ def test_measure_adds_each_draw_with_its_sign_and_clips_at_noise_clip():
     arm = Scenario().true_arm
     x, task = JointState(0.3, 1.2, -0.4, 0.5), (1.1, 0.7, -0.2, 0.3)
     draws = np.array([0.5, -1.5, 2.0, -3.0, 0.25, -0.75, 1.25, -9.0])
-    m = measure(r.config(), arm.constants(), x, task, draws, np.zeros(8), True)
+    m = measure(r.config(), arm.constants(), x, task, draws, np.zeros((1, 8)), 0, True)
     expected = (0.3 + sq * 0.5, 1.2 - sq * 1.5, -0.4 + sdq * 2.0, 0.5 - sdq * 3.0,
                 1.1 + sx * 0.25, 0.7 - sx * 0.75, -0.2 + sdx * 1.25, 0.3 - sdx * NOISE_CLIP)
     assert m == pytest.approx(expected, rel=1e-15, abs=1e-15)
     r = rules(sensors={"q": sq, "dq": sdq, "task_space": "from_joints"})
     assert r.noise_width == 4
-    m = measure(r.config(), arm.constants(), x, task, np.array([1.0, -1.0, 1.0, -1.0]), np.zeros(8), True)
+    m = measure(r.config(), arm.constants(), x, task, np.array([1.0, -1.0, 1.0, -1.0]), np.zeros((1, 8)), 0, True)
     q, dq = np.array([0.3 + sq, 1.2 - sq]), np.array([-0.4 + sdq, 0.5 - sdq])
     assert m[:4] == pytest.approx((*q, *dq), rel=1e-15)
     assert m[4:6] == pytest.approx(tuple(forward_kinematics(arm, q)), rel=1e-12)  # X = FK(q_m) of the true arm
     assert m[6:8] == pytest.approx(tuple(jacobian(arm, q) @ dq), rel=1e-12)  # X' = J(q_m) q_m'
-    exact = measure(rules().config(), arm.constants(), x, task, np.zeros(0), np.zeros(8), True)
+    exact = measure(rules().config(), arm.constants(), x, task, np.zeros(0), np.zeros((1, 8)), 0, True)
     assert exact == (*x, *task)
 
 

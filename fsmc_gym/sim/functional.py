@@ -342,30 +342,31 @@ def in_bounds(cfg, x):
 
 
 @kernel(inline="always")
-def filtered_difference(alpha, dt, memory, k, a, b, va, vb, first):
+def filtered_difference(alpha, dt, memory, r, k, a, b, va, vb, first):
     """The velocity estimates of the two positions ``a``, ``b`` measured now: their backward differences
     over the period ``dt`` through a first-order low-pass, ``v = v + alpha ((p - p_last) / dt - v)``
-    (:class:`~fsmc_gym.sim.scenario.SensorConfig` ``velocity_cutoff``). ``memory[k:k + 2]`` holds the
-    last positions, ``memory[k + 2:k + 4]`` the estimates; at the ``first`` measurement they start at
-    ``a``, ``b`` and the true velocities ``va``, ``vb`` (the filter settled)."""
+    (:class:`~fsmc_gym.sim.scenario.SensorConfig` ``velocity_cutoff``). ``memory[r, k:k + 2]`` holds the
+    last positions, ``memory[r, k + 2:k + 4]`` the estimates (indexed in place: a row view per call
+    costs the batch driver its reference counts); at the ``first`` measurement they start at ``a``,
+    ``b`` and the true velocities ``va``, ``vb`` (the filter settled)."""
     if first:
-        memory[k], memory[k + 1], memory[k + 2], memory[k + 3] = a, b, va, vb
+        memory[r, k], memory[r, k + 1], memory[r, k + 2], memory[r, k + 3] = a, b, va, vb
         return va, vb
-    v1 = memory[k + 2] + alpha * ((a - memory[k]) / dt - memory[k + 2])
-    v2 = memory[k + 3] + alpha * ((b - memory[k + 1]) / dt - memory[k + 3])
-    memory[k], memory[k + 1], memory[k + 2], memory[k + 3] = a, b, v1, v2
+    v1 = memory[r, k + 2] + alpha * ((a - memory[r, k]) / dt - memory[r, k + 2])
+    v2 = memory[r, k + 3] + alpha * ((b - memory[r, k + 1]) / dt - memory[r, k + 3])
+    memory[r, k], memory[r, k + 1], memory[r, k + 2], memory[r, k + 3] = a, b, v1, v2
     return v1, v2
 
 
 @kernel(inline="always")
-def measure(cfg, dc, x, task, draws, memory, first):
+def measure(cfg, dc, x, task, draws, memory, r, first):
     """The measured ``(q1, q2, q1', q2', x, y, x', y')`` of the true joint state ``x`` and end-effector
     state ``task = (x, y, x', y')``, with the scenario's sensors: ``draws`` are standard normal draws
     (limited to :data:`NOISE_CLIP`), four for the joints first if they are noisy, then four for a noisy
     camera; the angles are then rounded to the encoders' counts (:func:`quantize`), if given; with a
     velocity filter (``velocity_alpha > 0``) every velocity is the :func:`filtered_difference` of its
-    measured position (its state in ``memory``, 8 numbers: the joints', then the camera's; ``first``:
-    the episode's first measurement); ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'``
+    measured position (its state in row ``r`` of ``memory``, 8 numbers: the joints', then the camera's;
+    ``first``: the episode's first measurement); ``from_joints`` measures ``X = FK(q_m)``, ``X' = J(q_m) q_m'``
     with the true arm's kinematics ``dc`` (a calibrated kinematic model)."""
     c = NOISE_CLIP
     q1, q2, dq1, dq2 = x
@@ -380,7 +381,7 @@ def measure(cfg, dc, x, task, draws, memory, first):
         q1, q2 = quantize(q1, cfg["encoder_step"]), quantize(q2, cfg["encoder_step"])
     filtered = cfg["velocity_alpha"] > 0.0
     if filtered:
-        dq1, dq2 = filtered_difference(cfg["velocity_alpha"], cfg["dt"], memory, 0, q1, q2, x.dq1, x.dq2, first)
+        dq1, dq2 = filtered_difference(cfg["velocity_alpha"], cfg["dt"], memory, r, 0, q1, q2, x.dq1, x.dq2, first)
     if cfg["from_joints"]:
         px, py, vx, vy, _ = task_state(dc, q1, q2, dq1, dq2)
     else:
@@ -389,7 +390,8 @@ def measure(cfg, dc, x, task, draws, memory, first):
             px, py = px + sx * _clip(draws[k], -c, c), py + sx * _clip(draws[k + 1], -c, c)
             vx, vy = vx + sdx * _clip(draws[k + 2], -c, c), vy + sdx * _clip(draws[k + 3], -c, c)
         if filtered:
-            vx, vy = filtered_difference(cfg["velocity_alpha"], cfg["dt"], memory, 4, px, py, task[2], task[3], first)
+            vx, vy = filtered_difference(cfg["velocity_alpha"], cfg["dt"], memory, r, 4, px, py, task[2], task[3],
+                                         first)
     return q1, q2, dq1, dq2, px, py, vx, vy
 
 
@@ -408,7 +410,7 @@ def observe(cfg, p, s, draws, line, row):
     px, py, vx, vy, sin_q2 = task_state(dc, x.q1, x.q2, x.dq1, x.dq2)
     rx, ry, rvx, rvy, rax, ray = reference_at(p.ref_kind, p.ref, s.t)
     rows = cfg["delay"] + 1
-    m = measure(cfg, dc, x, (px, py, vx, vy), draws, line[rows], s.steps == 0)
+    m = measure(cfg, dc, x, (px, py, vx, vy), draws, line, rows, s.steps == 0)
     if cfg["delay"] > 0:
         for j in range(8):
             line[s.steps % rows, j] = m[j]
